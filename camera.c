@@ -1,0 +1,153 @@
+/*
+ * camera.c - the camera: pixel to ray mapping, pixel storage, PPM output.
+ *
+ * Pixel (x, y) is the world point (X x / (W - 1), Y y / (H - 1), 0) on the
+ * screen z = 0, with no half-pixel offset (SPEC 1); y = 0 is the bottom row
+ * of the picture, so it is stored in image row H - 1 - y.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+
+/* Make the camera entity (there must be exactly one). */
+static int
+camera_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
+{
+	camera_t *cam;
+	int w = (int)a->v[A_PIXELDIM].x, h = (int)a->v[A_PIXELDIM].y;
+
+	if (m->cam)
+		return scan_error(s, a->startline,
+		    "a second camera '%s': the scene already has camera '%s'",
+		    name, m->cam->name);
+	if (a->v[A_PIXELDIM].x > MAX_PIXELS || a->v[A_PIXELDIM].y > MAX_PIXELS)
+		return scan_error(s, a->line[A_PIXELDIM], "pixeldim %.0f %.0f "
+		    "is larger than the %d x %d limit", a->v[A_PIXELDIM].x,
+		    a->v[A_PIXELDIM].y, MAX_PIXELS, MAX_PIXELS);
+	if (w < 2 || h < 2)
+		return scan_error(s, a->line[A_PIXELDIM], "pixeldim %d %d is "
+		    "too small: the picture needs at least 2 x 2 pixels", w, h);
+	if (!(a->v[A_VIEWPOINT].z > 0))
+		return scan_error(s, a->line[A_VIEWPOINT], "the viewpoint must "
+		    "lie in front of the screen (z > 0), found z = %g",
+		    a->v[A_VIEWPOINT].z);
+	cam = calloc(1, sizeof(*cam));
+	if (cam == NULL)
+		return scan_error(s, a->endline, "out of memory");
+	snprintf(cam->name, sizeof(cam->name), "%s", name);
+	cam->pixel_dim[0] = w;
+	cam->pixel_dim[1] = h;
+	cam->world_dim[0] = a->v[A_WORLDDIM].x;
+	cam->world_dim[1] = a->v[A_WORLDDIM].y;
+	cam->view_point = a->v[A_VIEWPOINT];
+	m->cam = cam;
+	return 0;
+}
+
+const entity_t camera_entity = {
+	"camera",
+	ATTR(A_PIXELDIM) | ATTR(A_WORLDDIM) | ATTR(A_VIEWPOINT),
+	ATTR(A_PIXELDIM) | ATTR(A_WORLDDIM) | ATTR(A_VIEWPOINT),
+	camera_make
+};
+
+/* Allocate the pixel map; -1 when out of memory. */
+int
+camera_alloc_pixmap(camera_t *cam)
+{
+	size_t n = (size_t)cam->pixel_dim[0] * (size_t)cam->pixel_dim[1];
+
+	free(cam->pixmap);
+	cam->pixmap = calloc(n, sizeof(irgb_t));
+	return cam->pixmap ? 0 : -1;
+}
+
+/* The unit direction from the viewpoint through screen point (x, y). */
+void
+camera_getdir(camera_t *cam, double x, double y, vec_t *dir)
+{
+	vec_t world;
+
+	world.x = cam->world_dim[0] * x / (cam->pixel_dim[0] - 1);
+	world.y = cam->world_dim[1] * y / (cam->pixel_dim[1] - 1);
+	world.z = 0;
+	vec_diff(&cam->view_point, &world, dir);
+	vec_unit(dir, dir);
+}
+
+/* One colour channel as a byte, by the quantisation rule q (SPEC 2). */
+unsigned char
+quantise(double v, quant_t q)
+{
+	double x;
+
+	if (!(v > 0))
+		return 0;	/* negative or NaN */
+	switch (q) {
+	case QUANT_ROUND255:
+		x = floor(255 * v + 0.5);
+		break;
+	case QUANT_TRUNC256:
+		x = floor(256 * v);
+		break;
+	default:
+		x = floor(255 * v);
+		break;
+	}
+	return x >= 255 ? 255 : (unsigned char)x;
+}
+
+/* Store the colour of pixel (x, y), y = 0 at the bottom. */
+void
+camera_store_pixel(camera_t *cam, int x, int y, drgb_t *pix, quant_t q)
+{
+	irgb_t *p;
+	int row = cam->pixel_dim[1] - 1 - y;
+
+	p = cam->pixmap + (size_t)row * (size_t)cam->pixel_dim[0] + (size_t)x;
+	p->r = quantise(pix->x, q);
+	p->g = quantise(pix->y, q);
+	p->b = quantise(pix->z, q);
+}
+
+/* Write the picture as "P6 W H 255\n" and the pixels; -1 on a write error. */
+int
+camera_write_image(camera_t *cam, FILE *out)
+{
+	size_t n = (size_t)cam->pixel_dim[0] * (size_t)cam->pixel_dim[1];
+
+	if (fprintf(out, "P6 %d %d 255\n", cam->pixel_dim[0],
+	    cam->pixel_dim[1]) < 0)
+		return -1;
+	if (fwrite(cam->pixmap, sizeof(irgb_t), n, out) != n)
+		return -1;
+	return fflush(out) == 0 ? 0 : -1;
+}
+
+/* Print the camera in the log's layout. */
+void
+camera_dump(FILE *out, camera_t *cam)
+{
+	fprintf(out, "%-12s %s\n", "camera", cam->name);
+	fprintf(out, "%-12s%6d%6d \n", "pixel_dim", cam->pixel_dim[0],
+	    cam->pixel_dim[1]);
+	fprintf(out, "%-12s%6.1f%6.1f \n", "world_dim", cam->world_dim[0],
+	    cam->world_dim[1]);
+	fprintf(out, "%-12s%6.1f%6.1f%6.1f\n", "view_point", cam->view_point.x,
+	    cam->view_point.y, cam->view_point.z);
+}
+
+/* Free the camera; NULL is fine. */
+void
+camera_free(camera_t *cam)
+{
+	if (cam == NULL)
+		return;
+	free(cam->pixmap);
+	free(cam);
+}

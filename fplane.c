@@ -1,0 +1,80 @@
+/*
+ * fplane.c - finite planes: a rectangle of w by h in the plane, from the
+ * point along the projected xdir and across it.
+ */
+#include <stdlib.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+
+/*
+ * The distance to the rectangle, or -1.  The plane's hit point is stored
+ * first (plane_hits), then r = rot (H - point) must lie in 0..w by 0..h.
+ */
+double
+fplane_hits(vec_t *base, vec_t *dir, object_t *obj)
+{
+	double t = plane_hits(base, dir, obj);
+	vec_t r;
+
+	if (t < 0)
+		return -1;
+	if (!frame_inside(obj->priv, &obj->hitloc, &r))
+		return -1;
+	return t;
+}
+
+/* Print a finite plane in the log's layout. */
+static void
+fplane_dump(FILE *out, object_t *obj)
+{
+	plane_dump_geometry(out, obj);
+	frame_dump(out, obj->priv, 1);
+	fprintf(out, "\n");
+}
+
+/* Make the frame of a finite plane or texplane from the attributes; NULL on an error. */
+frame_t *
+fplane_frame(attrs_t *a, size_t size, scan_t *s)
+{
+	frame_t *f = calloc(1, size);
+
+	if (f == NULL) {
+		scan_error(s, a->endline, "out of memory");
+		return NULL;
+	}
+	plane_init(&f->plane, a);
+	if (frame_init(f, a, s) < 0) {
+		free(f);
+		return NULL;
+	}
+	return f;
+}
+
+/* Make a finite plane entity. */
+static int
+fplane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
+{
+	frame_t *f = fplane_frame(a, sizeof(frame_t), s);
+	object_t *obj;
+
+	if (f == NULL)
+		return -1;
+	obj = object_add(m, name, "fplane", a, f, free, s);
+	if (obj == NULL)
+		return -1;
+	obj->hits = fplane_hits;
+	obj->dumper = fplane_dump;
+	return 0;
+}
+
+const entity_t fplane_entity = {
+	"fplane",
+	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) | ATTR(A_XDIR) |
+	    ATTR(A_DIMENSIONS),
+	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) | ATTR(A_XDIR) |
+	    ATTR(A_DIMENSIONS),
+	fplane_make
+};

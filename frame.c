@@ -1,0 +1,78 @@
+/*
+ * frame.c - the axes of a plane: the rotation that takes world vectors
+ * into plane coordinates, shared by fplane, tiled_plane (xdir form),
+ * texplane and projector.
+ *
+ * The rows are row0 = unit(xdir - (xdir.N) N), row2 = N and
+ * row1 = row2 x row0, so r = rot v has r.x along the projected xdir, r.y
+ * across it in the plane, and r.z along the normal.
+ */
+#include <math.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+
+/* Fill f from the attributes (its plane must be set); -1 if xdir is along the normal. */
+int
+frame_init(frame_t *f, attrs_t *a, scan_t *s)
+{
+	vec_t *n = &f->plane.normal, proj;
+
+	f->xdir = a->v[A_XDIR];
+	vec_scale(vec_dot(&f->xdir, n), n, &proj);
+	vec_diff(&proj, &f->xdir, &proj);
+	if (vec_len(&proj) <= 1e-9 * vec_len(&f->xdir))
+		return scan_error(s, a->line[A_XDIR], "'xdir' must not be "
+		    "parallel to 'normal'");
+	vec_unit(&proj, &f->row[0]);
+	vec_unit(n, &f->row[2]);
+	vec_cross(&f->row[2], &f->row[0], &f->row[1]);
+	f->dims[0] = a->v[A_DIMENSIONS].x;
+	f->dims[1] = a->v[A_DIMENSIONS].y;
+	return 0;
+}
+
+/* r = rot v: v in the plane's coordinates. */
+void
+frame_local(const frame_t *f, const vec_t *v, vec_t *r)
+{
+	vec_t t;
+
+	t.x = vec_dot(&f->row[0], v);
+	t.y = vec_dot(&f->row[1], v);
+	t.z = vec_dot(&f->row[2], v);
+	*r = t;
+}
+
+/* Is the world point h inside the rectangle (0..w, 0..h from the point)? */
+int
+frame_inside(const frame_t *f, const vec_t *h, vec_t *r)
+{
+	vec_t d;
+
+	vec_diff(&f->plane.point, h, &d);
+	frame_local(f, &d, r);
+	return r->x >= 0 && r->x <= f->dims[0] && r->y >= 0 &&
+	    r->y <= f->dims[1];
+}
+
+/* Print dimensions, xdir, projected and (when matrix) the rotation. */
+void
+frame_dump(FILE *out, const frame_t *f, int matrix)
+{
+	int i;
+
+	dump_pair(out, "dimensions", f->dims[0], f->dims[1]);
+	fprintf(out, "%-12s%6.1f%6.1f%6.1f\n", "xdir", f->xdir.x, f->xdir.y,
+	    f->xdir.z);
+	fprintf(out, "%-12s%6.1f%6.1f%6.1f\n", "projected", f->row[0].x,
+	    f->row[0].y, f->row[0].z);
+	if (!matrix)
+		return;
+	fprintf(out, "rotation matrix\n");
+	for (i = 0; i < 3; i++)
+		fprintf(out, "%12s%8.3f%8.3f%8.3f\n", "", f->row[i].x,
+		    f->row[i].y, f->row[i].z);
+}

@@ -1,0 +1,169 @@
+/*
+ * light.c - point lights and the lighting of a hit point: diffuse light,
+ * shadows (also through transparent occluders) and glints.  Spotlights and
+ * projectors are lights with a visibility test of their own (spotlight.c,
+ * projector.c).
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+
+/* Print a light's location and emissivity in the log's layout. */
+void
+light_dump_head(FILE *out, light_t *lt)
+{
+	dump_head(out, "light", lt->name);
+	dump_vec(out, "location", &lt->location);
+	dump_vec(out, "emissivity", &lt->emissivity);
+}
+
+/* Print a point light. */
+static void
+light_dump(FILE *out, light_t *lt)
+{
+	light_dump_head(out, lt);
+	fprintf(out, "\n");
+}
+
+/*
+ * Make a light with the given private data (freed by release) and append it
+ * to the model; NULL, with priv released, when out of memory.
+ */
+light_t *
+light_add(model_t *m, const char *name, attrs_t *a, void *priv,
+    void (*release)(void *), scan_t *s)
+{
+	light_t *lt = calloc(1, sizeof(*lt));
+
+	if (lt == NULL || list_add(m->lights, lt) < 0) {
+		free(lt);
+		if (release)
+			release(priv);
+		scan_error(s, a->endline, "out of memory");
+		return NULL;
+	}
+	snprintf(lt->name, sizeof(lt->name), "%s", name);
+	lt->location = a->v[A_LOCATION];
+	lt->emissivity = a->v[A_EMISSIVITY];
+	lt->priv = priv;
+	lt->release = release;
+	lt->dumper = light_dump;
+	return lt;
+}
+
+/* Make a point light entity. */
+static int
+light_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
+{
+	return light_add(m, name, a, NULL, NULL, s) ? 0 : -1;
+}
+
+const entity_t light_entity = {
+	"light",
+	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY),
+	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY),
+	light_make
+};
+
+/* Free a light (a list_free callback). */
+void
+light_free(void *item)
+{
+	light_t *lt = item;
+
+	if (lt->release)
+		lt->release(lt->priv);
+	free(lt);
+}
+
+/* The colour a transparent object tints light with: diffuse / its largest channel. */
+void
+object_tint(object_t *obj, drgb_t *tint)
+{
+	double m;
+
+	obj->getdiff(obj, tint);
+	m = max3(tint);
+	if (m <= 0)
+		vec_set(tint, 0, 0, 0);
+	else
+		vec_scale(1 / m, tint, tint);
+}
+
+/*
+ * Follow the shadow ray from hit towards the light through transparent
+ * occluders.  Returns 0 when an opaque object shadows the point; otherwise
+ * *emiss is the light that arrives and *dist the distance to divide by.
+ */
+static int
+shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
+    drgb_t *emiss, double *dist)
+{
+	vec_t *start = hit, to_light;
+	object_t *skip = obj, *occ;
+	double close, remaining = *dist;
+	drgb_t tint;
+
+	for (;;) {
+		occ = find_closest_object(m->objs, start, ldir, skip, &close);
+		if (occ == NULL || close >= remaining)
+			return 1;
+		if (occ->mat->transparency == 0)
+			return 0;
+		object_tint(occ, &tint);
+		vec_scale(occ->mat->transparency, emiss, emiss);
+		vec_mult(emiss, &tint, emiss);
+		start = &occ->hitloc;
+		skip = occ;
+		vec_diff(start, &lt->location, &to_light);
+		remaining = vec_len(&to_light);
+		/* The reference program does this, and its images show it. */
+		if (strcmp(obj->type, "plane") == 0 &&
+		    strcmp(occ->type, "sphere") == 0)
+			*dist = remaining;
+	}
+}
+
+/*
+ * Add the light lt's contribution at the hit point of obj to *pix: the
+ * diffuse term, and the glint when the material is shiny.  base is where
+ * the ray came from; it is read only when the glint is computed (RULES.md).
+ */
+void
+illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
+{
+	vec_t *hit = &obj->hitloc, *n = &obj->normal, to_light, ldir, v, h;
+	double dist, cosine, spec;
+	drgb_t emiss, diff, term;
+
+	vec_diff(hit, &lt->location, &to_light);
+	dist = vec_len(&to_light);
+	vec_unit(&to_light, &ldir);
+	cosine = vec_dot(&ldir, n);
+	if (cosine <= 0)
+		return;
+	emiss = lt->emissivity;
+	if (lt->visible && !lt->visible(lt, hit, &emiss))
+		return;
+	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist))
+		return;
+	obj->getdiff(obj, &diff);
+	vec_mult(&diff, &emiss, &term);
+	vec_scale(cosine / dist, &term, &term);
+	vec_sum(pix, &term, pix);
+	if (obj->mat->shininess == 0)
+		return;
+	vec_diff(hit, base, &v);
+	vec_unit(&v, &v);
+	vec_sum(&v, &ldir, &h);
+	vec_unit(&h, &h);
+	spec = pow(vec_dot(&h, n), obj->mat->shininess);
+	vec_scale(spec, &obj->mat->specular, &term);
+	vec_mult(&emiss, &term, &term);
+	vec_sum(pix, &term, pix);
+}

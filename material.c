@@ -1,0 +1,78 @@
+/*
+ * material.c - materials: the reflectivities objects are made of.
+ * Attributes not given are 0.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+
+/* Make a material; two materials may not share a name. */
+static int
+material_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
+{
+	material_t *mat;
+
+	if (material_find(m, name))
+		return scan_error(s, a->startline, "material '%s' is defined "
+		    "twice", name);
+	mat = calloc(1, sizeof(*mat));
+	if (mat == NULL)
+		return scan_error(s, a->endline, "out of memory");
+	snprintf(mat->name, sizeof(mat->name), "%s", name);
+	mat->ambient = a->v[A_AMBIENT];
+	mat->diffuse = a->v[A_DIFFUSE];
+	mat->specular = a->v[A_SPECULAR];
+	mat->spec_values = a->count[A_SPECULAR] == 3 ? 3 : 1;
+	mat->shininess = a->v[A_SHININESS].x;
+	mat->transparency = a->v[A_TRANSPARENCY].x;
+	if (list_add(m->mats, mat) < 0) {
+		free(mat);
+		return scan_error(s, a->endline, "out of memory");
+	}
+	return 0;
+}
+
+const entity_t material_entity = {
+	"material",
+	ATTR(A_AMBIENT) | ATTR(A_DIFFUSE) | ATTR(A_SPECULAR) |
+	    ATTR(A_SHININESS) | ATTR(A_TRANSPARENCY),
+	0,
+	material_make
+};
+
+/* The material called name, or NULL. */
+material_t *
+material_find(model_t *m, const char *name)
+{
+	link_t *l;
+
+	for (l = m->mats->head; l; l = l->next) {
+		material_t *mat = l->item;
+
+		if (strcmp(mat->name, name) == 0)
+			return mat;
+	}
+	return NULL;
+}
+
+/* Print the material in the log's layout. */
+void
+material_dump(FILE *out, material_t *mat)
+{
+	fprintf(out, "\n");
+	dump_head(out, "material", mat->name);
+	dump_vec(out, "ambient", &mat->ambient);
+	dump_vec(out, "diffuse", &mat->diffuse);
+	if (mat->spec_values == 3)
+		dump_vec(out, "specular", &mat->specular);
+	else
+		dump_num(out, "specular", mat->specular.x);
+	fprintf(out, "\n");
+	dump_num(out, "shininess", mat->shininess);
+	fprintf(out, "\n");
+	dump_num(out, "transparency", mat->transparency);
+	fprintf(out, "\n");
+}

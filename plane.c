@@ -1,0 +1,89 @@
+/*
+ * plane.c - infinite planes.  Every plane-like kind (tiled_plane, fplane,
+ * texplane, triangle) keeps a plane_t first in its private data, so that
+ * plane_hits serves them all.
+ */
+#include <stdlib.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+
+/*
+ * The distance from base along the unit vector dir to the plane, or -1:
+ * parallel, behind the base, or a hit point at z > PLANE_Z_TOL.  The hit
+ * point and normal are stored whenever t > 0, before the z test.
+ */
+double
+plane_hits(vec_t *base, vec_t *dir, object_t *obj)
+{
+	plane_t *p = obj->priv;
+	double ndotd, t;
+	vec_t h;
+
+	ndotd = vec_dot(&p->normal, dir);
+	if (ndotd == 0)
+		return -1;
+	t = (vec_dot(&p->normal, &p->point) - vec_dot(&p->normal, base)) / ndotd;
+	if (!(t > 0))
+		return -1;
+	vec_scale(t, dir, &h);
+	vec_sum(&h, base, &h);
+	obj->hitloc = h;
+	obj->normal = p->normal;
+	if (h.z > PLANE_Z_TOL)
+		return -1;
+	return t;
+}
+
+/* Fill p from the attributes: the normal is made a unit vector. */
+void
+plane_init(plane_t *p, attrs_t *a)
+{
+	vec_unit(&a->v[A_NORMAL], &p->normal);
+	p->point = a->v[A_POINT];
+}
+
+/* Print the plane part of a plane-like object's dump. */
+void
+plane_dump_geometry(FILE *out, object_t *obj)
+{
+	plane_t *p = obj->priv;
+
+	object_dump_head(out, obj);
+	dump_vec(out, "normal", &p->normal);
+	dump_vec(out, "point", &p->point);
+}
+
+/* Print a plane in the log's layout. */
+static void
+plane_dump(FILE *out, object_t *obj)
+{
+	plane_dump_geometry(out, obj);
+	fprintf(out, "\n");
+}
+
+/* Make a plane entity. */
+static int
+plane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
+{
+	plane_t *p = malloc(sizeof(*p));
+	object_t *obj;
+
+	if (p)
+		plane_init(p, a);
+	obj = object_add(m, name, "plane", a, p, free, s);
+	if (obj == NULL)
+		return -1;
+	obj->hits = plane_hits;
+	obj->dumper = plane_dump;
+	return 0;
+}
+
+const entity_t plane_entity = {
+	"plane",
+	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT),
+	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT),
+	plane_make
+};

@@ -1,0 +1,91 @@
+/*
+ * projector.c - projectors: lights that shine a texture through a
+ * rectangle of their own (a finite plane, with no z test), like a slide
+ * projector.  A point is lit only when the ray from the light to it passes
+ * through the rectangle, and then by the emissivity times the texel there.
+ */
+#include <stdlib.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+
+typedef struct projector_type {
+	frame_t frame;
+	texture_t *tex;
+	int mode;
+	camera_t *cam;
+} projector_t;
+
+/* Does the ray from the light to hit pass through the slide?  Scales *emiss by the texel. */
+static int
+projector_visible(light_t *lt, vec_t *hit, drgb_t *emiss)
+{
+	projector_t *pj = lt->priv;
+	plane_t *p = &pj->frame.plane;
+	vec_t dir, at, r;
+	double ndotd, t;
+	drgb_t texel;
+
+	vec_diff(&lt->location, hit, &dir);
+	vec_unit(&dir, &dir);
+	ndotd = vec_dot(&p->normal, &dir);
+	if (ndotd == 0)
+		return 0;
+	t = (vec_dot(&p->normal, &p->point) -
+	    vec_dot(&p->normal, &lt->location)) / ndotd;
+	if (!(t > 0))
+		return 0;
+	vec_scale(t, &dir, &at);
+	vec_sum(&at, &lt->location, &at);
+	if (!frame_inside(&pj->frame, &at, &r))
+		return 0;
+	texture_texel(pj->tex, pj->mode, &pj->frame, pj->cam, &r, &texel);
+	vec_mult(emiss, &texel, emiss);
+	return 1;
+}
+
+/* Print a projector in the log's layout. */
+static void
+projector_dump(FILE *out, light_t *lt)
+{
+	projector_t *pj = lt->priv;
+
+	light_dump_head(out, lt);
+	dump_head(out, "projector", "");
+	dump_vec(out, "normal", &pj->frame.plane.normal);
+	dump_vec(out, "point", &pj->frame.plane.point);
+	frame_dump(out, &pj->frame, 1);
+	fprintf(out, "%-12s %-16s\n", "texname", pj->tex->name);
+	fprintf(out, "%-12s%6d\n\n", "mode", pj->mode);
+}
+
+/* Make a projector entity. */
+static int
+projector_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
+{
+	projector_t *pj = (projector_t *)fplane_frame(a, sizeof(*pj), s);
+	light_t *lt;
+
+	if (pj == NULL)
+		return -1;
+	pj->tex = a->texture;
+	pj->mode = (int)a->v[A_MODE].x;
+	pj->cam = m->cam;
+	lt = light_add(m, name, a, pj, free, s);
+	if (lt == NULL)
+		return -1;
+	lt->visible = projector_visible;
+	lt->dumper = projector_dump;
+	return 0;
+}
+
+const entity_t projector_entity = {
+	"projector",
+	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY) | ATTR(A_POINT) | ATTR(A_NORMAL) |
+	    ATTR(A_XDIR) | ATTR(A_DIMENSIONS) | ATTR(A_TEXNAME) | ATTR(A_MODE),
+	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY) | ATTR(A_POINT) | ATTR(A_NORMAL) |
+	    ATTR(A_XDIR) | ATTR(A_DIMENSIONS) | ATTR(A_TEXNAME),
+	projector_make
+};

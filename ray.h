@@ -1,0 +1,241 @@
+/*
+ * ray.h - the types of the ray tracer.
+ *
+ * The scene language (one entity after another, tokens separated by white
+ * space; '#' starts a comment that runs to the end of the line):
+ *
+ *   camera NAME   { pixeldim W H  worlddim X Y  viewpoint x y z }
+ *   material NAME { ambient r g b  diffuse r g b  specular s (or s s s)
+ *                   shininess n  transparency t }
+ *   light NAME    { location x y z  emissivity r g b }
+ *   spotlight NAME { location ..  emissivity ..  point x y z  theta deg }
+ *   projector NAME { location ..  emissivity ..  point ..  normal ..
+ *                   xdir ..  dimensions w h  texname T  mode 0|1 }
+ *   texture NAME  { filename path.ppm }
+ *   sphere NAME   { material M  center x y z  radius r }
+ *   plane NAME    { material M  normal x y z  point x y z }
+ *   tiled_plane NAME { material M  normal ..  point ..  dimension dx dz
+ *                   altmaterial M2 }
+ *   tiled_plane NAME { material M  normal ..  point ..  xdir x y z
+ *                   dimensions w h  altmaterial M2 }
+ *   fplane NAME   { material M  normal ..  point ..  xdir ..  dimensions w h }
+ *   texplane NAME { fplane attributes  texname T  mode 0|1 }
+ *   triangle NAME { material M  vertex1 ..  vertex2 ..  vertex3 .. }
+ *   revsurf NAME  { material M  surfer 1|2|3  base ..  direction ..
+ *                   height h }
+ *
+ * The screen is the plane z = 0, the viewpoint has z > 0 and everything
+ * visible lies at z < 0.  Colours are doubles, 0 black and 1 full
+ * intensity; they are clamped only when a pixel is stored.
+ */
+#ifndef RAY_H
+#define RAY_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+/* Tracing stops once a path is longer than this (the 2015 value). */
+#define MAX_DIST        20.0
+/* Reflections and refractions nest at most this deep, whatever the distances. */
+#define MAX_DEPTH       64
+/* Planes accept hit points up to this far in front of the screen. */
+#define PLANE_Z_TOL     0.01
+/* A tiled plane shifts its tiles by this much so that no tile index is negative. */
+#define TILE_OFFSET     10000.0
+/* Longest entity name, in characters. */
+#define NAME_LEN        63
+/* Longest texture file name, in characters. */
+#define PATH_LEN        1023
+/* Largest image side, in pixels: checked before anything is allocated. */
+#define MAX_PIXELS      16384
+/* Largest magnitude of any number in a scene. */
+#define MAX_COORD       1e6
+/* Largest scene file, in bytes. */
+#define MAX_SCENE_BYTES (64L * 1024 * 1024)
+/* Most samples per pixel that -a accepts. */
+#define MAX_SAMPLES     1024
+/* Longest error message. */
+#define ERR_LEN         512
+
+/* A point, a direction or (as drgb_t) a colour with r, g, b in x, y, z. */
+typedef struct vec_type {
+	double x, y, z;
+} vec_t;
+
+/* A colour being computed: unbounded doubles. */
+typedef vec_t drgb_t;
+
+/* A stored pixel. */
+typedef struct irgb_type {
+	unsigned char r, g, b;
+} irgb_t;
+
+/* The quantisation rules of the course (SPEC 2). */
+typedef enum {
+	QUANT_FLOOR255,		/* floor(255 v): the instructor's images */
+	QUANT_ROUND255,		/* floor(255 v + 0.5): the 2014-15 notes */
+	QUANT_TRUNC256		/* (int)(256 v): the 2009 instructor code */
+} quant_t;
+
+/* A singly linked list of anything, kept in insertion order. */
+typedef struct link_type {
+	struct link_type *next;
+	void *item;
+} link_t;
+
+typedef struct list_type {
+	link_t *head;
+	link_t *tail;
+	int count;
+} list_t;
+
+/* The camera: the screen and the eye. */
+typedef struct camera_type {
+	char name[NAME_LEN + 1];
+	int pixel_dim[2];	/* W and H in pixels */
+	double world_dim[2];	/* X and Y in world units */
+	vec_t view_point;
+	irgb_t *pixmap;		/* W * H pixels, top row first */
+} camera_t;
+
+/* A surface's reflectivities. */
+typedef struct material_type {
+	char name[NAME_LEN + 1];
+	drgb_t ambient;
+	drgb_t diffuse;
+	drgb_t specular;	/* the one-value form sets all three */
+	int spec_values;	/* 1 or 3: how the scene wrote it */
+	double shininess;
+	double transparency;
+} material_t;
+
+/* A PPM image used by texplanes and projectors. */
+typedef struct texture_type {
+	char name[NAME_LEN + 1];
+	char filename[PATH_LEN + 1];
+	int size[2];		/* xdim, ydim */
+	irgb_t *texels;		/* top row first, as in the file */
+} texture_t;
+
+/* An object of the scene: a sphere, a plane, ... */
+typedef struct object_type {
+	char name[NAME_LEN + 1];
+	const char *type;	/* "sphere", "plane", ... as the log prints it */
+	/* Distance along the unit ray dir from base to the hit, or -1. */
+	double (*hits)(vec_t *base, vec_t *dir, struct object_type *obj);
+	void (*dumper)(FILE *out, struct object_type *obj);
+	void (*getamb)(struct object_type *obj, drgb_t *value);
+	void (*getdiff)(struct object_type *obj, drgb_t *value);
+	void (*release)(void *priv);
+	material_t *mat;
+	void *priv;		/* the kind's own data */
+	vec_t hitloc;		/* the last hit point */
+	vec_t normal;		/* the unit normal there */
+} object_t;
+
+/* The geometry of a plane; plane-like kinds keep it first in their data. */
+typedef struct plane_type {
+	vec_t normal;		/* unit */
+	vec_t point;
+} plane_t;
+
+/* A plane with axes: fplane, tiled_plane with xdir, texplane, projector. */
+typedef struct frame_type {
+	plane_t plane;		/* first, so that plane_hits works on it */
+	vec_t xdir;		/* as the scene gave it */
+	vec_t row[3];		/* the rotation into plane coordinates */
+	double dims[2];		/* width and height of the rectangle */
+} frame_t;
+
+/* A light: a point light, or a spotlight or projector with a test of its own. */
+typedef struct light_type {
+	char name[NAME_LEN + 1];
+	vec_t location;
+	drgb_t emissivity;
+	/* Does the light reach hit? May scale *emiss (a projector's texel). */
+	int (*visible)(struct light_type *lt, vec_t *hit, drgb_t *emiss);
+	void (*dumper)(FILE *out, struct light_type *lt);
+	void (*release)(void *priv);
+	void *priv;
+} light_t;
+
+/* A loaded scene. */
+typedef struct model_type {
+	camera_t *cam;
+	list_t *mats;
+	list_t *objs;
+	list_t *lights;
+	list_t *textures;
+} model_t;
+
+/* The degree and separation of glibc's TYPE_3 random() generator. */
+#define RNG_DEG 31
+#define RNG_SEP 3
+
+/* A random number generator that reproduces glibc's random(). */
+typedef struct rng_type {
+	uint32_t r[RNG_DEG];
+	int f, b;		/* the front and back taps */
+} rng_t;
+
+/* How to render: the options of the command line. */
+typedef struct render_opts {
+	quant_t quant;
+	int samples;		/* anti-aliasing samples per pixel; 1: none */
+} render_opts_t;
+
+/* The attributes of the scene language: one bit each in attrs_t.seen. */
+typedef enum attr_id {
+	A_PIXELDIM, A_WORLDDIM, A_VIEWPOINT,
+	A_AMBIENT, A_DIFFUSE, A_SPECULAR, A_SHININESS, A_TRANSPARENCY,
+	A_LOCATION, A_EMISSIVITY, A_THETA,
+	A_MATERIAL, A_ALTMATERIAL, A_TEXNAME, A_FILENAME, A_MODE,
+	A_CENTER, A_RADIUS, A_NORMAL, A_POINT, A_XDIR,
+	A_DIMENSION, A_DIMENSIONS,
+	A_VERTEX1, A_VERTEX2, A_VERTEX3,
+	A_SURFER, A_BASE, A_DIRECTION, A_HEIGHT,
+	A_COUNT
+} attr_id_t;
+
+#define ATTR(a) (1ULL << (a))
+
+/* The attributes of one entity as the loader read them. */
+typedef struct attrs_type {
+	unsigned long long seen;	/* ATTR() bits of those given */
+	int line[A_COUNT];		/* where each was given */
+	vec_t v[A_COUNT];		/* numbers: the first in x, then y, z */
+	int count[A_COUNT];		/* how many numbers were given */
+	material_t *material;
+	material_t *altmaterial;
+	texture_t *texture;
+	char filename[PATH_LEN + 1];
+	int startline;			/* the line of the keyword */
+	int endline;			/* the line of the closing brace */
+} attrs_t;
+
+/* The scanner: a scene text being read token by token. */
+typedef struct scan_type {
+	const char *fname;	/* the name messages give */
+	const char *dir;	/* the scene's folder, for texture files */
+	const char *text;
+	size_t len;
+	size_t pos;
+	int line;		/* line of the next character */
+	char tok[256];		/* the current token, NUL-terminated */
+	size_t toklen;		/* its true length (may exceed the buffer) */
+	int tokline;		/* its line */
+	int pushed;		/* scan_next returns the current token again */
+	int at_eof;		/* the current "token" is the end of the text */
+	char err[ERR_LEN];	/* the message of the first error */
+} scan_t;
+
+/* An entity kind of the scene language, as the loader sees it. */
+typedef struct entity_type {
+	const char *keyword;
+	unsigned long long allowed;	/* ATTR() bits it accepts */
+	unsigned long long required;	/* ATTR() bits it must have */
+	/* Make the entity from its attributes and add it to the model. */
+	int (*make)(model_t *model, const char *name, attrs_t *a, scan_t *s);
+} entity_t;
+
+#endif /* RAY_H */

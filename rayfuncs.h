@@ -1,0 +1,78 @@
+/*
+ * rayfuncs.h - small helpers shared by the modules: the log's print
+ * formats and safe conversions.
+ */
+#ifndef RAYFUNCS_H
+#define RAYFUNCS_H
+
+#include <math.h>
+#include <stdio.h>
+#include "ray.h"
+
+/* pi, which C99's math.h does not name. */
+#define PI 3.14159265358979323846
+
+/* Print "label  x  y  z" in the log's layout (%-12s, then %6.1f each). */
+static inline void
+dump_vec(FILE *out, const char *label, const vec_t *v)
+{
+	fprintf(out, "%-12s%6.1f%6.1f%6.1f \n", label, v->x, v->y, v->z);
+}
+
+/* Print "label  a  b" in the log's layout. */
+static inline void
+dump_pair(FILE *out, const char *label, double a, double b)
+{
+	fprintf(out, "%-12s%6.1f%6.1f\n", label, a, b);
+}
+
+/* Print "label  a" in the log's layout. */
+static inline void
+dump_num(FILE *out, const char *label, double a)
+{
+	fprintf(out, "%-12s%6.1f \n", label, a);
+}
+
+/* Print the heading line of an entity: "kind  name". */
+static inline void
+dump_head(FILE *out, const char *kind, const char *name)
+{
+	fprintf(out, "%-12s %s \n", kind, name);
+}
+
+/*
+ * The (int) cast of the course's tile and texel arithmetic, made safe: C
+ * truncates toward zero, and a value out of int range (or NaN) would be
+ * undefined behaviour, so those give 0.
+ */
+static inline int
+trunc_int(double v)
+{
+	if (!(v > -1e9 && v < 1e9))
+		return 0;
+	return (int)v;
+}
+
+/* a mod n, in 0 .. n-1 also for a negative a. */
+static inline int
+pos_mod(int a, int n)
+{
+	int r = a % n;
+
+	return r < 0 ? r + n : r;
+}
+
+/* The largest of a colour's three channels. */
+static inline double
+max3(const drgb_t *c)
+{
+	double m = c->x;
+
+	if (c->y > m)
+		m = c->y;
+	if (c->z > m)
+		m = c->z;
+	return m;
+}
+
+#endif /* RAYFUNCS_H */

@@ -1,0 +1,133 @@
+/*
+ * rayhdrs.h - the prototypes of every module, one section per file.
+ */
+#ifndef RAYHDRS_H
+#define RAYHDRS_H
+
+#include <stddef.h>
+#include <stdio.h>
+#include "ray.h"
+
+/* scan.c */
+void scan_init(scan_t *s, const char *fname, const char *text, size_t len);
+int scan_next(scan_t *s);
+void scan_unget(scan_t *s);
+const char *scan_quote(scan_t *s, char *buf);
+int scan_error(scan_t *s, int line, const char *fmt, ...)
+#ifdef __GNUC__
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/* model.c */
+model_t *model_load(const char *fname, const char *dir, const char *text,
+    size_t len, char *err);
+int model_read_file(const char *path, char **text, size_t *len, char *err);
+void model_dump(FILE *out, model_t *m);
+void model_free(model_t *m);
+
+/* list.c */
+list_t *list_init(void);
+int list_add(list_t *list, void *item);
+void list_free(list_t *list, void (*release)(void *));
+
+/* camera.c */
+extern const entity_t camera_entity;
+int camera_alloc_pixmap(camera_t *cam);
+void camera_getdir(camera_t *cam, double x, double y, vec_t *dir);
+unsigned char quantise(double v, quant_t q);
+void camera_store_pixel(camera_t *cam, int x, int y, drgb_t *pix, quant_t q);
+int camera_write_image(camera_t *cam, FILE *out);
+void camera_dump(FILE *out, camera_t *cam);
+void camera_free(camera_t *cam);
+
+/* material.c */
+extern const entity_t material_entity;
+material_t *material_find(model_t *m, const char *name);
+void material_dump(FILE *out, material_t *mat);
+
+/* object.c */
+object_t *object_add(model_t *m, const char *name, const char *type,
+    attrs_t *a, void *priv, void (*release)(void *), scan_t *s);
+void object_dump_head(FILE *out, object_t *obj);
+void object_free(void *item);
+
+/* sphere.c */
+extern const entity_t sphere_entity;
+double sphere_hits(vec_t *base, vec_t *dir, object_t *obj);
+
+/* plane.c */
+extern const entity_t plane_entity;
+double plane_hits(vec_t *base, vec_t *dir, object_t *obj);
+void plane_init(plane_t *p, attrs_t *a);
+void plane_dump_geometry(FILE *out, object_t *obj);
+
+/* tplane.c */
+extern const entity_t tplane_entity;
+
+/* frame.c */
+int frame_init(frame_t *f, attrs_t *a, scan_t *s);
+void frame_local(const frame_t *f, const vec_t *v, vec_t *r);
+int frame_inside(const frame_t *f, const vec_t *h, vec_t *r);
+void frame_dump(FILE *out, const frame_t *f, int matrix);
+
+/* fplane.c */
+extern const entity_t fplane_entity;
+double fplane_hits(vec_t *base, vec_t *dir, object_t *obj);
+frame_t *fplane_frame(attrs_t *a, size_t size, scan_t *s);
+
+/* texplane.c */
+extern const entity_t texplane_entity;
+
+/* triangle.c */
+extern const entity_t triangle_entity;
+double triangle_hits(vec_t *base, vec_t *dir, object_t *obj);
+
+/* revsurf.c */
+extern const entity_t revsurf_entity;
+double revsurf_hits(vec_t *base, vec_t *dir, object_t *obj);
+
+/* texture.c */
+extern const entity_t texture_entity;
+texture_t *texture_find(model_t *m, const char *name);
+void texture_texel(texture_t *tex, int mode, const frame_t *f,
+    const camera_t *cam, const vec_t *r, drgb_t *texel);
+void texture_free(void *item);
+
+/* ppmread.c */
+int ppm_read(FILE *in, int *w, int *h, int *maxval, irgb_t **pixels,
+    char *err, size_t errsize);
+
+/* light.c */
+extern const entity_t light_entity;
+light_t *light_add(model_t *m, const char *name, attrs_t *a, void *priv,
+    void (*release)(void *), scan_t *s);
+void light_dump_head(FILE *out, light_t *lt);
+void light_free(void *item);
+void object_tint(object_t *obj, drgb_t *tint);
+void illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj,
+    drgb_t *pix);
+
+/* spotlight.c */
+extern const entity_t spotlight_entity;
+
+/* projector.c */
+extern const entity_t projector_entity;
+
+/* raytrace.c */
+object_t *find_closest_object(list_t *objs, vec_t *base, vec_t *dir,
+    object_t *last_hit, double *dist);
+void ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix,
+    double total_dist, object_t *last_hit);
+
+/* random.c */
+void rng_seed(rng_t *g, unsigned int seed);
+long rng_next(rng_t *g);
+
+/* image.c */
+void make_pixel(model_t *m, int x, int y, const render_opts_t *opts,
+    rng_t *g);
+int make_image(model_t *m, const render_opts_t *opts);
+int image_write(camera_t *cam, const char *path, char *err);
+
+#endif /* RAYHDRS_H */

@@ -1,0 +1,92 @@
+/*
+ * raytrace.c - following a ray through the scene (SPEC 5, RULES.md).
+ */
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+
+/*
+ * The object nearest to base along dir, skipping last_hit, with its
+ * distance in *dist; NULL when nothing is hit.  Objects are tried in file
+ * order and a later one must be strictly nearer to win.
+ */
+object_t *
+find_closest_object(list_t *objs, vec_t *base, vec_t *dir, object_t *last_hit,
+    double *dist)
+{
+	object_t *closest = NULL;
+	double mindist = 0;
+	link_t *l;
+
+	for (l = objs->head; l; l = l->next) {
+		object_t *obj = l->item;
+		double t;
+
+		if (obj == last_hit)
+			continue;
+		t = obj->hits(base, dir, obj);
+		if (t > 0 && (closest == NULL || t < mindist)) {
+			closest = obj;
+			mindist = t;
+		}
+	}
+	*dist = mindist;
+	return closest;
+}
+
+/* ray_trace, with the depth of the recursion that MAX_DEPTH bounds. */
+static void
+trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
+    object_t *last_hit, int depth)
+{
+	object_t *obj;
+	drgb_t thisray, through, tint;
+	vec_t refdir;
+	double dist, t;
+	link_t *l;
+
+	if (total_dist > MAX_DIST || depth > MAX_DEPTH)
+		return;
+	obj = find_closest_object(m->objs, base, dir, last_hit, &dist);
+	if (obj == NULL)
+		return;
+	obj->getamb(obj, &thisray);
+	for (l = m->lights->head; l; l = l->next)
+		illuminate(m, l->item, base, obj, &thisray);
+	total_dist += dist;
+	vec_scale(1 / total_dist, &thisray, &thisray);
+	t = obj->mat->transparency;
+	if (t != 0) {
+		vec_set(&through, 0, 0, 0);
+		trace(m, &obj->hitloc, dir, &through, total_dist, obj,
+		    depth + 1);
+		object_tint(obj, &tint);
+		vec_scale(t, &through, &through);
+		vec_mult(&through, &tint, &through);
+		vec_scale(1 - t, &thisray, &thisray);
+		vec_sum(&through, &thisray, &thisray);
+	}
+	if (obj->mat->specular.x != 0 || obj->mat->specular.y != 0 ||
+	    obj->mat->specular.z != 0) {
+		drgb_t spec = {0, 0, 0};
+
+		vec_reflect(&obj->normal, dir, &refdir);
+		trace(m, &obj->hitloc, &refdir, &spec, total_dist, obj,
+		    depth + 1);
+		vec_mult(&obj->mat->specular, &spec, &spec);
+		vec_sum(&thisray, &spec, &thisray);
+	}
+	vec_sum(pix, &thisray, pix);
+}
+
+/*
+ * Add to *pix the light that arrives at base from direction dir, after a
+ * path of total_dist so far; last_hit is the object the ray leaves.
+ */
+void
+ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
+    object_t *last_hit)
+{
+	trace(m, base, dir, pix, total_dist, last_hit, 0);
+}

@@ -1,0 +1,147 @@
+/*
+ * scan.c - the tokenizer of the scene language.
+ *
+ * A scene is a stream of tokens separated by white space.  Braces are
+ * tokens of their own even when written against a word, and '#' starts a
+ * comment that runs to the end of the line.  The scanner reads from memory
+ * and keeps its whole state in a scan_t, so that it can be used again and
+ * again (the fuzz harness does) without leaking anything.
+ */
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+
+/* Longest piece of a token quoted in a message. */
+#define QUOTE_LEN 40
+
+/* Start scanning text, of len bytes, that messages call fname. */
+void
+scan_init(scan_t *s, const char *fname, const char *text, size_t len)
+{
+	memset(s, 0, sizeof(*s));
+	s->fname = fname;
+	s->text = text;
+	s->len = len;
+	s->line = 1;
+}
+
+/* Is c a byte that separates tokens? */
+static int
+is_space(int c)
+{
+	return c == ' ' || c == '\t' || c == '\n' || c == '\r' ||
+	    c == '\f' || c == '\v';
+}
+
+/* Skip white space and comments, counting lines. */
+static void
+skip_blanks(scan_t *s)
+{
+	while (s->pos < s->len) {
+		int c = (unsigned char)s->text[s->pos];
+
+		if (c == '#') {
+			while (s->pos < s->len && s->text[s->pos] != '\n')
+				s->pos++;
+		} else if (is_space(c)) {
+			if (c == '\n')
+				s->line++;
+			s->pos++;
+		} else {
+			return;
+		}
+	}
+}
+
+/*
+ * Read the next token into s->tok; return 0 at the end of the text.
+ * A token longer than the buffer keeps its true length in s->toklen, so
+ * that the loader can refuse it by name.
+ */
+int
+scan_next(scan_t *s)
+{
+	size_t start, n;
+
+	if (s->pushed) {
+		s->pushed = 0;
+		return !s->at_eof;
+	}
+	skip_blanks(s);
+	s->tokline = s->line;
+	if (s->pos >= s->len) {
+		s->at_eof = 1;
+		s->tok[0] = '\0';
+		s->toklen = 0;
+		return 0;
+	}
+	start = s->pos;
+	if (s->text[s->pos] == '{' || s->text[s->pos] == '}') {
+		s->pos++;
+	} else {
+		while (s->pos < s->len) {
+			int c = (unsigned char)s->text[s->pos];
+
+			if (is_space(c) || c == '{' || c == '}' || c == '#')
+				break;
+			s->pos++;
+		}
+	}
+	s->toklen = s->pos - start;
+	n = s->toklen < sizeof(s->tok) - 1 ? s->toklen : sizeof(s->tok) - 1;
+	memcpy(s->tok, s->text + start, n);
+	s->tok[n] = '\0';
+	return 1;
+}
+
+/* Make the next scan_next return the current token again. */
+void
+scan_unget(scan_t *s)
+{
+	s->pushed = 1;
+}
+
+/*
+ * Write the current token into buf (of size ERR_LEN or more) as a message
+ * quotes it: between single quotes, shortened, and with unprintable bytes
+ * shown as '?', so that a binary file cannot put garbage on the terminal.
+ */
+const char *
+scan_quote(scan_t *s, char *buf)
+{
+	size_t i, n;
+
+	if (s->at_eof)
+		return strcpy(buf, "end of file");
+	n = s->toklen > QUOTE_LEN ? QUOTE_LEN : s->toklen;
+	buf[0] = '\'';
+	for (i = 0; i < n; i++) {
+		unsigned char c = (unsigned char)s->tok[i];
+
+		buf[i + 1] = (c >= 32 && c < 127) ? (char)c : '?';
+	}
+	buf[n + 1] = '\0';
+	if (s->toklen > QUOTE_LEN)
+		strcat(buf, "...");
+	strcat(buf, "'");
+	return buf;
+}
+
+/* Record the message "fname:line: ..." as the scan's error; return -1. */
+int
+scan_error(scan_t *s, int line, const char *fmt, ...)
+{
+	char msg[ERR_LEN];
+	va_list ap;
+
+	va_start(ap, fmt);
+	vsnprintf(msg, sizeof(msg), fmt, ap);
+	va_end(ap);
+	if (s->err[0] == '\0')
+		snprintf(s->err, sizeof(s->err), "%.200s:%d: %.300s", s->fname,
+		    line, msg);
+	return -1;
+}

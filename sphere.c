@@ -1,0 +1,83 @@
+/*
+ * sphere.c - spheres: the lab 4 hits function.
+ */
+#include <math.h>
+#include <stdlib.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+
+typedef struct sphere_type {
+	vec_t center;
+	double radius;
+} sphere_t;
+
+/*
+ * The distance from base along the unit vector dir to where the ray enters
+ * the sphere, or -1: a miss, a tangent, or an entry point at z > 0.  The
+ * hit point and normal are stored whenever the ray meets the sphere, even
+ * when the z test then rejects it (RULES.md: the images depend on that).
+ */
+double
+sphere_hits(vec_t *base, vec_t *dir, object_t *obj)
+{
+	sphere_t *sp = obj->priv;
+	vec_t vp, h;
+	double a, b, c, disc, t;
+
+	vec_diff(&sp->center, base, &vp);
+	a = vec_dot(dir, dir);
+	b = 2 * vec_dot(&vp, dir);
+	c = vec_dot(&vp, &vp) - sp->radius * sp->radius;
+	disc = b * b - 4 * a * c;
+	if (!(disc > 0))
+		return -1;
+	t = (-b - sqrt(disc)) / (2 * a);
+	vec_scale(t, dir, &h);
+	vec_sum(&h, base, &h);
+	obj->hitloc = h;
+	vec_diff(&sp->center, &h, &obj->normal);
+	vec_unit(&obj->normal, &obj->normal);
+	if (h.z > 0)
+		return -1;
+	return t;
+}
+
+/* Print the sphere in the log's layout. */
+static void
+sphere_dump(FILE *out, object_t *obj)
+{
+	sphere_t *sp = obj->priv;
+
+	object_dump_head(out, obj);
+	dump_vec(out, "center", &sp->center);
+	fprintf(out, "%-12s%6.1f\n\n", "radius", sp->radius);
+}
+
+/* Make a sphere entity. */
+static int
+sphere_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
+{
+	sphere_t *sp = malloc(sizeof(*sp));
+	object_t *obj;
+
+	if (sp) {
+		sp->center = a->v[A_CENTER];
+		sp->radius = a->v[A_RADIUS].x;
+	}
+	obj = object_add(m, name, "sphere", a, sp, free, s);
+	if (obj == NULL)
+		return -1;
+	obj->hits = sphere_hits;
+	obj->dumper = sphere_dump;
+	return 0;
+}
+
+const entity_t sphere_entity = {
+	"sphere",
+	ATTR(A_MATERIAL) | ATTR(A_CENTER) | ATTR(A_RADIUS),
+	ATTR(A_MATERIAL) | ATTR(A_CENTER) | ATTR(A_RADIUS),
+	sphere_make
+};

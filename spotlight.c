@@ -1,0 +1,74 @@
+/*
+ * spotlight.c - spotlights: point lights that shine only into a cone of
+ * half-angle theta degrees around the direction towards point.
+ */
+#include <math.h>
+#include <stdlib.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+
+typedef struct spotlight_type {
+	vec_t direction;	/* unit, from the location towards the point */
+	double theta;		/* half-angle, degrees */
+	double costheta;
+} spotlight_t;
+
+/* Is hit inside the cone?  unit(H - location) . direction > cos(theta), strictly. */
+static int
+spotlight_visible(light_t *lt, vec_t *hit, drgb_t *emiss)
+{
+	spotlight_t *sp = lt->priv;
+	vec_t d;
+
+	(void)emiss;
+	vec_diff(&lt->location, hit, &d);
+	vec_unit(&d, &d);
+	return vec_dot(&d, &sp->direction) > sp->costheta;
+}
+
+/* Print a spotlight in the log's layout. */
+static void
+spotlight_dump(FILE *out, light_t *lt)
+{
+	spotlight_t *sp = lt->priv;
+
+	light_dump_head(out, lt);
+	dump_vec(out, "direction", &sp->direction);
+	fprintf(out, "%-12s%6.1f   \n\n", "halfwidth", sp->theta);
+}
+
+/* Make a spotlight entity. */
+static int
+spotlight_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
+{
+	spotlight_t *sp;
+	light_t *lt;
+	vec_t d;
+
+	vec_diff(&a->v[A_LOCATION], &a->v[A_POINT], &d);
+	if (vec_len(&d) == 0)
+		return scan_error(s, a->line[A_POINT], "spotlight '%s' is aimed "
+		    "at its own location", name);
+	sp = malloc(sizeof(*sp));
+	if (sp == NULL)
+		return scan_error(s, a->endline, "out of memory");
+	vec_unit(&d, &sp->direction);
+	sp->theta = a->v[A_THETA].x;
+	sp->costheta = cos(sp->theta * PI / 180);
+	lt = light_add(m, name, a, sp, free, s);
+	if (lt == NULL)
+		return -1;
+	lt->visible = spotlight_visible;
+	lt->dumper = spotlight_dump;
+	return 0;
+}
+
+const entity_t spotlight_entity = {
+	"spotlight",
+	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY) | ATTR(A_THETA) | ATTR(A_POINT),
+	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY) | ATTR(A_THETA) | ATTR(A_POINT),
+	spotlight_make
+};

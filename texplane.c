@@ -1,0 +1,92 @@
+/*
+ * texplane.c - textured finite planes: an fplane whose ambient and diffuse
+ * reflectivities are multiplied by the texel under the hit point.
+ */
+#include <stdlib.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+
+typedef struct texplane_type {
+	frame_t frame;		/* first: fplane_hits works on it */
+	texture_t *tex;
+	int mode;		/* 0: fit to the rectangle; 1: tile */
+	camera_t *cam;		/* mode 1 tiles one texel per camera pixel */
+} texplane_t;
+
+/* The texel under the last hit point. */
+static void
+texplane_texel(object_t *obj, drgb_t *texel)
+{
+	texplane_t *tp = obj->priv;
+	vec_t d, r;
+
+	vec_diff(&tp->frame.plane.point, &obj->hitloc, &d);
+	frame_local(&tp->frame, &d, &r);
+	texture_texel(tp->tex, tp->mode, &tp->frame, tp->cam, &r, texel);
+}
+
+/* The ambient reflectivity times the texel. */
+static void
+texplane_getamb(object_t *obj, drgb_t *value)
+{
+	drgb_t texel;
+
+	texplane_texel(obj, &texel);
+	vec_mult(&obj->mat->ambient, &texel, value);
+}
+
+/* The diffuse reflectivity times the texel. */
+static void
+texplane_getdiff(object_t *obj, drgb_t *value)
+{
+	drgb_t texel;
+
+	texplane_texel(obj, &texel);
+	vec_mult(&obj->mat->diffuse, &texel, value);
+}
+
+/* Print a texplane in the log's layout. */
+static void
+texplane_dump(FILE *out, object_t *obj)
+{
+	texplane_t *tp = obj->priv;
+
+	plane_dump_geometry(out, obj);
+	frame_dump(out, &tp->frame, 1);
+	fprintf(out, "%-12s %-16s\n", "texname", tp->tex->name);
+	fprintf(out, "%-12s%6d\n\n", "mode", tp->mode);
+}
+
+/* Make a texplane entity. */
+static int
+texplane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
+{
+	texplane_t *tp = (texplane_t *)fplane_frame(a, sizeof(texplane_t), s);
+	object_t *obj;
+
+	if (tp == NULL)
+		return -1;
+	tp->tex = a->texture;
+	tp->mode = (int)a->v[A_MODE].x;
+	tp->cam = m->cam;
+	obj = object_add(m, name, "texplane", a, tp, free, s);
+	if (obj == NULL)
+		return -1;
+	obj->hits = fplane_hits;
+	obj->dumper = texplane_dump;
+	obj->getamb = texplane_getamb;
+	obj->getdiff = texplane_getdiff;
+	return 0;
+}
+
+const entity_t texplane_entity = {
+	"texplane",
+	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) | ATTR(A_XDIR) |
+	    ATTR(A_DIMENSIONS) | ATTR(A_TEXNAME) | ATTR(A_MODE),
+	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) | ATTR(A_XDIR) |
+	    ATTR(A_DIMENSIONS) | ATTR(A_TEXNAME),
+	texplane_make
+};

@@ -1,0 +1,125 @@
+/*
+ * texture.c - textures: PPM images named in the scene and looked up by
+ * texplanes and projectors.  A texel's colour is byte / 256 (RULES.md),
+ * and texel (i, j) counts j from the bottom row.
+ */
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+
+/* Make a texture entity: load its PPM file, relative to the scene's folder. */
+static int
+texture_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
+{
+	char path[2 * PATH_LEN + 2], msg[ERR_LEN];
+	texture_t *tex;
+	FILE *in;
+	int rc, maxval;
+	size_t i, n;
+	unsigned char *b;
+
+	if (m->cam == NULL)
+		return scan_error(s, a->startline, "texture '%s' comes before "
+		    "the camera (a texture needs the camera's pixel size)",
+		    name);
+	if (texture_find(m, name))
+		return scan_error(s, a->startline, "texture '%s' is defined "
+		    "twice", name);
+	if (a->filename[0] == '/' || s->dir == NULL)
+		snprintf(path, sizeof(path), "%s", a->filename);
+	else
+		snprintf(path, sizeof(path), "%s/%s", s->dir, a->filename);
+	tex = calloc(1, sizeof(*tex));
+	if (tex == NULL)
+		return scan_error(s, a->endline, "out of memory");
+	snprintf(tex->name, sizeof(tex->name), "%s", name);
+	snprintf(tex->filename, sizeof(tex->filename), "%s", a->filename);
+	in = fopen(path, "rb");
+	if (in == NULL) {
+		free(tex);
+		return scan_error(s, a->line[A_FILENAME], "cannot open texture "
+		    "'%s': %s", path, strerror(errno));
+	}
+	rc = ppm_read(in, &tex->size[0], &tex->size[1], &maxval,
+	    &tex->texels, msg, sizeof(msg));
+	fclose(in);
+	if (rc < 0) {
+		free(tex);
+		return scan_error(s, a->line[A_FILENAME], "texture '%s': %s",
+		    path, msg);
+	}
+	/* Texels are bytes / 256: rescale an image of another maxval to 255. */
+	n = (size_t)tex->size[0] * (size_t)tex->size[1] * 3;
+	b = (unsigned char *)tex->texels;
+	for (i = 0; maxval != 255 && i < n; i++)
+		b[i] = (unsigned char)((b[i] * 255 + maxval / 2) / maxval);
+	if (list_add(m->textures, tex) < 0) {
+		texture_free(tex);
+		return scan_error(s, a->endline, "out of memory");
+	}
+	return 0;
+}
+
+const entity_t texture_entity = {
+	"texture",
+	ATTR(A_FILENAME),
+	ATTR(A_FILENAME),
+	texture_make
+};
+
+/* The texture called name, or NULL. */
+texture_t *
+texture_find(model_t *m, const char *name)
+{
+	link_t *l;
+
+	for (l = m->textures->head; l; l = l->next) {
+		texture_t *tex = l->item;
+
+		if (strcmp(tex->name, name) == 0)
+			return tex;
+	}
+	return NULL;
+}
+
+/*
+ * The texel at r, a point in the frame f's coordinates.  Mode 0 fits the
+ * texture to the rectangle; mode 1 tiles it with one texel per camera pixel.
+ */
+void
+texture_texel(texture_t *tex, int mode, const frame_t *f, const camera_t *cam,
+    const vec_t *r, drgb_t *texel)
+{
+	int xdim = tex->size[0], ydim = tex->size[1], i, j;
+	irgb_t *p;
+
+	if (mode == 0) {
+		i = trunc_int(r->x / f->dims[0] * xdim);
+		j = trunc_int(r->y / f->dims[1] * ydim);
+		i = i < 0 ? 0 : i >= xdim ? xdim - 1 : i;
+		j = j < 0 ? 0 : j >= ydim ? ydim - 1 : j;
+	} else {
+		i = pos_mod(trunc_int(r->x / (cam->world_dim[0] /
+		    cam->pixel_dim[0])), xdim);
+		j = pos_mod(trunc_int(r->y / (cam->world_dim[1] /
+		    cam->pixel_dim[1])), ydim);
+	}
+	p = tex->texels + (size_t)(ydim - 1 - j) * (size_t)xdim + (size_t)i;
+	texel->x = p->r / 256.0;
+	texel->y = p->g / 256.0;
+	texel->z = p->b / 256.0;
+}
+
+/* Free a texture (a list_free callback). */
+void
+texture_free(void *item)
+{
+	texture_t *tex = item;
+
+	free(tex->texels);
+	free(tex);
+}

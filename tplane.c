@@ -1,0 +1,119 @@
+/*
+ * tplane.c - tiled planes, a checkerboard of two materials.
+ *
+ * The C labs' form tiles world x and z: with dimension dx dz the tile of a
+ * hit H is ix = (int)((H.x + 10000) / dx), iz = (int)((H.z + 10000) / dz),
+ * and an even ix + iz shows material, an odd one altmaterial.  The later
+ * form has xdir and dimensions w h and tiles the plane in its own axes:
+ * with r = rot H (the point is not subtracted), relx = (int)(10000 + r.x / w)
+ * and rely = (int)(10000 + r.y / h), an odd relx + rely shows material.
+ */
+#include <stdlib.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+
+typedef struct tplane_type {
+	frame_t frame;		/* the plane, and the axes of the xdir form */
+	material_t *alt;
+	int xdir_form;		/* 1: xdir and dimensions; 0: dimension */
+	double dim[2];		/* dx, dz of the C form */
+} tplane_t;
+
+/* The material of the tile the last hit point lies in. */
+static material_t *
+tplane_select(object_t *obj)
+{
+	tplane_t *tp = obj->priv;
+	vec_t *h = &obj->hitloc, r;
+	int i, j;
+
+	if (!tp->xdir_form) {
+		i = trunc_int((h->x + TILE_OFFSET) / tp->dim[0]);
+		j = trunc_int((h->z + TILE_OFFSET) / tp->dim[1]);
+		return (i + j) % 2 == 0 ? obj->mat : tp->alt;
+	}
+	frame_local(&tp->frame, h, &r);
+	i = trunc_int(TILE_OFFSET + r.x / tp->frame.dims[0]);
+	j = trunc_int(TILE_OFFSET + r.y / tp->frame.dims[1]);
+	return (i + j) % 2 != 0 ? obj->mat : tp->alt;
+}
+
+/* The ambient reflectivity of the tile hit. */
+static void
+tplane_getamb(object_t *obj, drgb_t *value)
+{
+	*value = tplane_select(obj)->ambient;
+}
+
+/* The diffuse reflectivity of the tile hit. */
+static void
+tplane_getdiff(object_t *obj, drgb_t *value)
+{
+	*value = tplane_select(obj)->diffuse;
+}
+
+/* Print the tiled plane in the log's layout. */
+static void
+tplane_dump(FILE *out, object_t *obj)
+{
+	tplane_t *tp = obj->priv;
+
+	plane_dump_geometry(out, obj);
+	if (tp->xdir_form) {
+		frame_dump(out, &tp->frame, 0);
+	} else {
+		dump_pair(out, "dimension", tp->dim[0], tp->dim[1]);
+		dump_head(out, "altmaterial", tp->alt->name);
+	}
+	fprintf(out, "\n");
+}
+
+/* Make a tiled plane in either form. */
+static int
+tplane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
+{
+	tplane_t *tp;
+	object_t *obj;
+	int xform = (a->seen & ATTR(A_XDIR)) != 0;
+
+	if (xform && !(a->seen & ATTR(A_DIMENSIONS)))
+		return scan_error(s, a->endline, "tiled_plane '%s' has 'xdir' "
+		    "but no 'dimensions'", name);
+	if (!xform && !(a->seen & ATTR(A_DIMENSION)))
+		return scan_error(s, a->endline, "tiled_plane '%s' has no "
+		    "'dimension' (or 'xdir' and 'dimensions')", name);
+	if (a->seen & ATTR(A_DIMENSION) && a->seen & ATTR(A_DIMENSIONS))
+		return scan_error(s, a->line[A_DIMENSIONS], "tiled_plane '%s' "
+		    "has both 'dimension' and 'dimensions'", name);
+	tp = calloc(1, sizeof(*tp));
+	if (tp) {
+		tp->alt = a->altmaterial;
+		tp->xdir_form = xform;
+		tp->dim[0] = a->v[A_DIMENSION].x;
+		tp->dim[1] = a->v[A_DIMENSION].y;
+		plane_init(&tp->frame.plane, a);
+		if (xform && frame_init(&tp->frame, a, s) < 0) {
+			free(tp);
+			return -1;
+		}
+	}
+	obj = object_add(m, name, "tplane", a, tp, free, s);
+	if (obj == NULL)
+		return -1;
+	obj->hits = plane_hits;
+	obj->dumper = tplane_dump;
+	obj->getamb = tplane_getamb;
+	obj->getdiff = tplane_getdiff;
+	return 0;
+}
+
+const entity_t tplane_entity = {
+	"tiled_plane",
+	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) | ATTR(A_DIMENSION) |
+	    ATTR(A_ALTMATERIAL) | ATTR(A_XDIR) | ATTR(A_DIMENSIONS),
+	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) | ATTR(A_ALTMATERIAL),
+	tplane_make
+};

@@ -1,0 +1,94 @@
+/*
+ * triangle.c - triangles: the plane through vertex1 with the normal
+ * unit((v2 - v1) x (v3 - v1)), and an inside test per edge.
+ */
+#include <stdlib.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+
+typedef struct triangle_type {
+	plane_t plane;		/* first: plane_hits works on it */
+	vec_t v[3];
+} triangle_t;
+
+/*
+ * The distance to the triangle, or -1.  The plane's hit point H is stored
+ * first; H is inside when ((b - a) x (H - a)) . N >= 0 for every edge
+ * (a, b) in (v1 v2), (v2 v3), (v3 v1).
+ */
+double
+triangle_hits(vec_t *base, vec_t *dir, object_t *obj)
+{
+	triangle_t *tr = obj->priv;
+	double t = plane_hits(base, dir, obj);
+	vec_t edge, toh, c;
+	int i;
+
+	if (t < 0)
+		return -1;
+	for (i = 0; i < 3; i++) {
+		vec_t *a = &tr->v[i], *b = &tr->v[(i + 1) % 3];
+
+		vec_diff(a, b, &edge);
+		vec_diff(a, &obj->hitloc, &toh);
+		vec_cross(&edge, &toh, &c);
+		if (vec_dot(&c, &tr->plane.normal) < 0)
+			return -1;
+	}
+	return t;
+}
+
+/* Print a triangle. */
+static void
+triangle_dump(FILE *out, object_t *obj)
+{
+	triangle_t *tr = obj->priv;
+
+	object_dump_head(out, obj);
+	dump_vec(out, "vertex1", &tr->v[0]);
+	dump_vec(out, "vertex2", &tr->v[1]);
+	dump_vec(out, "vertex3", &tr->v[2]);
+	dump_vec(out, "normal", &tr->plane.normal);
+	fprintf(out, "\n");
+}
+
+/* Make a triangle entity; 'normal' and 'point' are accepted and ignored. */
+static int
+triangle_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
+{
+	triangle_t *tr;
+	object_t *obj;
+	vec_t e1, e2, n;
+
+	vec_diff(&a->v[A_VERTEX1], &a->v[A_VERTEX2], &e1);
+	vec_diff(&a->v[A_VERTEX1], &a->v[A_VERTEX3], &e2);
+	vec_cross(&e1, &e2, &n);
+	if (vec_len(&n) == 0)
+		return scan_error(s, a->endline, "triangle '%s' has no area: "
+		    "its vertices lie on one line", name);
+	tr = malloc(sizeof(*tr));
+	if (tr) {
+		tr->v[0] = a->v[A_VERTEX1];
+		tr->v[1] = a->v[A_VERTEX2];
+		tr->v[2] = a->v[A_VERTEX3];
+		vec_unit(&n, &tr->plane.normal);
+		tr->plane.point = tr->v[0];
+	}
+	obj = object_add(m, name, "triangle", a, tr, free, s);
+	if (obj == NULL)
+		return -1;
+	obj->hits = triangle_hits;
+	obj->dumper = triangle_dump;
+	return 0;
+}
+
+const entity_t triangle_entity = {
+	"triangle",
+	ATTR(A_MATERIAL) | ATTR(A_VERTEX1) | ATTR(A_VERTEX2) | ATTR(A_VERTEX3) |
+	    ATTR(A_NORMAL) | ATTR(A_POINT),
+	ATTR(A_MATERIAL) | ATTR(A_VERTEX1) | ATTR(A_VERTEX2) | ATTR(A_VERTEX3),
+	triangle_make
+};

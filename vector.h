@@ -1,0 +1,118 @@
+/*
+ * vector.h - the vector functions, static inline.
+ *
+ * The course's argument order: inputs first, the output last.
+ * vec_diff(a, b, c) is c = b - a; vec_scale(s, v, w) takes the scalar first.
+ * Every output may alias an input.  The arithmetic is written out in the
+ * order the reference images depend on (RULES.md): do not "simplify" it.
+ */
+#ifndef VECTOR_H
+#define VECTOR_H
+
+#include <math.h>
+#include "ray.h"
+
+/* The dot product, summed left to right. */
+static inline double
+vec_dot(const vec_t *a, const vec_t *b)
+{
+	return a->x * b->x + a->y * b->y + a->z * b->z;
+}
+
+/* The length of v. */
+static inline double
+vec_len(const vec_t *v)
+{
+	return sqrt(vec_dot(v, v));
+}
+
+/* w = s v */
+static inline void
+vec_scale(double s, const vec_t *v, vec_t *w)
+{
+	w->x = s * v->x;
+	w->y = s * v->y;
+	w->z = s * v->z;
+}
+
+/* c = b - a */
+static inline void
+vec_diff(const vec_t *a, const vec_t *b, vec_t *c)
+{
+	c->x = b->x - a->x;
+	c->y = b->y - a->y;
+	c->z = b->z - a->z;
+}
+
+/* c = a + b */
+static inline void
+vec_sum(const vec_t *a, const vec_t *b, vec_t *c)
+{
+	c->x = a->x + b->x;
+	c->y = a->y + b->y;
+	c->z = a->z + b->z;
+}
+
+/* c = a * b componentwise (a colour times a reflectivity). */
+static inline void
+vec_mult(const vec_t *a, const vec_t *b, vec_t *c)
+{
+	c->x = a->x * b->x;
+	c->y = a->y * b->y;
+	c->z = a->z * b->z;
+}
+
+/* u = v / |v|, by multiplying with 1 / |v|; a zero vector stays zero. */
+static inline void
+vec_unit(const vec_t *v, vec_t *u)
+{
+	double len = vec_len(v);
+
+	if (len == 0) {
+		*u = *v;
+		return;
+	}
+	vec_scale(1 / len, v, u);
+}
+
+/* to = from */
+static inline void
+vec_copy(const vec_t *from, vec_t *to)
+{
+	*to = *from;
+}
+
+/* c = a x b */
+static inline void
+vec_cross(const vec_t *a, const vec_t *b, vec_t *c)
+{
+	vec_t r;
+
+	r.x = a->y * b->z - a->z * b->y;
+	r.y = a->z * b->x - a->x * b->z;
+	r.z = a->x * b->y - a->y * b->x;
+	*c = r;
+}
+
+/* v = the direction w reflected about the unit normal n: u = -w; v = (u.n)(2n) - u. */
+static inline void
+vec_reflect(const vec_t *n, const vec_t *w, vec_t *v)
+{
+	vec_t u, n2;
+
+	vec_scale(-1, w, &u);
+	vec_scale(2, n, &n2);
+	vec_scale(vec_dot(&u, n), &n2, &n2);
+	vec_diff(&u, &n2, v);
+}
+
+/* Set v to (x, y, z). */
+static inline void
+vec_set(vec_t *v, double x, double y, double z)
+{
+	v->x = x;
+	v->y = y;
+	v->z = z;
+}
+
+#endif /* VECTOR_H */
