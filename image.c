@@ -66,11 +66,19 @@ static int
 write_stream(camera_t *cam, FILE *out, const char *name, char *err)
 {
 	if (camera_write_image(cam, out) < 0) {
-		snprintf(err, ERR_LEN, "cannot write the image to %s: %s",
+		snprintf(err, ERR_LEN, "cannot write the image to %.300s: %s",
 		    name, strerror(errno));
 		return -1;
 	}
 	return 0;
+}
+
+/* path between single quotes, in name (PATH_LEN + 3 bytes). */
+static const char *
+quoted(const char *path, char *name)
+{
+	snprintf(name, PATH_LEN + 3, "'%s'", path);
+	return name;
 }
 
 /* Write the picture to a device, a pipe or anything else that is not a regular file. */
@@ -78,6 +86,7 @@ static int
 write_direct(camera_t *cam, const char *path, char *err)
 {
 	FILE *out = fopen(path, "wb");
+	char name[PATH_LEN + 3];
 	int rc;
 
 	if (out == NULL) {
@@ -85,7 +94,7 @@ write_direct(camera_t *cam, const char *path, char *err)
 		    strerror(errno));
 		return -1;
 	}
-	rc = write_stream(cam, out, path, err);
+	rc = write_stream(cam, out, quoted(path, name), err);
 	if (fclose(out) != 0 && rc == 0) {
 		snprintf(err, ERR_LEN, "cannot write the image to '%s': %s",
 		    path, strerror(errno));
@@ -102,7 +111,7 @@ write_direct(camera_t *cam, const char *path, char *err)
 int
 image_write(camera_t *cam, const char *path, char *err)
 {
-	char tmp[PATH_LEN + 32];
+	char tmp[PATH_LEN + 32], name[PATH_LEN + 3];
 	const char *slash;
 	struct stat st;
 	mode_t mask;
@@ -111,15 +120,15 @@ image_write(camera_t *cam, const char *path, char *err)
 
 	if (path == NULL)
 		return write_stream(cam, stdout, "standard output", err);
-	exists = stat(path, &st) == 0;
-	if (exists && !S_ISREG(st.st_mode))
-		return write_direct(cam, path, err);
-	slash = strrchr(path, '/');
 	if (strlen(path) > PATH_LEN) {
 		snprintf(err, ERR_LEN, "the output name is longer than %d "
 		    "characters", PATH_LEN);
 		return -1;
 	}
+	exists = stat(path, &st) == 0;
+	if (exists && !S_ISREG(st.st_mode))
+		return write_direct(cam, path, err);
+	slash = strrchr(path, '/');
 	if (slash)
 		snprintf(tmp, sizeof(tmp), "%.*s/.ray-XXXXXX",
 		    (int)(slash - path), path);
@@ -141,7 +150,7 @@ image_write(camera_t *cam, const char *path, char *err)
 		close(fd);
 		goto fail;
 	}
-	if (write_stream(cam, out, path, err) < 0) {
+	if (write_stream(cam, out, quoted(path, name), err) < 0) {
 		fclose(out);
 		goto fail;
 	}

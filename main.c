@@ -2,7 +2,8 @@
  * main.c - the ray command: read a scene, print its model, render it,
  * write the picture.  Only wiring: the work is in the modules.
  *
- *   ray [-s] [-q floor255|round255|trunc256] [-a N] [scene.txt [image.ppm]]
+ *   ray [-s] [-q floor255|round255|trunc256] [-a N] [-I dir]
+ *       [scene.txt [image.ppm]]
  *
  * Without file names it reads the scene from standard input and writes the
  * image to standard output, as the 2009 labs did.
@@ -15,17 +16,20 @@
 #include "rayhdrs.h"
 
 static const char usage[] =
-    "usage: ray [-s] [-q floor255|round255|trunc256] [-a N] "
+    "usage: ray [-s] [-q floor255|round255|trunc256] [-a N] [-I dir] "
     "[scene.txt [image.ppm]]\n"
     "  Renders scene.txt (or standard input) into image.ppm (or standard\n"
     "  output) and prints the scene's model on standard error.\n"
     "  -s      silent: do not print the model\n"
     "  -q RULE quantisation: floor255 (default), round255 or trunc256\n"
     "  -a N    anti-aliasing: N jittered samples per pixel (1 to 1024)\n"
+    "  -I DIR  look for texture files not found by their path in DIR\n"
     "  -h      print this help\n";
 
 /* The command line, as main understands it. */
 struct args {
+	const char *dirs[MAX_INCLUDES + 2];	/* the scene's folder, then -I */
+	int ndirs;
 	int silent;
 	render_opts_t opts;
 	const char *scene;
@@ -71,11 +75,20 @@ parse_args(int argc, char **argv, struct args *a)
 			return 2;
 		if (strcmp(arg, "-s") == 0) {
 			a->silent = 1;
+		} else if (strcmp(arg, "-I") == 0) {
+			if (i + 1 >= argc || a->ndirs >= MAX_INCLUDES) {
+				snprintf(msg, sizeof(msg), "-I needs a folder "
+				    "(at most %d of them)", MAX_INCLUDES);
+				return fail(msg);
+			}
+			a->dirs[1 + a->ndirs++] = argv[++i];
 		} else if (strcmp(arg, "-q") == 0 || strcmp(arg, "-a") == 0) {
 			if (i + 1 >= argc) {
 				snprintf(msg, sizeof(msg), "option %s needs a "
-				    "value\n%s", arg, usage);
-				return fail(msg);
+				    "value", arg);
+				fail(msg);
+				fputs(usage, stderr);
+				return 1;
 			}
 			if (arg[1] == 'q' && parse_quant(argv[++i],
 			    &a->opts.quant) < 0) {
@@ -97,9 +110,10 @@ parse_args(int argc, char **argv, struct args *a)
 				a->opts.samples = (int)n;
 			}
 		} else if (arg[0] == '-' && arg[1] != '\0') {
-			snprintf(msg, sizeof(msg), "unknown option '%.40s'\n%s",
-			    arg, usage);
-			return fail(msg);
+			snprintf(msg, sizeof(msg), "unknown option '%.40s'", arg);
+			fail(msg);
+			fputs(usage, stderr);
+			return 1;
 		} else if (files == 0) {
 			a->scene = arg;
 			files++;
@@ -107,9 +121,9 @@ parse_args(int argc, char **argv, struct args *a)
 			a->image = arg;
 			files++;
 		} else {
-			snprintf(msg, sizeof(msg), "too many file names\n%s",
-			    usage);
-			return fail(msg);
+			fail("too many file names");
+			fputs(usage, stderr);
+			return 1;
 		}
 	}
 	if (a->scene && strcmp(a->scene, "-") == 0)
@@ -127,9 +141,10 @@ folder_of(const char *path, char *dir)
 
 	if (slash == NULL)
 		strcpy(dir, ".");
+	else if (slash == path)
+		strcpy(dir, "/");
 	else
-		snprintf(dir, PATH_LEN + 1, "%.*s", (int)(slash - path + 1) > 1 ?
-		    (int)(slash - path) : 1, path);
+		snprintf(dir, PATH_LEN + 1, "%.*s", (int)(slash - path), path);
 }
 
 int
@@ -153,7 +168,8 @@ main(int argc, char **argv)
 		goto done;
 	}
 	folder_of(a.scene, dir);
-	m = model_load(a.scene ? a.scene : "stdin", dir, text, len, err);
+	a.dirs[0] = dir;
+	m = model_load(a.scene ? a.scene : "stdin", a.dirs, text, len, err);
 	if (m == NULL) {
 		fail(err);
 		goto done;

@@ -392,20 +392,22 @@ model_new(void)
 }
 
 /*
- * Load the scene text (len bytes) that messages call fname; dir is the
- * folder relative texture paths start from.  Returns NULL with the message
+ * Load the scene text (len bytes) that messages call fname.  dirs, a NULL
+ * terminated list, names the scene's folder, which relative texture paths
+ * start from, and then the folders of -I, where a texture not found there
+ * is looked for by its file name.  Returns NULL with the message
  * in err (ERR_LEN bytes) on any error.
  */
 model_t *
-model_load(const char *fname, const char *dir, const char *text, size_t len,
-    char *err)
+model_load(const char *fname, const char *const *dirs, const char *text,
+    size_t len, char *err)
 {
 	scan_t s;
 	model_t *m;
 	int last = 1;
 
 	scan_init(&s, fname, text, len);
-	s.dir = dir;
+	s.dirs = dirs;
 	m = model_new();
 	if (m == NULL) {
 		snprintf(err, ERR_LEN, "%s: out of memory", fname);

@@ -54,6 +54,8 @@
 #define MAX_SCENE_BYTES (64L * 1024 * 1024)
 /* Most samples per pixel that -a accepts. */
 #define MAX_SAMPLES     1024
+/* Most -I folders. */
+#define MAX_INCLUDES    16
 /* Longest error message. */
 #define ERR_LEN         512
 
@@ -216,7 +218,7 @@ typedef struct attrs_type {
 /* The scanner: a scene text being read token by token. */
 typedef struct scan_type {
 	const char *fname;	/* the name messages give */
-	const char *dir;	/* the scene's folder, for texture files */
+	const char *const *dirs; /* where texture files are looked for */
 	const char *text;
 	size_t len;
 	size_t pos;

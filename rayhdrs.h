@@ -20,8 +20,8 @@ int scan_error(scan_t *s, int line, const char *fmt, ...)
     ;
 
 /* model.c */
-model_t *model_load(const char *fname, const char *dir, const char *text,
-    size_t len, char *err);
+model_t *model_load(const char *fname, const char *const *dirs,
+    const char *text, size_t len, char *err);
 int model_read_file(const char *path, char **text, size_t *len, char *err);
 void model_dump(FILE *out, model_t *m);
 void model_free(model_t *m);

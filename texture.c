@@ -11,7 +11,48 @@
 #include "rayhdrs.h"
 #include "rayfuncs.h"
 
-/* Make a texture entity: load its PPM file, relative to the scene's folder. */
+/* The last part of a path: its file name. */
+static const char *
+file_name(const char *path)
+{
+	const char *slash = strrchr(path, '/');
+
+	return slash ? slash + 1 : path;
+}
+
+/*
+ * Open the texture file name: relative to the scene's folder (dirs[0]),
+ * else by its file name in the folders of -I (dirs[1], ...).  *path gets
+ * the first place tried, for the message when none works.
+ */
+static FILE *
+open_texture(const char *name, const char *const *dirs, char *path,
+    size_t size)
+{
+	char other[2 * PATH_LEN + 2];
+	FILE *in;
+	int i, err;
+
+	if (name[0] == '/' || dirs == NULL || dirs[0] == NULL ||
+	    strcmp(dirs[0], ".") == 0)
+		snprintf(path, size, "%s", name);
+	else
+		snprintf(path, size, "%s/%s", dirs[0], name);
+	in = fopen(path, "rb");
+	if (in || dirs == NULL || dirs[0] == NULL)
+		return in;
+	err = errno;
+	for (i = 1; dirs[i]; i++) {
+		snprintf(other, sizeof(other), "%s/%s", dirs[i], file_name(name));
+		in = fopen(other, "rb");
+		if (in)
+			return in;
+	}
+	errno = err;
+	return NULL;
+}
+
+/* Make a texture entity: load its PPM file. */
 static int
 texture_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 {
@@ -29,21 +70,17 @@ texture_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 	if (texture_find(m, name))
 		return scan_error(s, a->startline, "texture '%s' is defined "
 		    "twice", name);
-	if (a->filename[0] == '/' || s->dir == NULL)
-		snprintf(path, sizeof(path), "%s", a->filename);
-	else
-		snprintf(path, sizeof(path), "%s/%s", s->dir, a->filename);
-	tex = calloc(1, sizeof(*tex));
-	if (tex == NULL)
-		return scan_error(s, a->endline, "out of memory");
-	snprintf(tex->name, sizeof(tex->name), "%s", name);
-	snprintf(tex->filename, sizeof(tex->filename), "%s", a->filename);
-	in = fopen(path, "rb");
-	if (in == NULL) {
-		free(tex);
+	in = open_texture(a->filename, s->dirs, path, sizeof(path));
+	if (in == NULL)
 		return scan_error(s, a->line[A_FILENAME], "cannot open texture "
 		    "'%s': %s", path, strerror(errno));
+	tex = calloc(1, sizeof(*tex));
+	if (tex == NULL) {
+		fclose(in);
+		return scan_error(s, a->endline, "out of memory");
 	}
+	snprintf(tex->name, sizeof(tex->name), "%s", name);
+	snprintf(tex->filename, sizeof(tex->filename), "%s", a->filename);
 	rc = ppm_read(in, &tex->size[0], &tex->size[1], &maxval,
 	    &tex->texels, msg, sizeof(msg));
 	fclose(in);

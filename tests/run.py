@@ -1,0 +1,273 @@
+#!/usr/bin/env python3
+"""tests/run.py - the test runner of ray: make test runs it.
+
+Sections (all by default; name some to run only those):
+  unit     the C unit tests (tests/unit): vectors, camera, hits, quantisation
+  golden   every scenes/NAME.txt rendered and compared with tests/golden/NAME.ppm
+  errors   every malformed scene in tests/bad: exact message, exit 1, no image
+  cli      the command line: usage, stdin/stdout, missing files, write errors
+  logs     the model dump against the instructor's logs (../shared/course-refs)
+  tarball  make tar, unpack in an empty folder, build, render, compare
+
+Set RAY_WRAP to run every ray command under a wrapper, for example
+RAY_WRAP="valgrind -q --error-exitcode=99 --leak-check=full".
+Ends with the line "N passed, M failed"; exits 1 when anything failed.
+"""
+import os
+import re
+import shlex
+import shutil
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+RAY = os.path.join(ROOT, 'ray')
+PPMDIFF = os.path.join(ROOT, 'ppmdiff')
+REFS = os.path.join(ROOT, '..', 'shared', 'course-refs')
+WRAP = shlex.split(os.environ.get('RAY_WRAP', ''))
+
+passed = failed = skipped = 0
+
+
+def result(ok, what, detail=''):
+    """Count one check; print it when it fails."""
+    global passed, failed
+    if ok:
+        passed += 1
+    else:
+        failed += 1
+        print('FAIL %s%s' % (what, ('\n     ' + detail.strip().replace('\n', '\n     ')) if detail else ''))
+
+
+def skip(what):
+    global skipped
+    skipped += 1
+    print('skipped: %s' % what)
+
+
+def ray(args, cwd=ROOT, stdin=None, stdout=None):
+    """Run ray with args; return (status, stdout bytes, stderr text)."""
+    p = subprocess.run(WRAP + [RAY] + args, cwd=cwd, input=stdin,
+                       stdout=stdout or subprocess.PIPE, stderr=subprocess.PIPE)
+    return p.returncode, p.stdout, p.stderr.decode('utf-8', 'replace')
+
+
+def ppmdiff(a, b):
+    p = subprocess.run([PPMDIFF, a, b], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    return p.returncode, p.stdout.decode()
+
+
+def scene_args(path):
+    """The extra ray options a scene asks for in a '# ray-args:' line."""
+    with open(path, errors='replace') as f:
+        for line in f:
+            m = re.match(r'#\s*ray-args:\s*(.*)', line)
+            if m:
+                return m.group(1).split()
+    return []
+
+
+def normalise_log(text):
+    """A log without blank lines and trailing blanks, as the course compares them."""
+    return [l.rstrip() for l in text.splitlines() if l.strip()]
+
+
+def test_unit():
+    p = subprocess.run([os.path.join(ROOT, 'tests', 'unit')], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT)
+    out = p.stdout.decode()
+    m = re.search(r'unit: (\d+) passed, (\d+) failed', out)
+    if not m:
+        result(False, 'unit tests ran', out)
+        return
+    global passed
+    n_pass, n_fail = int(m.group(1)), int(m.group(2))
+    passed += n_pass
+    for line in out.splitlines():
+        if line.startswith('FAIL'):
+            result(False, line[5:])
+    result(p.returncode == (1 if n_fail else 0), 'unit exit status')
+
+
+def test_golden():
+    golden = os.path.join(ROOT, 'tests', 'golden')
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in sorted(os.listdir(os.path.join(ROOT, 'scenes'))):
+            if not name.endswith('.txt'):
+                continue
+            base = name[:-4]
+            ref = os.path.join(golden, base + '.ppm')
+            scene = os.path.join('scenes', name)
+            if not os.path.exists(ref):
+                result(False, 'golden image for %s' % scene, 'missing ' + ref)
+                continue
+            out = os.path.join(tmp, base + '.ppm')
+            rc, _, err = ray(['-s'] + scene_args(scene) + [scene, out])
+            if rc != 0:
+                result(False, 'render %s' % scene, err)
+                continue
+            rc, diff = ppmdiff(out, ref)
+            result(rc == 0, 'golden %s' % scene, diff)
+
+
+def expected_message(path):
+    with open(path, 'rb') as f:
+        first = f.readline().decode('utf-8', 'replace')
+    m = re.match(r'# expect: (.*)', first)
+    return m.group(1).rstrip('\n') if m else None
+
+
+def check_bad_scene(case_dir, name, want, args=()):
+    """One malformed scene: exit 1, the message, nothing on stdout, no image."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, 'out.ppm')
+        rc, so, err = ray(list(args) + [name, out], cwd=case_dir)
+        ok = (rc == 1 and err == want + '\n' and so == b'' and not os.path.exists(out)
+              and os.listdir(tmp) == [])
+        result(ok, 'error case %s' % name,
+               'status %d, stderr %r, want %r, stdout %d bytes, files %s'
+               % (rc, err, want + '\n', len(so), os.listdir(tmp)) if not ok else '')
+        # An existing image must be left exactly as it was.
+        with open(out, 'wb') as f:
+            f.write(b'P6 1 1 255\n\x01\x02\x03')
+        rc, _, err = ray(list(args) + [name, out], cwd=case_dir)
+        with open(out, 'rb') as f:
+            same = f.read() == b'P6 1 1 255\n\x01\x02\x03'
+        ok = rc == 1 and same and sorted(os.listdir(tmp)) == ['out.ppm']
+        result(ok, 'error case %s keeps an existing image' % name,
+               'status %d, unchanged %s, files %s' % (rc, same, os.listdir(tmp)))
+
+
+def test_errors():
+    case_dir = os.path.join(ROOT, 'tests', 'bad')
+    for name in sorted(os.listdir(case_dir)):
+        if not name.endswith('.txt'):
+            continue
+        want = expected_message(os.path.join(case_dir, name))
+        if want is None:
+            result(False, 'error case %s has an "# expect:" line' % name)
+            continue
+        check_bad_scene(case_dir, name, want)
+
+
+def test_cli():
+    lab4 = os.path.join('scenes', 'lab4.txt')
+    with tempfile.TemporaryDirectory() as tmp:
+        rc, so, err = ray(['-h'])
+        result(rc == 0 and so.startswith(b'usage: ray') and err == '', 'ray -h prints usage')
+        rc, so, err = ray(['-x'])
+        result(rc == 1 and "unknown option '-x'" in err and so == b'', 'unknown option')
+        for bad in (['-q', 'round'], ['-a', '0'], ['-a', 'x'], ['-a', '2000'], ['-q']):
+            rc, so, err = ray(bad + [lab4, os.path.join(tmp, 'x.ppm')])
+            result(rc == 1 and err.startswith('ray: ') and not os.path.exists(os.path.join(tmp, 'x.ppm')),
+                   'bad option %s' % ' '.join(bad), err)
+        # The 2009 form, stdin to stdout, gives the same picture and the log.
+        f1 = os.path.join(tmp, 'f1.ppm')
+        rc, _, log1 = ray([lab4, f1])
+        with open(os.path.join(ROOT, lab4), 'rb') as f:
+            rc2, so, log2 = ray([], stdin=f.read())
+        f2 = os.path.join(tmp, 'f2.ppm')
+        with open(f2, 'wb') as f:
+            f.write(so)
+        result(rc == 0 and rc2 == 0 and ppmdiff(f1, f2)[0] == 0 and log1 == log2 and
+               log1.startswith('camera       cam\n'), 'stdin/stdout form equals the file form')
+        with open(f1, 'rb') as f:
+            head = f.read(16)
+        result(head.startswith(b'P6 320 240 255\n'), 'PPM header is "P6 W H 255\\n"', repr(head))
+        rc, _, err = ray(['-s', lab4, f1])
+        result(rc == 0 and err == '', '-s prints nothing', err)
+        rc, _, err = ray(['-s', 'no-such-scene.txt', f1])
+        result(rc == 1 and err == "ray: cannot open 'no-such-scene.txt': No such file or directory\n",
+               'missing scene file', err)
+        out = os.path.join(tmp, 'nodir', 'x.ppm')
+        rc, _, err = ray(['-s', lab4, out])
+        result(rc == 1 and err.startswith("ray: cannot write '%s': No such file" % out),
+               'missing output folder', err)
+        if os.path.exists('/dev/full'):
+            with open('/dev/full', 'wb') as full:
+                rc, _, err = ray(['-s', lab4], stdout=full)
+            result(rc == 1 and 'No space left on device' in err, 'stdout on /dev/full', err)
+            rc, _, err = ray(['-s', lab4, '/dev/full'])
+            result(rc == 1 and "cannot write the image to '/dev/full'" in err and
+                   os.path.exists('/dev/full'), 'output file /dev/full', err)
+        rc, _, err = ray(['-s', lab4, '/dev/null'])
+        result(rc == 0 and os.path.exists('/dev/null') and not os.path.isfile('/dev/null'),
+               'a device is written, never renamed over', err)
+        result(os.listdir(tmp) == ['f1.ppm', 'f2.ppm'] or sorted(os.listdir(tmp)) == ['f1.ppm', 'f2.ppm'],
+               'no temporary files left', str(os.listdir(tmp)))
+
+
+def test_logs():
+    mp3 = os.path.join(REFS, 'mp3')
+    if not os.path.isdir(mp3):
+        skip('logs: %s is absent' % mp3)
+        return
+    for dirpath, _, files in sorted(os.walk(mp3)):
+        for name in sorted(files):
+            if not name.endswith('.log'):
+                continue
+            scene = name[:-4] + '.txt'
+            if not os.path.exists(os.path.join(dirpath, scene)):
+                continue
+            rc, _, log = ray([scene, '/dev/null'], cwd=dirpath)
+            want = normalise_log(open(os.path.join(dirpath, name), errors='replace').read())
+            if want and not want[0].startswith('camera'):
+                # fplane0.log comes from a version of the instructor's program
+                # that printed no camera: compare the rest.
+                camera_lines = 4
+            else:
+                camera_lines = 0
+            got = normalise_log(log)[camera_lines:]
+            rel = os.path.relpath(os.path.join(dirpath, name), mp3)
+            if rc != 0 and 'cannot open texture' in log:
+                # files/proj names ../../images/mike.ppm, a folder the reference
+                # set does not have: look for the texture in files/images (-I).
+                rc, _, log = ray(['-I', os.path.join(mp3, 'files', 'images'), scene, '/dev/null'], cwd=dirpath)
+                got = normalise_log(log)[camera_lines:]
+            diff = ''
+            if got != want:
+                for i, (g, w) in enumerate(zip(got + [''] * len(want), want + [''] * len(got))):
+                    if g != w:
+                        diff = 'line %d: got %r, want %r' % (i + 1, g, w)
+                        break
+            result(rc == 0 and got == want, 'log of %s' % rel, diff)
+
+
+def test_tarball():
+    tar = os.path.join(ROOT, 'sphere.tar.gz')
+    p = subprocess.run(['make', '-s', 'tar'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    if p.returncode != 0 or not os.path.exists(tar):
+        result(False, 'make tar', p.stdout.decode())
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run(['tar', '-xzf', tar], cwd=tmp, check=True)
+        p = subprocess.run(['make', '-s'], cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        result(p.returncode == 0 and p.stdout == b'', 'the tarball builds with no warnings', p.stdout.decode())
+        if p.returncode != 0:
+            return
+        theirs = os.path.join(tmp, 'theirs.ppm')
+        ours = os.path.join(tmp, 'ours.ppm')
+        a = subprocess.run([os.path.join(tmp, 'ray'), '-s', 'scenes/lab4.txt', theirs], cwd=tmp)
+        b = ray(['-s', 'scenes/lab4.txt', ours])
+        rc, diff = ppmdiff(theirs, ours)
+        result(a.returncode == 0 and b[0] == 0 and rc == 0, 'the tarball renders lab4 as the tree does', diff)
+
+
+SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors),
+            ('cli', test_cli), ('logs', test_logs), ('tarball', test_tarball)]
+
+
+def main():
+    wanted = sys.argv[1:] or [name for name, _ in SECTIONS]
+    for name, fn in SECTIONS:
+        if name in wanted:
+            before = passed + failed
+            fn()
+            print('%-8s %d checks' % (name, passed + failed - before))
+    print('%d passed, %d failed%s' % (passed, failed, ', %d skipped' % skipped if skipped else ''))
+    return 1 if failed else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
