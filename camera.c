@@ -19,7 +19,7 @@ static int
 camera_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 {
 	camera_t *cam;
-	int w = (int)a->v[A_PIXELDIM].x, h = (int)a->v[A_PIXELDIM].y;
+	int w, h;
 
 	if (m->cam)
 		return scan_error(s, a->startline,
@@ -29,6 +29,8 @@ camera_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 		return scan_error(s, a->line[A_PIXELDIM], "pixeldim %.0f %.0f "
 		    "is larger than the %d x %d limit", a->v[A_PIXELDIM].x,
 		    a->v[A_PIXELDIM].y, MAX_PIXELS, MAX_PIXELS);
+	w = (int)a->v[A_PIXELDIM].x;
+	h = (int)a->v[A_PIXELDIM].y;
 	if (w < 2 || h < 2)
 		return scan_error(s, a->line[A_PIXELDIM], "pixeldim %d %d is "
 		    "too small: the picture needs at least 2 x 2 pixels", w, h);

@@ -158,7 +158,8 @@ read_number(scan_t *s, int attr, int whole, double *val)
 	char q[ERR_LEN], *end;
 	const char *name = attrdefs[attr].name;
 
-	if (!scan_next(s) || s->toklen >= sizeof(s->tok) - 1)
+	if (!scan_next(s) || s->toklen >= sizeof(s->tok) - 1 ||
+	    strlen(s->tok) != s->toklen)
 		goto bad;
 	errno = 0;
 	*val = strtod(s->tok, &end);
@@ -211,6 +212,9 @@ check_values(scan_t *s, int attr, attrs_t *a, int line)
 		if (d->check == C_POSITIVE && !(v[i] > 0))
 			return scan_error(s, line, "'%s' must be greater than 0, "
 			    "found %g", d->name, v[i]);
+		if (d->check == C_POSITIVE && v[i] < MIN_SIZE)
+			return scan_error(s, line, "'%s' %g is too small (the "
+			    "limit is %g)", d->name, v[i], MIN_SIZE);
 		if (d->check == C_NONNEG && !(v[i] >= 0))
 			return scan_error(s, line, "'%s' must not be negative, "
 			    "found %g", d->name, v[i]);

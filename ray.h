@@ -50,6 +50,10 @@
 #define MAX_PIXELS      16384
 /* Largest magnitude of any number in a scene. */
 #define MAX_COORD       1e6
+/* Smallest size (radius, dimensions, ...): keeps divisions by sizes finite. */
+#define MIN_SIZE        1e-6
+/* Most rays one camera ray may spawn (mirrors and transparency branch). */
+#define MAX_RAYS        100000
 /* Largest scene file, in bytes. */
 #define MAX_SCENE_BYTES (64L * 1024 * 1024)
 /* Most samples per pixel that -a accepts. */

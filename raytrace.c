@@ -35,10 +35,15 @@ find_closest_object(list_t *objs, vec_t *base, vec_t *dir, object_t *last_hit,
 	return closest;
 }
 
-/* ray_trace, with the depth of the recursion that MAX_DEPTH bounds. */
+/*
+ * ray_trace, with the depth of the recursion that MAX_DEPTH bounds and the
+ * rays left to spawn, which MAX_RAYS bounds: a path's distance grows by
+ * every hit, but a hit may be as near as the arithmetic allows, and a
+ * transparent mirror spawns two rays at every hit.
+ */
 static void
 trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
-    object_t *last_hit, int depth)
+    object_t *last_hit, int depth, long *budget)
 {
 	object_t *obj;
 	drgb_t thisray, through, tint;
@@ -46,7 +51,7 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	double dist, t;
 	link_t *l;
 
-	if (total_dist > MAX_DIST || depth > MAX_DEPTH)
+	if (total_dist > MAX_DIST || depth > MAX_DEPTH || --*budget < 0)
 		return;
 	obj = find_closest_object(m->objs, base, dir, last_hit, &dist);
 	if (obj == NULL)
@@ -60,7 +65,7 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	if (t != 0) {
 		vec_set(&through, 0, 0, 0);
 		trace(m, &obj->hitloc, dir, &through, total_dist, obj,
-		    depth + 1);
+		    depth + 1, budget);
 		object_tint(obj, &tint);
 		vec_scale(t, &through, &through);
 		vec_mult(&through, &tint, &through);
@@ -73,7 +78,7 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 
 		vec_reflect(&obj->normal, dir, &refdir);
 		trace(m, &obj->hitloc, &refdir, &spec, total_dist, obj,
-		    depth + 1);
+		    depth + 1, budget);
 		vec_mult(&obj->mat->specular, &spec, &spec);
 		vec_sum(&thisray, &spec, &thisray);
 	}
@@ -88,5 +93,7 @@ void
 ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
     object_t *last_hit)
 {
-	trace(m, base, dir, pix, total_dist, last_hit, 0);
+	long budget = MAX_RAYS;
+
+	trace(m, base, dir, pix, total_dist, last_hit, 0, &budget);
 }

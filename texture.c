@@ -3,7 +3,10 @@
  * texplanes and projectors.  A texel's colour is byte / 256 (RULES.md),
  * and texel (i, j) counts j from the bottom row.
  */
+#define _POSIX_C_SOURCE 200809L	/* fileno, fstat */
+
 #include <errno.h>
+#include <sys/stat.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -58,6 +61,7 @@ texture_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 {
 	char path[2 * PATH_LEN + 2], msg[ERR_LEN];
 	texture_t *tex;
+	struct stat st;
 	FILE *in;
 	int rc, maxval;
 	size_t i, n;
@@ -74,6 +78,11 @@ texture_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 	if (in == NULL)
 		return scan_error(s, a->line[A_FILENAME], "cannot open texture "
 		    "'%s': %s", path, strerror(errno));
+	if (fstat(fileno(in), &st) != 0 || !S_ISREG(st.st_mode)) {
+		fclose(in);
+		return scan_error(s, a->line[A_FILENAME], "texture '%s' is not "
+		    "a regular file", path);
+	}
 	tex = calloc(1, sizeof(*tex));
 	if (tex == NULL) {
 		fclose(in);
