@@ -4,6 +4,7 @@
 #   make test       run every test (also: make check)
 #   make tar        sphere.tar.gz, to hand in with sendlab.102.<section> 4
 #   make bench      print speed figures
+#   make refcheck   compare with the reference images in REFS=DIR
 #   make clean
 #
 # CC, CFLAGS and LDFLAGS may be set on the command line.  The flags keep the
@@ -42,6 +43,11 @@ tests/unit: tests/unit.o $(LIBOBJ)
 
 test check: all tests/unit
 	python3 tests/run.py
+
+# The instructor's scenes against their reference images (tests/refcheck.py).
+REFS = ../shared/course-refs/mp3
+refcheck: all
+	python3 tests/refcheck.py $(REFS)
 
 # The submission: everything needed to build, in sphere.tar.gz.
 TARFILES = makefile $(HEADERS) main.c $(LIBSRC) ppmdiff.c README.md scenes
