@@ -282,6 +282,402 @@ test_random(void)
 	}
 }
 
+#define CAM "camera c { pixeldim 20 10 worlddim 8 6 viewpoint 4 3 5 } "
+
+/* The colour that obj, hit from base along dir, gets from every light. */
+static void
+light_at(model_t *m, object_t *obj, vec_t base, vec_t dir, drgb_t *pix)
+{
+	link_t *l;
+
+	vec_set(pix, 0, 0, 0);
+	obj->hits(&base, &dir, obj);
+	for (l = m->lights->head; l; l = l->next)
+		illuminate(m, l->item, &base, obj, pix);
+}
+
+/* The colour ray_trace finds from base along dir. */
+static void
+trace_from(model_t *m, vec_t base, vec_t dir, drgb_t *pix)
+{
+	vec_set(pix, 0, 0, 0);
+	ray_trace(m, &base, &dir, pix, 0, NULL);
+}
+
+static void
+test_lights(void)
+{
+	vec_t eye = {0, 0, 0}, down = {0, 0, -1};
+	drgb_t pix;
+	model_t *m;
+
+	/* Light at the eye, 2 away, straight on: diffuse * emissivity * 1 / 2. */
+	m = load(CAM "material d { diffuse 3 2 1 } plane p { material d "
+	    "normal 0 0 1 point 0 0 -2 } light l { location 0 0 0 "
+	    "emissivity 2 2 2 }");
+	light_at(m, nth_object(m, 0), eye, down, &pix);
+	check_vec("diffuse light straight on", &pix, "%.6f",
+	    "3.000000 2.000000 1.000000");
+	model_free(m);
+	/* At 60 degrees: cos = 0.5, distance 4 -> diffuse * 2 * 0.5 / 4. */
+	m = load(CAM "material d { diffuse 4 4 4 } plane p { material d "
+	    "normal 0 0 1 point 0 0 -2 } light l { location 0 3.4641016151377544 0 "
+	    "emissivity 2 2 2 }");
+	light_at(m, nth_object(m, 0), eye, down, &pix);
+	check_vec("diffuse light at 60 degrees", &pix, "%.6f",
+	    "1.000000 1.000000 1.000000");
+	model_free(m);
+	/* A light behind the surface adds nothing. */
+	m = load(CAM "material d { diffuse 4 4 4 } plane p { material d "
+	    "normal 0 0 1 point 0 0 -2 } light l { location 0 0 -5 "
+	    "emissivity 2 2 2 }");
+	light_at(m, nth_object(m, 0), eye, down, &pix);
+	check_vec("light behind the surface", &pix, "%.6f",
+	    "0.000000 0.000000 0.000000");
+	model_free(m);
+	/* An opaque sphere between the plane and the light: shadow. */
+	m = load(CAM "material d { diffuse 3 2 1 } plane p { material d "
+	    "normal 0 0 1 point 0 0 -2 } sphere s { material d center 0 0 -1 "
+	    "radius 0.5 } light l { location 0 0 0 emissivity 2 2 2 }");
+	light_at(m, nth_object(m, 0), eye, down, &pix);
+	check_vec("shadow of an opaque sphere", &pix, "%.6f",
+	    "0.000000 0.000000 0.000000");
+	model_free(m);
+	/*
+	 * A transparent sphere (t 0.5, tint (0, 1, 0.5)) between: the light
+	 * becomes 0.5 * 2 * tint = (0, 1, 0.5), and as the lit object is a
+	 * plane and the occluder a sphere, the distance becomes the occluder's
+	 * to the light, 1.5: (3 * 0, 2 * 1, 1 * 0.5) / 1.5.
+	 */
+	m = load(CAM "material d { diffuse 3 2 1 } material g { diffuse 0 4 2 "
+	    "transparency 0.5 } plane p { material d normal 0 0 1 point 0 0 -2 }"
+	    " sphere s { material g center 0 0 -1 radius 0.5 } light l { "
+	    "location 0 0 0 emissivity 2 2 2 }");
+	light_at(m, nth_object(m, 0), eye, down, &pix);
+	check_vec("light through a transparent sphere", &pix, "%.6f",
+	    "0.000000 1.333333 0.333333");
+	model_free(m);
+	/* Glint: eye and light both straight on, h . N = 1: emissivity * specular. */
+	m = load(CAM "material d { specular 0.5 shininess 20 } plane p { "
+	    "material d normal 0 0 1 point 0 0 -2 } light l { location 0 0 0 "
+	    "emissivity 2 2 2 }");
+	light_at(m, nth_object(m, 0), eye, down, &pix);
+	check_vec("glint straight on", &pix, "%.6f",
+	    "1.000000 1.000000 1.000000");
+	model_free(m);
+	/*
+	 * Glint off axis: eye at the origin, light at (0, 2, 0), hit (0, 0, -2):
+	 * ldir = (0, 1, 1)/sqrt 2, v = (0, 0, 1), h = unit(v + ldir), h . N =
+	 * cos(22.5 degrees) = 0.9238795; ^2 = 0.8535534; diffuse 0.
+	 */
+	m = load(CAM "material d { specular 1 shininess 2 } plane p { "
+	    "material d normal 0 0 1 point 0 0 -2 } light l { location 0 2 0 "
+	    "emissivity 1 1 1 }");
+	light_at(m, nth_object(m, 0), eye, down, &pix);
+	check_vec("glint at 45 degrees", &pix, "%.6f",
+	    "0.853553 0.853553 0.853553");
+	model_free(m);
+}
+
+static void
+test_spotlight(void)
+{
+	vec_t eye = {0, 0, 0}, down = {0, 0, -1}, dir;
+	drgb_t pix;
+	model_t *m;
+
+	/* Aimed straight down the z axis with theta 10: (0, 0, -2) is lit. */
+	m = load(CAM "material d { diffuse 1 1 1 } plane p { material d "
+	    "normal 0 0 1 point 0 0 -2 } spotlight s { location 0 0 0 "
+	    "emissivity 2 2 2 point 0 0 -10 theta 10 }");
+	light_at(m, nth_object(m, 0), eye, down, &pix);
+	check_vec("spotlight on its axis", &pix, "%.6f",
+	    "1.000000 1.000000 1.000000");
+	/* (0, 0.5, -2) is 14 degrees off the axis: dark. */
+	vec_set(&dir, 0, 0.5, -2);
+	vec_unit(&dir, &dir);
+	light_at(m, nth_object(m, 0), eye, dir, &pix);
+	check_vec("spotlight outside its cone", &pix, "%.6f",
+	    "0.000000 0.000000 0.000000");
+	/* (0, 0.3, -2) is 8.5 degrees off: lit, cos 0.98893 / 2.02237 * 2. */
+	vec_set(&dir, 0, 0.3, -2);
+	vec_unit(&dir, &dir);
+	light_at(m, nth_object(m, 0), eye, dir, &pix);
+	check_vec("spotlight inside its cone", &pix, "%.6f",
+	    "0.977995 0.977995 0.977995");
+	model_free(m);
+}
+
+static void
+test_fplane(void)
+{
+	vec_t base = {1, 1, 5}, down = {0, 0, -1};
+	model_t *m;
+	object_t *obj;
+
+	/* The rectangle 0..4 by 0..2 from (0, 0, -2), xdir along x. */
+	m = load(CAM "material d { ambient 1 1 1 } fplane f { material d "
+	    "normal 0 0 1 point 0 0 -2 xdir 1 0 0 dimensions 4 2 }");
+	obj = nth_object(m, 0);
+	check_num("fplane inside", obj->hits(&base, &down, obj), "%.3f", "7.000");
+	vec_set(&base, 4, 2, 5);
+	check_num("fplane corner (inclusive)", obj->hits(&base, &down, obj),
+	    "%.3f", "7.000");
+	vec_set(&base, 4.01, 1, 5);
+	check_num("fplane right of it", obj->hits(&base, &down, obj), "%.3f",
+	    "-1.000");
+	check_vec("fplane stores the plane hit even on a miss", &obj->hitloc,
+	    "%.3f", "4.010 1.000 -2.000");
+	vec_set(&base, 1, -0.5, 5);
+	check_num("fplane below it", obj->hits(&base, &down, obj), "%.3f",
+	    "-1.000");
+	model_free(m);
+	/* Turned 90 degrees: xdir along y, so r.x runs up y and r.y along -x. */
+	m = load(CAM "material d { ambient 1 1 1 } fplane f { material d "
+	    "normal 0 0 1 point 0 0 -2 xdir 0 1 0 dimensions 4 2 }");
+	obj = nth_object(m, 0);
+	vec_set(&base, -1, 3, 5);
+	check_num("fplane turned, inside", obj->hits(&base, &down, obj), "%.3f",
+	    "7.000");
+	vec_set(&base, 1, 3, 5);
+	check_num("fplane turned, outside", obj->hits(&base, &down, obj),
+	    "%.3f", "-1.000");
+	model_free(m);
+}
+
+static void
+test_tplane(void)
+{
+	vec_t base = {0.5, 2, 5}, down = {0, 0, -1};
+	drgb_t c;
+	model_t *m;
+	object_t *obj;
+
+	/* The C form on a floor y = 0: tile (ix, iz) even -> material. */
+	m = load(CAM "material a { ambient 1 0 0 diffuse 5 0 0 } material b { "
+	    "ambient 0 1 0 diffuse 0 5 0 } tiled_plane t { material a normal 0 1 0 "
+	    "point 0 0 0 dimension 1 2 altmaterial b }");
+	obj = nth_object(m, 0);
+	vec_set(&obj->hitloc, 0.5, 0, -1);	/* ix 10000, iz 4999: odd */
+	obj->getamb(obj, &c);
+	check_vec("tiled_plane C form, odd tile", &c, "%g", "0 1 0");
+	vec_set(&obj->hitloc, 1.5, 0, -1);	/* ix 10001, iz 4999: even */
+	obj->getamb(obj, &c);
+	check_vec("tiled_plane C form, even tile", &c, "%g", "1 0 0");
+	obj->getdiff(obj, &c);
+	check_vec("tiled_plane C form, diffuse switches too", &c, "%g", "5 0 0");
+	model_free(m);
+	/* The xdir form on the wall z = -2: r = rot H = (x, y, -2). */
+	m = load(CAM "material a { ambient 1 0 0 } material b { ambient 0 1 0 }"
+	    " tiled_plane t { material a normal 0 0 1 point 0 0 -2 xdir 1 0 0 "
+	    "dimensions 1 1 altmaterial b }");
+	obj = nth_object(m, 0);
+	obj->hits(&base, &down, obj);		/* (0.5, 2): relx 10000, rely 10002 */
+	obj->getamb(obj, &c);
+	check_vec("tiled_plane xdir form, even -> altmaterial", &c, "%g",
+	    "0 1 0");
+	vec_set(&base, 1.5, 2, 5);		/* relx 10001: odd */
+	obj->hits(&base, &down, obj);
+	obj->getamb(obj, &c);
+	check_vec("tiled_plane xdir form, odd -> material", &c, "%g", "1 0 0");
+	model_free(m);
+}
+
+static void
+test_triangle(void)
+{
+	vec_t base = {1, 1, 5}, down = {0, 0, -1};
+	model_t *m;
+	object_t *obj;
+
+	m = load(CAM "material d { ambient 1 1 1 } triangle t { material d "
+	    "vertex1 0 0 -3 vertex2 4 0 -3 vertex3 0 4 -3 }");
+	obj = nth_object(m, 0);
+	check_num("triangle inside", obj->hits(&base, &down, obj), "%.3f",
+	    "8.000");
+	check_vec("triangle normal", &obj->normal, "%.3f", "0.000 0.000 1.000");
+	vec_set(&base, 2, 2, 5);
+	check_num("triangle on its hypotenuse", obj->hits(&base, &down, obj),
+	    "%.3f", "8.000");
+	vec_set(&base, 2.5, 2, 5);
+	check_num("triangle beyond its hypotenuse",
+	    obj->hits(&base, &down, obj), "%.3f", "-1.000");
+	vec_set(&base, -0.1, 1, 5);
+	check_num("triangle left of it", obj->hits(&base, &down, obj), "%.3f",
+	    "-1.000");
+	model_free(m);
+}
+
+static void
+test_revsurf(void)
+{
+	vec_t base = {0, 0, 5}, down = {0, 0, -1};
+	model_t *m;
+	object_t *obj;
+
+	/* surfer 2 about the y axis through (0, 0, -5): r(0) = 1.5. */
+	m = load(CAM "material d { ambient 1 1 1 } revsurf r { material d "
+	    "surfer 2 base 0 0 -5 direction 0 1 0 height 3 }");
+	obj = nth_object(m, 0);
+	check_num("revsurf surfer 2 at h 0", obj->hits(&base, &down, obj),
+	    "%.6f", "8.500000");
+	check_vec("revsurf surfer 2 normal at h 0", &obj->normal, "%.6f",
+	    "0.000000 0.000000 1.000000");
+	/* At h = pi/2: r = 1, r' = -0.5, normal unit((0,0,1) + 0.5 (0,1,0)). */
+	vec_set(&base, 0, 1.5707963267948966, 5);
+	check_num("revsurf surfer 2 at h pi/2", obj->hits(&base, &down, obj),
+	    "%.6f", "9.000000");
+	check_vec("revsurf surfer 2 normal at h pi/2", &obj->normal, "%.6f",
+	    "0.000000 0.447214 0.894427");
+	vec_set(&base, 0, 3.5, 5);
+	check_num("revsurf above its height", obj->hits(&base, &down, obj),
+	    "%.6f", "-1.000000");
+	model_free(m);
+	/* surfer 1, the cone r = 4 - 2h/3: at h 3, r = 2; its normal uses r' = -4/3. */
+	m = load(CAM "material d { ambient 1 1 1 } revsurf r { material d "
+	    "surfer 1 base 0 0 -5 direction 0 2 0 height 6 }");
+	obj = nth_object(m, 0);
+	vec_set(&base, 0, 3, 5);
+	check_num("revsurf cone at h 3", obj->hits(&base, &down, obj), "%.6f",
+	    "8.000000");
+	/* radial (0, 0, 2) - 2 (-4/3) (0, 1, 0) = (0, 8/3, 2): unit (0, 0.8, 0.6). */
+	check_vec("revsurf cone normal", &obj->normal, "%.6f",
+	    "0.000000 0.800000 0.600000");
+	model_free(m);
+}
+
+static void
+test_trace(void)
+{
+	vec_t base = {0, 0, 1}, down = {0, 0, -1};
+	drgb_t pix;
+	model_t *m;
+
+	/* Ambient only: (2, 4, 6) at distance 2. */
+	m = load(CAM "material a { ambient 2 4 6 } plane p { material a normal "
+	    "0 0 1 point 0 0 -1 }");
+	trace_from(m, base, down, &pix);
+	check_vec("ray_trace ambient / distance", &pix, "%.6f",
+	    "1.000000 2.000000 3.000000");
+	model_free(m);
+	/*
+	 * A mirror 26 away: the camera ray still sees it (MAX_DIST is tested
+	 * before a ray is followed), but its reflection starts past MAX_DIST
+	 * and adds nothing: (2, 4, 6) / 26 although the ceiling is there.
+	 */
+	m = load(CAM "material a { ambient 2 4 6 specular 1 } material g { "
+	    "ambient 0 3 0 } plane p { material a normal 0 1 1 point 0 0 -25 } "
+	    "plane c { material g normal 0 -1 0 point 0 1 0 }");
+	trace_from(m, base, down, &pix);
+	check_vec("ray_trace: no reflection past MAX_DIST", &pix, "%.6f",
+	    "0.076923 0.153846 0.230769");
+	model_free(m);
+	/*
+	 * Transparency 0.5 (tint 1 1 1) at distance 2 with ambient (2, 2, 2),
+	 * a red wall 2 further: 0.5 (4, 0, 0) / 4 + 0.5 (1, 1, 1).
+	 */
+	m = load(CAM "material t { ambient 2 2 2 diffuse 1 1 1 transparency "
+	    "0.5 } material r { ambient 4 0 0 } plane a { material t normal 0 0 1 "
+	    "point 0 0 -1 } plane b { material r normal 0 0 1 point 0 0 -3 }");
+	trace_from(m, base, down, &pix);
+	check_vec("ray_trace through a transparent plane", &pix, "%.6f",
+	    "1.000000 0.500000 0.500000");
+	model_free(m);
+	/*
+	 * A mirror (specular 0.5) tilted 45 degrees sends the ray up +y to a
+	 * green ceiling 1 away: (2, 2, 2) / 2 + 0.5 (0, 3, 0) / 3.
+	 */
+	m = load(CAM "material mir { ambient 2 2 2 specular 0.5 } material g { "
+	    "ambient 0 3 0 } plane m { material mir normal 0 1 1 point 0 0 -1 }"
+	    " plane c { material g normal 0 -1 0 point 0 1 0 }");
+	trace_from(m, base, down, &pix);
+	check_vec("ray_trace off a mirror", &pix, "%.6f",
+	    "1.000000 1.500000 1.000000");
+	model_free(m);
+}
+
+static void
+test_texture(void)
+{
+	vec_t base, down = {0, 0, -1};
+	drgb_t c;
+	model_t *m;
+	object_t *obj;
+
+	/*
+	 * scenes/textures/checker.ppm is 16 x 8, its left column green
+	 * (0, 200, 0) and its bottom row red (255, 0, 0); texels are
+	 * byte / 256.  Mode 0 fits it to the 8 x 4 rectangle at z = -2.
+	 */
+	m = load(CAM "material w { ambient 1 1 1 diffuse 2 2 2 } texture t { "
+	    "filename scenes/textures/checker.ppm } texplane p { material w "
+	    "normal 0 0 1 point 0 0 -2 xdir 1 0 0 dimensions 8 4 texname t "
+	    "mode 0 }");
+	obj = nth_object(m, 0);
+	vec_set(&base, 0.2, 2, 5);		/* i 0: the green column */
+	obj->hits(&base, &down, obj);
+	obj->getamb(obj, &c);
+	check_vec("texplane mode 0, left column", &c, "%.6f",
+	    "0.000000 0.781250 0.000000");
+	obj->getdiff(obj, &c);
+	check_vec("texplane mode 0, diffuse", &c, "%.6f",
+	    "0.000000 1.562500 0.000000");
+	vec_set(&base, 4, 0.2, 5);		/* j 0: the red bottom row */
+	obj->hits(&base, &down, obj);
+	obj->getamb(obj, &c);
+	check_vec("texplane mode 0, bottom row", &c, "%.6f",
+	    "0.996094 0.000000 0.000000");
+	vec_set(&base, 8, 4, 5);		/* the far corner: clamped to (15, 7) */
+	obj->hits(&base, &down, obj);
+	obj->getamb(obj, &c);
+	check_vec("texplane mode 0, clamped corner", &c, "%.6f",
+	    "0.996094 0.996094 0.996094");
+	model_free(m);
+	/*
+	 * Mode 1 tiles one texel per camera pixel: pixel size 8 / 20 = 0.4 by
+	 * 6 / 10 = 0.6, so x = 16 * 0.4 + 0.1 is column 0 again.
+	 */
+	m = load(CAM "material w { ambient 1 1 1 } texture t { filename "
+	    "scenes/textures/checker.ppm } texplane p { material w normal 0 0 1 "
+	    "point 0 0 -2 xdir 1 0 0 dimensions 100 100 texname t mode 1 }");
+	obj = nth_object(m, 0);
+	vec_set(&base, 6.5, 2, 5);
+	obj->hits(&base, &down, obj);
+	obj->getamb(obj, &c);
+	check_vec("texplane mode 1 wraps around", &c, "%.6f",
+	    "0.000000 0.781250 0.000000");
+	model_free(m);
+}
+
+static void
+test_projector(void)
+{
+	vec_t eye = {0, 0, 0}, dir;
+	drgb_t pix;
+	model_t *m;
+
+	/*
+	 * A projector at the origin shines checker.ppm through the 8 x 4
+	 * slide at z = -1 (from (-4, -2)) onto a wall at z = -2.  Straight
+	 * ahead, the slide's point (4, 2) is texel (8, 4): white, 255 / 256.
+	 */
+	m = load(CAM "material w { diffuse 2 2 2 } plane p { material w normal "
+	    "0 0 1 point 0 0 -2 } texture t { filename scenes/textures/checker.ppm }"
+	    " projector j { location 0 0 0 emissivity 2 2 2 point -4 -2 -1 "
+	    "normal 0 0 1 xdir 1 0 0 dimensions 8 4 texname t mode 0 }");
+	vec_set(&dir, 0, 0, -1);
+	light_at(m, nth_object(m, 0), eye, dir, &pix);
+	check_vec("projector straight ahead", &pix, "%.6f",
+	    "1.992188 1.992188 1.992188");
+	/* Outside the slide (x beyond 4 at z = -1): dark. */
+	vec_set(&dir, 5, 0, -1);
+	vec_unit(&dir, &dir);
+	light_at(m, nth_object(m, 0), eye, dir, &pix);
+	check_vec("projector outside its slide", &pix, "%.6f",
+	    "0.000000 0.000000 0.000000");
+	model_free(m);
+}
+
 int
 main(void)
 {
@@ -291,6 +687,15 @@ main(void)
 	test_plane();
 	test_quantise();
 	test_random();
+	test_lights();
+	test_spotlight();
+	test_fplane();
+	test_tplane();
+	test_triangle();
+	test_revsurf();
+	test_trace();
+	test_texture();
+	test_projector();
 	printf("unit: %d passed, %d failed\n", passed, failed);
 	return failed != 0;
 }
