@@ -240,10 +240,13 @@ read_word(scan_t *s, int attr, char *buf, size_t size)
 	if (!scan_next(s) || s->tok[0] == '{' || s->tok[0] == '}')
 		return scan_error(s, s->tokline, "expected a name after '%s', "
 		    "found %s", attrdefs[attr].name, scan_quote(s, q));
-	if (s->toklen >= size || strlen(s->tok) != s->toklen)
+	if (s->toklen >= size)
 		return scan_error(s, s->tokline, "the name %s after '%s' is "
 		    "longer than %d characters", scan_quote(s, q),
 		    attrdefs[attr].name, (int)size - 1);
+	if (strlen(s->tok) != s->toklen)
+		return scan_error(s, s->tokline, "the name %s after '%s' "
+		    "contains a NUL byte", scan_quote(s, q), attrdefs[attr].name);
 	memcpy(buf, s->tok, s->toklen + 1);
 	return 0;
 }
@@ -363,9 +366,12 @@ read_entity(model_t *m, scan_t *s)
 	if (!scan_next(s) || s->tok[0] == '{' || s->tok[0] == '}')
 		return scan_error(s, s->tokline, "expected a name after '%s', "
 		    "found %s", e->keyword, scan_quote(s, q));
-	if (s->toklen > NAME_LEN || strlen(s->tok) != s->toklen)
+	if (s->toklen > NAME_LEN)
 		return scan_error(s, s->tokline, "the name %s is longer than "
 		    "%d characters", scan_quote(s, q), NAME_LEN);
+	if (strlen(s->tok) != s->toklen)
+		return scan_error(s, s->tokline, "the name %s contains a NUL "
+		    "byte", scan_quote(s, q));
 	memcpy(name, s->tok, s->toklen + 1);
 	if (!scan_next(s) || s->tok[0] != '{')
 		return scan_error(s, s->tokline, "expected '{' after '%s %s', "

@@ -118,7 +118,7 @@ def expected_message(path):
     return m.group(1).rstrip('\n') if m else None
 
 
-def check_bad_scene(case_dir, name, want, args=()):
+def check_bad_scene(case_dir, name, want, args=(), keep_dir=False):
     """One malformed scene: exit 1, the message, nothing on stdout, no image."""
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, 'out.ppm')
@@ -254,7 +254,30 @@ def test_tarball():
         result(a.returncode == 0 and b[0] == 0 and rc == 0, 'the tarball renders lab4 as the tree does', diff)
 
 
+def test_corpus():
+    """The generated corpus (tests/gen_bad.py): every case as the hand-written ones."""
+    sys.path.insert(0, os.path.join(ROOT, 'tests'))
+    import gen_bad
+    texture = os.path.join(ROOT, 'scenes', 'textures', 'checker.ppm')
+    every = int(os.environ.get('CORPUS_EVERY', '1'))
+    with tempfile.TemporaryDirectory() as tmp:
+        for n, (name, data, want) in enumerate(gen_bad.cases(texture)):
+            if n % every:
+                continue
+            with open(os.path.join(tmp, name), 'wb') as f:
+                f.write(data)
+            check_bad_scene(tmp, name, 'ray: %s:%s' % (name, want), keep_dir=True)
+            os.unlink(os.path.join(tmp, name))
+        # A scene larger than the 64 MiB limit.
+        big = os.path.join(tmp, 'huge.txt')
+        with open(big, 'wb') as f:
+            f.write(b'camera c { pixeldim 20 10 worlddim 8 6 viewpoint 4 3 5 }\n')
+            f.write((b'#' + b'x' * 1023 + b'\n') * (64 * 1024 + 1))
+        check_bad_scene(tmp, 'huge.txt', 'ray: huge.txt is larger than the 64 MiB limit', keep_dir=True)
+
+
 SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors),
+            ('corpus', test_corpus),
             ('cli', test_cli), ('logs', test_logs), ('tarball', test_tarball)]
 
 
