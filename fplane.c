@@ -53,21 +53,19 @@ fplane_frame(attrs_t *a, size_t size, scan_t *s)
 	return f;
 }
 
+static const object_kind_t fplane_kind = {
+	"fplane", fplane_hits, fplane_dump, NULL, NULL
+};
+
 /* Make a finite plane entity. */
 static int
 fplane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 {
 	frame_t *f = fplane_frame(a, sizeof(frame_t), s);
-	object_t *obj;
 
 	if (f == NULL)
 		return -1;
-	obj = object_add(m, name, "fplane", a, f, free, s);
-	if (obj == NULL)
-		return -1;
-	obj->hits = fplane_hits;
-	obj->dumper = fplane_dump;
-	return 0;
+	return object_add(m, name, &fplane_kind, a, f, s);
 }
 
 const entity_t fplane_entity = {

@@ -31,19 +31,17 @@ light_dump(FILE *out, light_t *lt)
 }
 
 /*
- * Make a light with the given private data (freed by release) and append it
- * to the model; NULL, with priv released, when out of memory.
+ * Make a light with the given private data (a malloc'd block or NULL) and
+ * append it to the model; NULL, with priv freed, when out of memory.
  */
 light_t *
-light_add(model_t *m, const char *name, attrs_t *a, void *priv,
-    void (*release)(void *), scan_t *s)
+light_add(model_t *m, const char *name, attrs_t *a, void *priv, scan_t *s)
 {
 	light_t *lt = calloc(1, sizeof(*lt));
 
 	if (lt == NULL || list_add(m->lights, lt) < 0) {
 		free(lt);
-		if (release)
-			release(priv);
+		free(priv);
 		scan_error(s, a->endline, "out of memory");
 		return NULL;
 	}
@@ -51,7 +49,6 @@ light_add(model_t *m, const char *name, attrs_t *a, void *priv,
 	lt->location = a->v[A_LOCATION];
 	lt->emissivity = a->v[A_EMISSIVITY];
 	lt->priv = priv;
-	lt->release = release;
 	lt->dumper = light_dump;
 	return lt;
 }
@@ -60,7 +57,7 @@ light_add(model_t *m, const char *name, attrs_t *a, void *priv,
 static int
 light_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 {
-	return light_add(m, name, a, NULL, NULL, s) ? 0 : -1;
+	return light_add(m, name, a, NULL, s) ? 0 : -1;
 }
 
 const entity_t light_entity = {
@@ -76,8 +73,7 @@ light_free(void *item)
 {
 	light_t *lt = item;
 
-	if (lt->release)
-		lt->release(lt->priv);
+	free(lt->priv);
 	free(lt);
 }
 

@@ -1,10 +1,13 @@
 # makefile for ray, the CpSc 102 ray tracer, and ppmdiff.
 #
 #   make            build ./ray and ./ppmdiff
-#   make test       run every test (also: make check)
+#   make test       every test: the suite, then again under ASan + UBSan,
+#                   then a subset under valgrind (also: make check)
+#   make test-plain the suite once, natively (the quick one)
+#   make refcheck   compare with the reference images in REFS=DIR
 #   make tar        sphere.tar.gz, to hand in with sendlab.102.<section> 4
 #   make bench      print speed figures
-#   make refcheck   compare with the reference images in REFS=DIR
+#   make fuzz       build the libFuzzer harness (see README)
 #   make clean
 #
 # CC, CFLAGS and LDFLAGS may be set on the command line.  The flags keep the
@@ -16,38 +19,65 @@ LDFLAGS =
 LDLIBS  = -lm
 STRICT  = -std=c99 -Wall -Wextra -pedantic -ffp-contract=off
 ALL_CFLAGS = $(STRICT) $(CFLAGS)
+# Where objects and programs go: empty for the top folder (the course's
+# habit); the sanitizer build uses build-san/.
+P =
 
 # The renderer's modules; main.c only wires them.
 LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          spotlight.c projector.c sphere.c plane.c tplane.c frame.c \
          fplane.c texplane.c triangle.c revsurf.c texture.c ppmread.c \
          raytrace.c random.c image.c
-LIBOBJ = $(LIBSRC:.c=.o)
+LIBOBJ = $(LIBSRC:%.c=$(P)%.o)
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h
 
-.PHONY: all test check tar bench clean refcheck
+SANITIZE = -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero \
+           -fno-sanitize-recover=all
+VALGRIND = valgrind -q --error-exitcode=99 --leak-check=full \
+           --errors-for-leak-kinds=definite,indirect
 
-all: ray ppmdiff
+.PHONY: all test check test-plain test-san test-valgrind tar bench clean \
+        refcheck fuzz
 
-ray: main.o $(LIBOBJ)
-	$(CC) $(LDFLAGS) -o $@ main.o $(LIBOBJ) $(LDLIBS)
+all: $(P)ray $(P)ppmdiff
 
-ppmdiff: ppmdiff.o ppmread.o
-	$(CC) $(LDFLAGS) -o $@ ppmdiff.o ppmread.o $(LDLIBS)
+$(P)ray: $(P)main.o $(LIBOBJ)
+	$(CC) $(LDFLAGS) -o $@ $(P)main.o $(LIBOBJ) $(LDLIBS)
 
-tests/unit: tests/unit.o $(LIBOBJ)
-	$(CC) $(LDFLAGS) -o $@ tests/unit.o $(LIBOBJ) $(LDLIBS)
+$(P)ppmdiff: $(P)ppmdiff.o $(P)ppmread.o
+	$(CC) $(LDFLAGS) -o $@ $(P)ppmdiff.o $(P)ppmread.o $(LDLIBS)
 
-%.o: %.c
+$(P)tests/unit: $(P)tests/unit.o $(LIBOBJ)
+	$(CC) $(LDFLAGS) -o $@ $(P)tests/unit.o $(LIBOBJ) $(LDLIBS)
+
+$(P)%.o: %.c
+	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -I. -MMD -MP -c -o $@ $<
 
-test check: all tests/unit
+test check: test-plain test-san test-valgrind
+
+test-plain: all tests/unit
 	python3 tests/run.py
+
+# The whole suite again with ASan and UBSan: any report fails it.
+test-san:
+	$(MAKE) -s P=build-san/ CFLAGS="-O1 -g $(SANITIZE)" \
+	    LDFLAGS="$(SANITIZE)" build-san/ray build-san/ppmdiff build-san/tests/unit
+	RAY_BUILD=build-san ASAN_OPTIONS=detect_leaks=1 python3 tests/run.py
+
+# A subset under valgrind (it is some 50 times slower): any error fails it.
+test-valgrind: all tests/unit
+	RAY_WRAP="$(VALGRIND)" CORPUS_EVERY=25 python3 tests/run.py \
+	    unit golden errors corpus cli
 
 # The instructor's scenes against their reference images (tests/refcheck.py).
 REFS = ../shared/course-refs/mp3
 refcheck: all
 	python3 tests/refcheck.py $(REFS)
+
+# Speed figures (tests/bench.py): they print numbers, they test nothing.
+bench: all
+	python3 tests/bench.py
 
 # The submission: everything needed to build, in sphere.tar.gz.
 TARFILES = makefile $(HEADERS) main.c $(LIBSRC) ppmdiff.c README.md scenes
@@ -56,6 +86,8 @@ sphere.tar.gz: $(TARFILES)
 	tar -czf $@ $(TARFILES)
 
 clean:
-	rm -f ray ppmdiff tests/unit *.o *.d tests/*.o tests/*.d sphere.tar.gz
+	rm -rf ray ppmdiff tests/unit *.o *.d tests/*.o tests/*.d sphere.tar.gz \
+	    build-san build-fuzz
 
--include $(wildcard *.d tests/*.d)
+-include $(wildcard $(P)*.d $(P)tests/*.d)
+-include tests/fuzz/fuzz.mk

@@ -24,35 +24,31 @@ default_getdiff(object_t *obj, drgb_t *value)
 }
 
 /*
- * Make an object of the given type with material a->material and private
- * data priv (freed by release), and append it to the model.  Returns NULL,
- * with priv released and the error recorded, when out of memory.
+ * Make an object of the given kind with material a->material and private
+ * data priv (a malloc'd block, NULL when that failed), and append it to the
+ * model.  Returns -1, with priv freed and the error recorded, when out of
+ * memory.
  */
-object_t *
-object_add(model_t *m, const char *name, const char *type, attrs_t *a,
-    void *priv, void (*release)(void *), scan_t *s)
+int
+object_add(model_t *m, const char *name, const object_kind_t *kind,
+    attrs_t *a, void *priv, scan_t *s)
 {
-	object_t *obj;
+	object_t *obj = priv ? calloc(1, sizeof(*obj)) : NULL;
 
-	if (priv == NULL) {
-		scan_error(s, a->endline, "out of memory");
-		return NULL;
-	}
-	obj = calloc(1, sizeof(*obj));
 	if (obj == NULL || list_add(m->objs, obj) < 0) {
 		free(obj);
-		release(priv);
-		scan_error(s, a->endline, "out of memory");
-		return NULL;
+		free(priv);
+		return scan_error(s, a->endline, "out of memory");
 	}
 	snprintf(obj->name, sizeof(obj->name), "%s", name);
-	obj->type = type;
+	obj->type = kind->type;
+	obj->hits = kind->hits;
+	obj->dumper = kind->dumper;
+	obj->getamb = kind->getamb ? kind->getamb : default_getamb;
+	obj->getdiff = kind->getdiff ? kind->getdiff : default_getdiff;
 	obj->mat = a->material;
 	obj->priv = priv;
-	obj->release = release;
-	obj->getamb = default_getamb;
-	obj->getdiff = default_getdiff;
-	return obj;
+	return 0;
 }
 
 /* Print the first lines of an object's dump: its type, name and material. */
@@ -69,7 +65,6 @@ object_free(void *item)
 {
 	object_t *obj = item;
 
-	if (obj->release)
-		obj->release(obj->priv);
+	free(obj->priv);
 	free(obj);
 }

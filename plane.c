@@ -64,21 +64,19 @@ plane_dump(FILE *out, object_t *obj)
 	fprintf(out, "\n");
 }
 
+static const object_kind_t plane_kind = {
+	"plane", plane_hits, plane_dump, NULL, NULL
+};
+
 /* Make a plane entity. */
 static int
 plane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 {
 	plane_t *p = malloc(sizeof(*p));
-	object_t *obj;
 
 	if (p)
 		plane_init(p, a);
-	obj = object_add(m, name, "plane", a, p, free, s);
-	if (obj == NULL)
-		return -1;
-	obj->hits = plane_hits;
-	obj->dumper = plane_dump;
-	return 0;
+	return object_add(m, name, &plane_kind, a, p, s);
 }
 
 const entity_t plane_entity = {

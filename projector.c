@@ -73,7 +73,7 @@ projector_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 	pj->tex = a->texture;
 	pj->mode = (int)a->v[A_MODE].x;
 	pj->cam = m->cam;
-	lt = light_add(m, name, a, pj, free, s);
+	lt = light_add(m, name, a, pj, s);
 	if (lt == NULL)
 		return -1;
 	lt->visible = projector_visible;

@@ -132,9 +132,8 @@ typedef struct object_type {
 	void (*dumper)(FILE *out, struct object_type *obj);
 	void (*getamb)(struct object_type *obj, drgb_t *value);
 	void (*getdiff)(struct object_type *obj, drgb_t *value);
-	void (*release)(void *priv);
 	material_t *mat;
-	void *priv;		/* the kind's own data */
+	void *priv;		/* the kind's own data, freed with free() */
 	vec_t hitloc;		/* the last hit point */
 	vec_t normal;		/* the unit normal there */
 } object_t;
@@ -153,6 +152,15 @@ typedef struct frame_type {
 	double dims[2];		/* width and height of the rectangle */
 } frame_t;
 
+/* What an object kind supplies: its type name and functions. */
+typedef struct object_kind {
+	const char *type;
+	double (*hits)(vec_t *base, vec_t *dir, object_t *obj);
+	void (*dumper)(FILE *out, object_t *obj);
+	void (*getamb)(object_t *obj, drgb_t *value);	/* NULL: the material's */
+	void (*getdiff)(object_t *obj, drgb_t *value);	/* NULL: the material's */
+} object_kind_t;
+
 /* A light: a point light, or a spotlight or projector with a test of its own. */
 typedef struct light_type {
 	char name[NAME_LEN + 1];
@@ -161,8 +169,7 @@ typedef struct light_type {
 	/* Does the light reach hit? May scale *emiss (a projector's texel). */
 	int (*visible)(struct light_type *lt, vec_t *hit, drgb_t *emiss);
 	void (*dumper)(FILE *out, struct light_type *lt);
-	void (*release)(void *priv);
-	void *priv;
+	void *priv;		/* the kind's own data, freed with free() */
 } light_t;
 
 /* A loaded scene. */

@@ -47,8 +47,8 @@ material_t *material_find(model_t *m, const char *name);
 void material_dump(FILE *out, material_t *mat);
 
 /* object.c */
-object_t *object_add(model_t *m, const char *name, const char *type,
-    attrs_t *a, void *priv, void (*release)(void *), scan_t *s);
+int object_add(model_t *m, const char *name,
+    const object_kind_t *kind, attrs_t *a, void *priv, scan_t *s);
 void object_dump_head(FILE *out, object_t *obj);
 void object_free(void *item);
 
@@ -101,7 +101,7 @@ int ppm_read(FILE *in, int *w, int *h, int *maxval, irgb_t **pixels,
 /* light.c */
 extern const entity_t light_entity;
 light_t *light_add(model_t *m, const char *name, attrs_t *a, void *priv,
-    void (*release)(void *), scan_t *s);
+    scan_t *s);
 void light_dump_head(FILE *out, light_t *lt);
 void light_free(void *item);
 void object_tint(object_t *obj, drgb_t *tint);

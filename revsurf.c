@@ -173,12 +173,15 @@ revsurf_dump(FILE *out, object_t *obj)
 	fprintf(out, "\n");
 }
 
+static const object_kind_t revsurf_kind = {
+	"revsurf", revsurf_hits, revsurf_dump, NULL, NULL
+};
+
 /* Make a surface of revolution entity. */
 static int
 revsurf_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 {
 	revsurf_t *rs = malloc(sizeof(*rs));
-	object_t *obj;
 
 	if (rs) {
 		rs->surfer = (int)a->v[A_SURFER].x;
@@ -187,12 +190,7 @@ revsurf_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 		vec_unit(&rs->direction, &rs->axis);
 		rs->height = a->v[A_HEIGHT].x;
 	}
-	obj = object_add(m, name, "revsurf", a, rs, free, s);
-	if (obj == NULL)
-		return -1;
-	obj->hits = revsurf_hits;
-	obj->dumper = revsurf_dump;
-	return 0;
+	return object_add(m, name, &revsurf_kind, a, rs, s);
 }
 
 const entity_t revsurf_entity = {

@@ -56,23 +56,21 @@ sphere_dump(FILE *out, object_t *obj)
 	fprintf(out, "%-12s%6.1f\n\n", "radius", sp->radius);
 }
 
+static const object_kind_t sphere_kind = {
+	"sphere", sphere_hits, sphere_dump, NULL, NULL
+};
+
 /* Make a sphere entity. */
 static int
 sphere_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 {
 	sphere_t *sp = malloc(sizeof(*sp));
-	object_t *obj;
 
 	if (sp) {
 		sp->center = a->v[A_CENTER];
 		sp->radius = a->v[A_RADIUS].x;
 	}
-	obj = object_add(m, name, "sphere", a, sp, free, s);
-	if (obj == NULL)
-		return -1;
-	obj->hits = sphere_hits;
-	obj->dumper = sphere_dump;
-	return 0;
+	return object_add(m, name, &sphere_kind, a, sp, s);
 }
 
 const entity_t sphere_entity = {

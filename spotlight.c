@@ -58,7 +58,7 @@ spotlight_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 	vec_unit(&d, &sp->direction);
 	sp->theta = a->v[A_THETA].x;
 	sp->costheta = cos(sp->theta * PI / 180);
-	lt = light_add(m, name, a, sp, free, s);
+	lt = light_add(m, name, a, sp, s);
 	if (lt == NULL)
 		return -1;
 	lt->visible = spotlight_visible;

@@ -60,26 +60,22 @@ texplane_dump(FILE *out, object_t *obj)
 	fprintf(out, "%-12s%6d\n\n", "mode", tp->mode);
 }
 
+static const object_kind_t texplane_kind = {
+	"texplane", fplane_hits, texplane_dump, texplane_getamb, texplane_getdiff
+};
+
 /* Make a texplane entity. */
 static int
 texplane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 {
 	texplane_t *tp = (texplane_t *)fplane_frame(a, sizeof(texplane_t), s);
-	object_t *obj;
 
 	if (tp == NULL)
 		return -1;
 	tp->tex = a->texture;
 	tp->mode = (int)a->v[A_MODE].x;
 	tp->cam = m->cam;
-	obj = object_add(m, name, "texplane", a, tp, free, s);
-	if (obj == NULL)
-		return -1;
-	obj->hits = fplane_hits;
-	obj->dumper = texplane_dump;
-	obj->getamb = texplane_getamb;
-	obj->getdiff = texplane_getdiff;
-	return 0;
+	return object_add(m, name, &texplane_kind, a, tp, s);
 }
 
 const entity_t texplane_entity = {

@@ -71,12 +71,15 @@ tplane_dump(FILE *out, object_t *obj)
 	fprintf(out, "\n");
 }
 
+static const object_kind_t tplane_kind = {
+	"tplane", plane_hits, tplane_dump, tplane_getamb, tplane_getdiff
+};
+
 /* Make a tiled plane in either form. */
 static int
 tplane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 {
 	tplane_t *tp;
-	object_t *obj;
 	int xform = (a->seen & ATTR(A_XDIR)) != 0;
 
 	if (xform && !(a->seen & ATTR(A_DIMENSIONS)))
@@ -100,14 +103,7 @@ tplane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 			return -1;
 		}
 	}
-	obj = object_add(m, name, "tplane", a, tp, free, s);
-	if (obj == NULL)
-		return -1;
-	obj->hits = plane_hits;
-	obj->dumper = tplane_dump;
-	obj->getamb = tplane_getamb;
-	obj->getdiff = tplane_getdiff;
-	return 0;
+	return object_add(m, name, &tplane_kind, a, tp, s);
 }
 
 const entity_t tplane_entity = {

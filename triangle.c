@@ -55,12 +55,15 @@ triangle_dump(FILE *out, object_t *obj)
 	fprintf(out, "\n");
 }
 
+static const object_kind_t triangle_kind = {
+	"triangle", triangle_hits, triangle_dump, NULL, NULL
+};
+
 /* Make a triangle entity; 'normal' and 'point' are accepted and ignored. */
 static int
 triangle_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 {
 	triangle_t *tr;
-	object_t *obj;
 	vec_t e1, e2, n;
 
 	vec_diff(&a->v[A_VERTEX1], &a->v[A_VERTEX2], &e1);
@@ -77,12 +80,7 @@ triangle_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 		vec_unit(&n, &tr->plane.normal);
 		tr->plane.point = tr->v[0];
 	}
-	obj = object_add(m, name, "triangle", a, tr, free, s);
-	if (obj == NULL)
-		return -1;
-	obj->hits = triangle_hits;
-	obj->dumper = triangle_dump;
-	return 0;
+	return object_add(m, name, &triangle_kind, a, tr, s);
 }
 
 const entity_t triangle_entity = {

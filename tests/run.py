@@ -10,7 +10,9 @@ Sections (all by default; name some to run only those):
   tarball  make tar, unpack in an empty folder, build, render, compare
 
 Set RAY_WRAP to run every ray command under a wrapper, for example
-RAY_WRAP="valgrind -q --error-exitcode=99 --leak-check=full".
+RAY_WRAP="valgrind -q --error-exitcode=99 --leak-check=full", RAY_BUILD to
+test the programs of another build folder (build-san), CORPUS_EVERY=N to
+run only every N-th case of the generated corpus.
 Ends with the line "N passed, M failed"; exits 1 when anything failed.
 """
 import os
@@ -22,8 +24,11 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-RAY = os.path.join(ROOT, 'ray')
-PPMDIFF = os.path.join(ROOT, 'ppmdiff')
+# RAY_BUILD names the folder of another build of the programs (build-san).
+BUILD = os.path.join(ROOT, os.environ.get('RAY_BUILD', ''))
+RAY = os.path.join(BUILD, 'ray')
+PPMDIFF = os.path.join(BUILD, 'ppmdiff')
+UNIT = os.path.join(BUILD, 'tests', 'unit')
 REFS = os.path.join(ROOT, '..', 'shared', 'course-refs')
 WRAP = shlex.split(os.environ.get('RAY_WRAP', ''))
 
@@ -74,7 +79,7 @@ def normalise_log(text):
 
 
 def test_unit():
-    p = subprocess.run([os.path.join(ROOT, 'tests', 'unit')], stdout=subprocess.PIPE,
+    p = subprocess.run(WRAP + [UNIT], cwd=ROOT, stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT)
     out = p.stdout.decode()
     m = re.search(r'unit: (\d+) passed, (\d+) failed', out)
@@ -128,6 +133,8 @@ def check_bad_scene(case_dir, name, want, args=(), keep_dir=False):
         result(ok, 'error case %s' % name,
                'status %d, stderr %r, want %r, stdout %d bytes, files %s'
                % (rc, err, want + '\n', len(so), os.listdir(tmp)) if not ok else '')
+        if WRAP:
+            return      # under valgrind, once is enough: the second run is the same code path
         # An existing image must be left exactly as it was.
         with open(out, 'wb') as f:
             f.write(b'P6 1 1 255\n\x01\x02\x03')
@@ -191,11 +198,78 @@ def test_cli():
             rc, _, err = ray(['-s', lab4, '/dev/full'])
             result(rc == 1 and "cannot write the image to '/dev/full'" in err and
                    os.path.exists('/dev/full'), 'output file /dev/full', err)
+        test_full_disk(tmp)
+        test_out_of_memory(tmp)
         rc, _, err = ray(['-s', lab4, '/dev/null'])
         result(rc == 0 and os.path.exists('/dev/null') and not os.path.isfile('/dev/null'),
                'a device is written, never renamed over', err)
         result(os.listdir(tmp) == ['f1.ppm', 'f2.ppm'] or sorted(os.listdir(tmp)) == ['f1.ppm', 'f2.ppm'],
                'no temporary files left', str(os.listdir(tmp)))
+
+
+def mount_tmpfs(path, options):
+    """Mount a small tmpfs at path (root only); False when that cannot be done."""
+    os.makedirs(path, exist_ok=True)
+    p = subprocess.run(['mount', '-t', 'tmpfs', '-o', options, 'tmpfs', path],
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return p.returncode == 0
+
+
+def test_full_disk(tmp):
+    """A full filesystem and a read-only one: a clear message, nothing lost, nothing left."""
+    lab4 = os.path.join('scenes', 'lab4.txt')
+    full = os.path.join(tmp, 'full')
+    if not mount_tmpfs(full, 'size=64k'):
+        skip('full filesystem: cannot mount a tmpfs here (needs root)')
+        os.rmdir(full)
+    else:
+        try:
+            out = os.path.join(full, 'x.ppm')
+            rc, so, err = ray(['-s', lab4, out])
+            result(rc == 1 and err == "ray: cannot write the image to '%s': No space left on device\n" % out
+                   and os.listdir(full) == [], 'full filesystem, new file', err)
+            with open(out, 'wb') as f:
+                f.write(b'P6 1 1 255\n\x01\x02\x03')
+            rc, so, err = ray(['-s', lab4, out])
+            with open(out, 'rb') as f:
+                same = f.read() == b'P6 1 1 255\n\x01\x02\x03'
+            result(rc == 1 and 'No space left on device' in err and same and os.listdir(full) == ['x.ppm'],
+                   'full filesystem keeps the existing image', '%s %s %s' % (err, same, os.listdir(full)))
+        finally:
+            subprocess.run(['umount', full])
+            os.rmdir(full)
+    ro = os.path.join(tmp, 'ro')
+    if not mount_tmpfs(ro, 'ro,size=64k'):
+        skip('read-only folder: cannot mount a tmpfs here (needs root)')
+        os.rmdir(ro)
+        return
+    try:
+        out = os.path.join(ro, 'x.ppm')
+        rc, so, err = ray(['-s', lab4, out])
+        result(rc == 1 and err == "ray: cannot write '%s': Read-only file system\n" % out,
+               'unwritable folder', err)
+    finally:
+        subprocess.run(['umount', ro])
+        os.rmdir(ro)
+
+
+def test_out_of_memory(tmp):
+    """A picture too large for the memory there is: reported, not crashed on."""
+    if WRAP or os.environ.get('RAY_BUILD'):
+        skip('out of memory: not under valgrind or the sanitizers (they reserve the address space)')
+        return
+    import resource
+    scene = os.path.join(tmp, 'big.txt')
+    with open(scene, 'w') as f:
+        f.write('camera c { pixeldim 16384 16384 worlddim 8 6 viewpoint 4 3 5 }\n')
+
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (256 << 20, 256 << 20))
+    out = os.path.join(tmp, 'big.ppm')
+    p = subprocess.run([RAY, '-s', scene, out], preexec_fn=limit, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    result(p.returncode == 1 and p.stderr == b'ray: out of memory for the image\n' and not os.path.exists(out),
+           'out of memory for the image', p.stderr.decode())
+    os.unlink(scene)
 
 
 def test_logs():
