@@ -5,7 +5,9 @@ Sections (all by default; name some to run only those):
   unit     the C unit tests (tests/unit): vectors, camera, hits, quantisation
   golden   every scenes/NAME.txt rendered and compared with tests/golden/NAME.ppm
   errors   every malformed scene in tests/bad: exact message, exit 1, no image
+  corpus   the generated malformed scenes of tests/gen_bad.py, checked likewise
   cli      the command line: usage, stdin/stdout, missing files, write errors
+  ppmdiff  ppmdiff's reading, report and exit codes
   logs     the model dump against the instructor's logs (../shared/course-refs)
   tarball  make tar, unpack in an empty folder, build, render, compare
 
@@ -272,6 +274,54 @@ def test_out_of_memory(tmp):
     os.unlink(scene)
 
 
+def test_ppmdiff():
+    """ppmdiff: P6 and P3, any header, pixels not header bytes, the report, exit codes."""
+    px = bytes([10, 20, 30] * 6)           # a 3 x 2 picture
+    other = bytearray(px)
+    other[3 * 4 + 1] = 25                   # file row 1 (the bottom), x 1: y = 0
+    other[3 * 2 + 2] = 0                    # file row 0, x 2: y = 1
+    with tempfile.TemporaryDirectory() as tmp:
+        def write(name, data):
+            path = os.path.join(tmp, name)
+            with open(path, 'wb') as f:
+                f.write(data)
+            return path
+        a = write('a.ppm', b'P6 3 2 255\n' + px)
+        b = write('b.ppm', b'P6\n# a comment\n3 #another\n  2\n255\n' + px)
+        c = write('c.ppm', b'P3\n3 2\n255\n' + ' '.join(str(v) for v in px).encode() + b'\n')
+        d = write('d.ppm', b'P6 3 2 255\n' + bytes(other))
+        e = write('e.ppm', b'P6 2 3 255\n' + px)
+        h = write('h.ppm', b'P3 3 2 15\n' + b' '.join(b'%d' % (v * 15 // 255) for v in px) + b'\n')
+        bad = write('bad.ppm', b'P6 3 2 255\n' + px[:5])
+        for other_name, path in (('P6 with comments', b), ('P3', c)):
+            rc, out = ppmdiff(a, path)
+            result(rc == 0 and out.startswith('same: 3 x 2 pixels'), 'ppmdiff: equal to its %s form' % other_name, out)
+        rc, out = ppmdiff(a, d)
+        want = ('differ: 2 of 6 pixels (33.333%%), largest channel difference 30\n'
+                'first: x 2, y 1 (file row 0): %s 10 20 30, %s 10 20 0\n'
+                'box: x 1..2, y 0..1\n' % (a, d))
+        result(rc == 1 and out == want, 'ppmdiff: the report of a difference', '%r\nwant %r' % (out, want))
+        rc, out = ppmdiff(a, e)
+        result(rc == 1 and out == 'sizes differ: %s is 3 x 2, %s is 2 x 3\n' % (a, e), 'ppmdiff: sizes differ', out)
+        rc, out = ppmdiff(a, h)
+        result(rc == 1 and 'largest channel difference' in out, 'ppmdiff: maxval 15 is compared on the 0..255 scale', out)
+        for name, path in (('a missing file', os.path.join(tmp, 'none.ppm')), ('a short file', bad)):
+            rc, out = ppmdiff(a, path)
+            result(rc == 2 and out.startswith('ppmdiff: '), 'ppmdiff: %s exits 2' % name, out)
+        where = os.path.join(tmp, 'where.ppm')
+        p = subprocess.run([PPMDIFF, '-o', where, a, d], stdout=subprocess.PIPE)
+        with open(where, 'rb') as f:
+            pic = f.read()
+        body = pic[len(b'P6 3 2 255\n'):]
+        red = [body[3 * i] == 255 and body[3 * i + 1] < 128 for i in range(6)]
+        result(p.returncode == 1 and pic.startswith(b'P6 3 2 255\n') and
+               red == [False, False, True, False, True, False], 'ppmdiff -o marks the differing pixels', repr(pic))
+        p = subprocess.run([PPMDIFF, '-q', a, d], stdout=subprocess.PIPE)
+        result(p.returncode == 1 and p.stdout == b'', 'ppmdiff -q prints nothing')
+        p = subprocess.run([PPMDIFF, a], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        result(p.returncode == 2 and p.stderr.startswith(b'usage: ppmdiff'), 'ppmdiff usage')
+
+
 def test_logs():
     mp3 = os.path.join(REFS, 'mp3')
     if not os.path.isdir(mp3):
@@ -352,7 +402,7 @@ def test_corpus():
 
 SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors),
             ('corpus', test_corpus),
-            ('cli', test_cli), ('logs', test_logs), ('tarball', test_tarball)]
+            ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('logs', test_logs), ('tarball', test_tarball)]
 
 
 def main():
