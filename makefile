@@ -54,21 +54,28 @@ $(P)%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -I. -MMD -MP -c -o $@ $<
 
-test check: test-plain test-san test-valgrind
+# Each run adds its counts to .test-results; the last line adds them up.
+test check:
+	@rm -f .test-results
+	-@$(MAKE) --no-print-directory test-plain RESULTS_FILE=$(CURDIR)/.test-results
+	-@$(MAKE) --no-print-directory test-san RESULTS_FILE=$(CURDIR)/.test-results
+	-@$(MAKE) --no-print-directory test-valgrind RESULTS_FILE=$(CURDIR)/.test-results
+	@python3 tests/run.py --total .test-results
 
 test-plain: all tests/unit
-	python3 tests/run.py
+	RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
 
 # The whole suite again with ASan and UBSan: any report fails it.
 test-san:
 	$(MAKE) -s P=build-san/ CFLAGS="-O1 -g $(SANITIZE)" \
 	    LDFLAGS="$(SANITIZE)" build-san/ray build-san/ppmdiff build-san/tests/unit
-	RAY_BUILD=build-san ASAN_OPTIONS=detect_leaks=1 python3 tests/run.py
+	RAY_BUILD=build-san ASAN_OPTIONS=detect_leaks=1 RESULTS_FILE=$(RESULTS_FILE) \
+	    python3 tests/run.py
 
 # A subset under valgrind (it is some 50 times slower): any error fails it.
 test-valgrind: all tests/unit
-	RAY_WRAP="$(VALGRIND)" CORPUS_EVERY=25 python3 tests/run.py \
-	    unit golden errors corpus cli
+	RAY_WRAP="$(VALGRIND)" CORPUS_EVERY=25 RESULTS_FILE=$(RESULTS_FILE) \
+	    python3 tests/run.py unit golden errors corpus cli
 
 # The instructor's scenes against their reference images (tests/refcheck.py).
 REFS = ../shared/course-refs/mp3
@@ -86,7 +93,7 @@ sphere.tar.gz: $(TARFILES)
 	tar -czf $@ $(TARFILES)
 
 clean:
-	rm -rf ray ppmdiff tests/unit *.o *.d tests/*.o tests/*.d sphere.tar.gz \
+	rm -rf ray ppmdiff tests/unit *.o *.d tests/*.o tests/*.d sphere.tar.gz .test-results \
 	    build-san build-fuzz
 
 -include $(wildcard $(P)*.d $(P)tests/*.d)

@@ -405,7 +405,21 @@ SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors
             ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('logs', test_logs), ('tarball', test_tarball)]
 
 
+def total(path):
+    """Add up the counts that the runs of make test left in path, and print them."""
+    runs = [tuple(map(int, l.split())) for l in open(path) if l.strip()] if os.path.exists(path) else []
+    p = sum(r[0] for r in runs)
+    f = sum(r[1] for r in runs)
+    if len(runs) != 3:
+        f += 1
+        print('FAIL make test: %d of its 3 runs (native, sanitizers, valgrind) reported' % len(runs))
+    print('%d passed, %d failed (native, ASan+UBSan and valgrind runs together)' % (p, f))
+    return 1 if f else 0
+
+
 def main():
+    if sys.argv[1:2] == ['--total']:
+        return total(sys.argv[2])
     wanted = sys.argv[1:] or [name for name, _ in SECTIONS]
     for name, fn in SECTIONS:
         if name in wanted:
@@ -413,6 +427,9 @@ def main():
             fn()
             print('%-8s %d checks' % (name, passed + failed - before))
     print('%d passed, %d failed%s' % (passed, failed, ', %d skipped' % skipped if skipped else ''))
+    if os.environ.get('RESULTS_FILE'):
+        with open(os.environ['RESULTS_FILE'], 'a') as f:
+            f.write('%d %d\n' % (passed, failed))
     return 1 if failed else 0
 
 
