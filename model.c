@@ -37,7 +37,7 @@ enum check {
 	C_POSITIVE,		/* every number > 0 */
 	C_NONNEG,		/* every number >= 0 */
 	C_FRACTION,		/* 0 <= number <= 1 */
-	C_NONZERO,		/* not the zero vector */
+	C_NONZERO,		/* a direction: at least MIN_SIZE long */
 	C_RANGE			/* lo <= number <= hi */
 };
 
@@ -228,6 +228,10 @@ check_values(scan_t *s, int attr, attrs_t *a, int line)
 	if (d->check == C_NONZERO && v[0] == 0 && v[1] == 0 && v[2] == 0)
 		return scan_error(s, line, "'%s' must not be the zero vector",
 		    d->name);
+	if (d->check == C_NONZERO && vec_len(&a->v[attr]) < MIN_SIZE)
+		return scan_error(s, line, "'%s' is too short to give a "
+		    "direction (its length must be at least %g)", d->name,
+		    MIN_SIZE);
 	return 0;
 }
 
