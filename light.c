@@ -97,8 +97,11 @@ object_tint(object_t *obj, drgb_t *tint)
 
 /*
  * Follow the shadow ray from hit towards the light through transparent
- * occluders.  Returns 0 when an opaque object shadows the point; otherwise
- * *emiss is the light that arrives and *dist the distance to divide by.
+ * occluders.  Returns 0 when an opaque object shadows the point, or when
+ * more than MAX_DEPTH transparent ones do: two transparent surfaces in the
+ * same place hand the ray to each other for ever, as the hit point need
+ * not move.  Otherwise *emiss is the light that arrives and *dist the
+ * distance to divide by.
  */
 static int
 shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
@@ -108,8 +111,9 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 	object_t *skip = obj, *occ;
 	double close, remaining = *dist;
 	drgb_t tint;
+	int depth;
 
-	for (;;) {
+	for (depth = 0; depth <= MAX_DEPTH; depth++) {
 		occ = find_closest_object(m->objs, start, ldir, skip, &close);
 		if (occ == NULL || close >= remaining)
 			return 1;
@@ -127,6 +131,7 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 		    strcmp(occ->type, "sphere") == 0)
 			*dist = remaining;
 	}
+	return 0;
 }
 
 /*

@@ -36,7 +36,8 @@
 
 /* Tracing stops once a path is longer than this (the 2015 value). */
 #define MAX_DIST        20.0
-/* Reflections and refractions nest at most this deep, whatever the distances. */
+/* Reflections and refractions nest at most this deep, whatever the distances;
+   a shadow ray passes at most this many transparent objects. */
 #define MAX_DEPTH       64
 /* Planes accept hit points up to this far in front of the screen. */
 #define PLANE_Z_TOL     0.01
