@@ -54,7 +54,7 @@ fplane_frame(attrs_t *a, size_t size, scan_t *s)
 }
 
 static const object_kind_t fplane_kind = {
-	"fplane", fplane_hits, fplane_dump, NULL, NULL
+	"fplane", fplane_hits, fplane_dump, NULL, NULL, 1
 };
 
 /* Make a finite plane entity. */

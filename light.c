@@ -93,8 +93,11 @@ object_tint(object_t *obj, drgb_t *tint)
 
 /*
  * Follow the shadow ray from hit towards the light through transparent
- * occluders.  Returns 0 when an opaque object shadows the point; otherwise
- * *emiss is the light that arrives and *dist the distance to divide by.
+ * occluders.  Returns 0 when an opaque object shadows the point, or when
+ * more than MAX_DEPTH transparent ones do: two transparent surfaces in the
+ * same place hand the ray to each other for ever, as the hit point need
+ * not move.  Otherwise *emiss is the light that arrives and *dist the
+ * distance to divide by.
  */
 static int
 shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
@@ -104,9 +107,10 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 	object_t *skip = obj, *occ;
 	double close, remaining = *dist;
 	drgb_t tint;
+	int depth;
 
-	for (;;) {
-		occ = find_closest_object(m->objs, start, ldir, skip, &close);
+	for (depth = 0; depth <= MAX_DEPTH; depth++) {
+		occ = find_closest_object(m, start, ldir, skip, &close);
 		if (occ == NULL || close >= remaining)
 			return 1;
 		if (occ->mat->transparency == 0)
@@ -123,12 +127,15 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 		    strcmp(occ->type, "sphere") == 0)
 			*dist = remaining;
 	}
+	return 0;
 }
 
 /*
  * Add the light lt's contribution at the hit point of obj to *pix: the
  * diffuse term, and the glint when the material is shiny.  base is where
  * the ray came from; it is read only when the glint is computed (RULES.md).
+ * A light at the hit point, or nearer than a double can tell (the length
+ * underflows to 0), adds nothing: the diffuse term divides by the distance.
  */
 void
 illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
@@ -139,6 +146,8 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 
 	vec_diff(hit, &lt->location, &to_light);
 	dist = vec_len(&to_light);
+	if (!(dist > 0))
+		return;		/* the light is at the hit point, as doubles tell */
 	vec_unit(&to_light, &ldir);
 	cosine = vec_dot(&ldir, n);
 	if (cosine <= 0)
@@ -146,7 +155,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	emiss = lt->emissivity;
 	if (lt->visible && !lt->visible(lt, hit, &emiss))
 		return;
-	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist))
+	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist) || !(dist > 0))
 		return;
 	obj->getdiff(obj, &diff);
 	vec_mult(&diff, &emiss, &term);

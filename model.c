@@ -405,6 +405,18 @@ model_new(void)
 	return m;
 }
 
+/* The work of one ray with its shadow rays: every object tested once per light and once more. */
+static long long
+ray_work(model_t *m)
+{
+	long long work = 0;
+	link_t *l;
+
+	for (l = m->objs->head; l; l = l->next)
+		work += ((object_t *)l->item)->cost;
+	return work * (m->lights->count + 1);
+}
+
 /*
  * Load the scene text (len bytes) that messages call fname.  dirs, a NULL
  * terminated list, names the scene's folder, which relative texture paths
@@ -436,6 +448,7 @@ model_load(const char *fname, const char *const *dirs, const char *text,
 		scan_error(&s, last, "the scene has no camera");
 		goto fail;
 	}
+	m->ray_work = ray_work(m);
 	return m;
 fail:
 	snprintf(err, ERR_LEN, "%s", s.err);

@@ -48,6 +48,7 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	obj->getdiff = kind->getdiff ? kind->getdiff : default_getdiff;
 	obj->mat = a->material;
 	obj->priv = priv;
+	obj->cost = kind->cost;
 	return 0;
 }
 

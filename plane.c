@@ -65,7 +65,7 @@ plane_dump(FILE *out, object_t *obj)
 }
 
 static const object_kind_t plane_kind = {
-	"plane", plane_hits, plane_dump, NULL, NULL
+	"plane", plane_hits, plane_dump, NULL, NULL, 1
 };
 
 /* Make a plane entity. */

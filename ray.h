@@ -36,7 +36,8 @@
 
 /* Tracing stops once a path is longer than this (the 2015 value). */
 #define MAX_DIST        20.0
-/* Reflections and refractions nest at most this deep, whatever the distances. */
+/* Reflections and refractions nest at most this deep, whatever the distances;
+   a shadow ray passes at most this many transparent objects. */
 #define MAX_DEPTH       64
 /* Planes accept hit points up to this far in front of the screen. */
 #define PLANE_Z_TOL     0.01
@@ -52,8 +53,14 @@
 #define MAX_COORD       1e6
 /* Smallest size (radius, dimensions, ...): keeps divisions by sizes finite. */
 #define MIN_SIZE        1e-6
-/* Most rays one camera ray may spawn (mirrors and transparency branch). */
-#define MAX_RAYS        100000
+/*
+ * Most work one camera ray may cost, in hit tests of a sphere: mirrors and
+ * transparency branch, and every ray tests every object, for itself and
+ * for the shadow ray to every light.
+ */
+#define MAX_WORK        1000000L
+/* ... or, in a larger scene, this many rays with their shadow rays. */
+#define MAX_WORK_RAYS   64
 /* Largest scene file, in bytes. */
 #define MAX_SCENE_BYTES (64L * 1024 * 1024)
 /* Most samples per pixel that -a accepts. */
@@ -136,6 +143,7 @@ typedef struct object_type {
 	void *priv;		/* the kind's own data, freed with free() */
 	vec_t hitloc;		/* the last hit point */
 	vec_t normal;		/* the unit normal there */
+	long cost;		/* the work of one hits call, in sphere tests */
 } object_t;
 
 /* The geometry of a plane; plane-like kinds keep it first in their data. */
@@ -159,6 +167,7 @@ typedef struct object_kind {
 	void (*dumper)(FILE *out, object_t *obj);
 	void (*getamb)(object_t *obj, drgb_t *value);	/* NULL: the material's */
 	void (*getdiff)(object_t *obj, drgb_t *value);	/* NULL: the material's */
+	long cost;		/* the work of one hits call, in sphere tests */
 } object_kind_t;
 
 /* A light: a point light, or a spotlight or projector with a test of its own. */
@@ -179,6 +188,8 @@ typedef struct model_type {
 	list_t *objs;
 	list_t *lights;
 	list_t *textures;
+	long long ray_work;	/* the work of one ray and its shadow rays */
+	long long work_left;	/* what the camera ray being traced may still cost */
 } model_t;
 
 /* The degree and separation of glibc's TYPE_3 random() generator. */

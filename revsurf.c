@@ -174,7 +174,8 @@ revsurf_dump(FILE *out, object_t *obj)
 }
 
 static const object_kind_t revsurf_kind = {
-	"revsurf", revsurf_hits, revsurf_dump, NULL, NULL
+	"revsurf", revsurf_hits, revsurf_dump, NULL, NULL,
+	2 + REV_SAMPLES + REV_BISECT	/* the calls of gap() in one test */
 };
 
 /* Make a surface of revolution entity. */

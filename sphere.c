@@ -57,7 +57,7 @@ sphere_dump(FILE *out, object_t *obj)
 }
 
 static const object_kind_t sphere_kind = {
-	"sphere", sphere_hits, sphere_dump, NULL, NULL
+	"sphere", sphere_hits, sphere_dump, NULL, NULL, 1
 };
 
 /* Make a sphere entity. */

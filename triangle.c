@@ -56,7 +56,7 @@ triangle_dump(FILE *out, object_t *obj)
 }
 
 static const object_kind_t triangle_kind = {
-	"triangle", triangle_hits, triangle_dump, NULL, NULL
+	"triangle", triangle_hits, triangle_dump, NULL, NULL, 1
 };
 
 /* Make a triangle entity; 'normal' and 'point' are accepted and ignored. */
