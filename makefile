@@ -50,6 +50,14 @@ $(P)ppmdiff: $(P)ppmdiff.o $(P)ppmread.o
 $(P)tests/unit: $(P)tests/unit.o $(LIBOBJ)
 	$(CC) $(LDFLAGS) -o $@ $(P)tests/unit.o $(LIBOBJ) $(LDLIBS)
 
+# The fuzz harness as a plain program that replays files (make test).
+$(P)tests/fuzz/replay: $(P)tests/fuzz/replay.o $(LIBOBJ)
+	$(CC) $(LDFLAGS) -o $@ $(P)tests/fuzz/replay.o $(LIBOBJ) $(LDLIBS)
+
+$(P)tests/fuzz/replay.o: tests/fuzz/fuzz.c
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -DFUZZ_REPLAY_MAIN -I. -MMD -MP -c -o $@ $<
+
 $(P)%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -I. -MMD -MP -c -o $@ $<
@@ -62,20 +70,21 @@ test check:
 	-@$(MAKE) --no-print-directory test-valgrind RESULTS_FILE=$(CURDIR)/.test-results
 	@python3 tests/run.py --total .test-results
 
-test-plain: all tests/unit
+test-plain: all tests/unit tests/fuzz/replay
 	RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
 
 # The whole suite again with ASan and UBSan: any report fails it.
 test-san:
 	$(MAKE) -s P=build-san/ CFLAGS="-O1 -g $(SANITIZE)" \
-	    LDFLAGS="$(SANITIZE)" build-san/ray build-san/ppmdiff build-san/tests/unit
+	    LDFLAGS="$(SANITIZE)" build-san/ray build-san/ppmdiff build-san/tests/unit \
+	    build-san/tests/fuzz/replay
 	RAY_BUILD=build-san ASAN_OPTIONS=detect_leaks=1 RESULTS_FILE=$(RESULTS_FILE) \
 	    python3 tests/run.py
 
 # A subset under valgrind (it is some 50 times slower): any error fails it.
-test-valgrind: all tests/unit
+test-valgrind: all tests/unit tests/fuzz/replay
 	RAY_WRAP="$(VALGRIND)" CORPUS_EVERY=25 RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors corpus cli
+	    python3 tests/run.py unit golden errors corpus cli fuzz
 
 # The instructor's scenes against their reference images (tests/refcheck.py).
 REFS = ../shared/course-refs/mp3
@@ -94,7 +103,8 @@ sphere.tar.gz: $(TARFILES)
 
 clean:
 	rm -rf ray ppmdiff tests/unit *.o *.d tests/*.o tests/*.d sphere.tar.gz .test-results \
+	    tests/fuzz/replay tests/fuzz/*.o tests/fuzz/*.d \
 	    build-san build-fuzz
 
--include $(wildcard $(P)*.d $(P)tests/*.d)
+-include $(wildcard $(P)*.d $(P)tests/*.d $(P)tests/fuzz/*.d)
 -include tests/fuzz/fuzz.mk

@@ -8,6 +8,7 @@ Sections (all by default; name some to run only those):
   corpus   the generated malformed scenes of tests/gen_bad.py, checked likewise
   cli      the command line: usage, stdin/stdout, missing files, write errors
   ppmdiff  ppmdiff's reading, report and exit codes
+  fuzz     the fuzz harness replays scenes/, the malformed cases and tests/fuzz/findings
   logs     the model dump against the instructor's logs (../shared/course-refs)
   tarball  make tar, unpack in an empty folder, build, render, compare
 
@@ -400,9 +401,34 @@ def test_corpus():
         check_bad_scene(tmp, 'huge.txt', 'ray: huge.txt is larger than the 64 MiB limit', keep_dir=True)
 
 
+def test_fuzz():
+    """The fuzz harness replays the seed corpus and every saved finding cleanly."""
+    replay = os.path.join(BUILD, 'tests', 'fuzz', 'replay')
+    sys.path.insert(0, os.path.join(ROOT, 'tests'))
+    import gen_bad
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, data, _ in gen_bad.cases('../scenes/textures/checker.ppm'):
+            if len(data) < 100000:
+                with open(os.path.join(tmp, name), 'wb') as f:
+                    f.write(data)
+        groups = [('scenes', ['scenes']), ('the malformed cases', ['tests/bad', tmp]),
+                  ('the fuzz findings', ['tests/fuzz/findings'])]
+        for what, paths in groups:
+            if WRAP and what == 'the malformed cases':
+                paths = ['tests/bad']      # valgrind: the hand-written ones
+            count = sum(len([f for f in os.listdir(os.path.join(ROOT, p)) if not f.startswith('.')
+                             and os.path.isfile(os.path.join(ROOT, p, f))]) for p in paths)
+            p = subprocess.run(WRAP + [replay] + paths, cwd=ROOT, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE)
+            out = p.stdout.decode()
+            result(p.returncode == 0 and out == 'replayed %d inputs\n' % count,
+                   'fuzz harness replays %s' % what,
+                   'status %d, %r, want %d inputs\n%s' % (p.returncode, out, count, p.stderr.decode()[-2000:]))
+
+
 SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors),
             ('corpus', test_corpus),
-            ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('logs', test_logs), ('tarball', test_tarball)]
+            ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('fuzz', test_fuzz), ('logs', test_logs), ('tarball', test_tarball)]
 
 
 def total(path):
