@@ -58,7 +58,7 @@
  * transparency branch, and every ray tests every object, for itself and
  * for the shadow ray to every light.
  */
-#define MAX_WORK        1000000L
+#define MAX_WORK        100000L
 /* ... or, in a larger scene, this many rays with their shadow rays. */
 #define MAX_WORK_RAYS   64
 /* Largest scene file, in bytes. */

@@ -412,7 +412,7 @@ def test_fuzz():
                 with open(os.path.join(tmp, name), 'wb') as f:
                     f.write(data)
         groups = [('scenes', ['scenes']), ('the malformed cases', ['tests/bad', tmp]),
-                  ('the fuzz findings', ['tests/fuzz/findings'])]
+                  ('the fuzz seeds and findings', ['tests/fuzz/seeds', 'tests/fuzz/findings'])]
         for what, paths in groups:
             if WRAP and what == 'the malformed cases':
                 paths = ['tests/bad']      # valgrind: the hand-written ones
