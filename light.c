@@ -114,7 +114,7 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 	int depth;
 
 	for (depth = 0; depth <= MAX_DEPTH; depth++) {
-		occ = find_closest_object(m->objs, start, ldir, skip, &close);
+		occ = find_closest_object(m, start, ldir, skip, &close);
 		if (occ == NULL || close >= remaining)
 			return 1;
 		if (occ->mat->transparency == 0)

@@ -50,6 +50,7 @@ object_add(model_t *m, const char *name, const char *type, attrs_t *a,
 	obj->mat = a->material;
 	obj->priv = priv;
 	obj->release = release;
+	obj->cost = 1;
 	obj->getamb = default_getamb;
 	obj->getdiff = default_getdiff;
 	return obj;

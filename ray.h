@@ -53,8 +53,12 @@
 #define MAX_COORD       1e6
 /* Smallest size (radius, dimensions, ...): keeps divisions by sizes finite. */
 #define MIN_SIZE        1e-6
-/* Most rays one camera ray may spawn (mirrors and transparency branch). */
-#define MAX_RAYS        100000
+/*
+ * Most work one camera ray may cost, in hit tests of a sphere: mirrors and
+ * transparency branch, and every ray tests every object, for itself and
+ * for the shadow ray to every light.
+ */
+#define MAX_WORK        100000L
 /* Largest scene file, in bytes. */
 #define MAX_SCENE_BYTES (64L * 1024 * 1024)
 /* Most samples per pixel that -a accepts. */
@@ -138,6 +142,7 @@ typedef struct object_type {
 	void *priv;		/* the kind's own data */
 	vec_t hitloc;		/* the last hit point */
 	vec_t normal;		/* the unit normal there */
+	long cost;		/* the work of one hits call, in sphere tests */
 } object_t;
 
 /* The geometry of a plane; plane-like kinds keep it first in their data. */
@@ -173,6 +178,7 @@ typedef struct model_type {
 	list_t *objs;
 	list_t *lights;
 	list_t *textures;
+	long work_left;		/* what the camera ray being traced may still cost */
 } model_t;
 
 /* The degree and separation of glibc's TYPE_3 random() generator. */

@@ -115,7 +115,7 @@ extern const entity_t spotlight_entity;
 extern const entity_t projector_entity;
 
 /* raytrace.c */
-object_t *find_closest_object(list_t *objs, vec_t *base, vec_t *dir,
+object_t *find_closest_object(model_t *m, vec_t *base, vec_t *dir,
     object_t *last_hit, double *dist);
 void ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix,
     double total_dist, object_t *last_hit);

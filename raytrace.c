@@ -9,22 +9,24 @@
 /*
  * The object nearest to base along dir, skipping last_hit, with its
  * distance in *dist; NULL when nothing is hit.  Objects are tried in file
- * order and a later one must be strictly nearer to win.
+ * order and a later one must be strictly nearer to win.  The tests are
+ * charged to m->work_left.
  */
 object_t *
-find_closest_object(list_t *objs, vec_t *base, vec_t *dir, object_t *last_hit,
+find_closest_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
     double *dist)
 {
 	object_t *closest = NULL;
 	double mindist = 0;
 	link_t *l;
 
-	for (l = objs->head; l; l = l->next) {
+	for (l = m->objs->head; l; l = l->next) {
 		object_t *obj = l->item;
 		double t;
 
 		if (obj == last_hit)
 			continue;
+		m->work_left -= obj->cost;
 		t = obj->hits(base, dir, obj);
 		if (t > 0 && (closest == NULL || t < mindist)) {
 			closest = obj;
@@ -36,14 +38,16 @@ find_closest_object(list_t *objs, vec_t *base, vec_t *dir, object_t *last_hit,
 }
 
 /*
- * ray_trace, with the depth of the recursion that MAX_DEPTH bounds and the
- * rays left to spawn, which MAX_RAYS bounds: a path's distance grows by
- * every hit, but a hit may be as near as the arithmetic allows, and a
- * transparent mirror spawns two rays at every hit.
+ * ray_trace, with the depth of the recursion that MAX_DEPTH bounds; the
+ * work of the whole camera ray is bounded by MAX_WORK (m->work_left): a
+ * path's distance grows by every hit, but a hit may be as near as the
+ * arithmetic allows, a transparent mirror spawns two rays at every hit,
+ * and each ray costs a test of every object for itself and for the shadow
+ * ray to every light.
  */
 static void
 trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
-    object_t *last_hit, int depth, long *budget)
+    object_t *last_hit, int depth)
 {
 	object_t *obj;
 	drgb_t thisray, through, tint;
@@ -51,9 +55,9 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	double dist, t;
 	link_t *l;
 
-	if (total_dist > MAX_DIST || depth > MAX_DEPTH || --*budget < 0)
+	if (total_dist > MAX_DIST || depth > MAX_DEPTH || m->work_left < 0)
 		return;
-	obj = find_closest_object(m->objs, base, dir, last_hit, &dist);
+	obj = find_closest_object(m, base, dir, last_hit, &dist);
 	if (obj == NULL)
 		return;
 	obj->getamb(obj, &thisray);
@@ -65,7 +69,7 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	if (t != 0) {
 		vec_set(&through, 0, 0, 0);
 		trace(m, &obj->hitloc, dir, &through, total_dist, obj,
-		    depth + 1, budget);
+		    depth + 1);
 		object_tint(obj, &tint);
 		vec_scale(t, &through, &through);
 		vec_mult(&through, &tint, &through);
@@ -78,7 +82,7 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 
 		vec_reflect(&obj->normal, dir, &refdir);
 		trace(m, &obj->hitloc, &refdir, &spec, total_dist, obj,
-		    depth + 1, budget);
+		    depth + 1);
 		vec_mult(&obj->mat->specular, &spec, &spec);
 		vec_sum(&thisray, &spec, &thisray);
 	}
@@ -93,7 +97,6 @@ void
 ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
     object_t *last_hit)
 {
-	long budget = MAX_RAYS;
-
-	trace(m, base, dir, pix, total_dist, last_hit, 0, &budget);
+	m->work_left = MAX_WORK;
+	trace(m, base, dir, pix, total_dist, last_hit, 0);
 }

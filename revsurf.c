@@ -192,6 +192,7 @@ revsurf_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 		return -1;
 	obj->hits = revsurf_hits;
 	obj->dumper = revsurf_dump;
+	obj->cost = 2 + REV_SAMPLES + REV_BISECT;	/* the calls of gap() */
 	return 0;
 }
 
