@@ -138,6 +138,8 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
  * Add the light lt's contribution at the hit point of obj to *pix: the
  * diffuse term, and the glint when the material is shiny.  base is where
  * the ray came from; it is read only when the glint is computed (RULES.md).
+ * A light at the hit point, or nearer than a double can tell (the length
+ * underflows to 0), adds nothing: the diffuse term divides by the distance.
  */
 void
 illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
@@ -148,6 +150,8 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 
 	vec_diff(hit, &lt->location, &to_light);
 	dist = vec_len(&to_light);
+	if (!(dist > 0))
+		return;		/* the light is at the hit point, as doubles tell */
 	vec_unit(&to_light, &ldir);
 	cosine = vec_dot(&ldir, n);
 	if (cosine <= 0)
@@ -155,7 +159,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	emiss = lt->emissivity;
 	if (lt->visible && !lt->visible(lt, hit, &emiss))
 		return;
-	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist))
+	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist) || !(dist > 0))
 		return;
 	obj->getdiff(obj, &diff);
 	vec_mult(&diff, &emiss, &term);
