@@ -3,8 +3,8 @@
 # ALL_CFLAGS, LDFLAGS and LDLIBS.  Run every command from the top folder.
 #
 #   make fuzz-replay   tests/fuzz/fuzz-replay: the harness with a main, gcc
-#   make fuzz-regress  replay scenes/, tests/bad/ and tests/fuzz/findings/
-#                      under gcc's AddressSanitizer and UBSan
+#   make fuzz-regress  replay scenes/, tests/bad/, tests/fuzz/seeds/ and
+#                      tests/fuzz/findings/ under gcc's ASan and UBSan
 #   make fuzz          tests/fuzz/fuzz-libfuzzer (clang, libFuzzer + ASan +
 #                      UBSan) and how to run a campaign
 #   make fuzz-afl      tests/fuzz/fuzz-afl (AFL++'s afl-clang-fast), when
@@ -42,15 +42,17 @@ $(FUZZ_BUILD)/fuzz-replay-asan: $(FUZZ_DEPS)
 
 # Every regression input must load, render and free cleanly.
 fuzz-regress: $(FUZZ_BUILD)/fuzz-replay-asan
-	$(FUZZ_BUILD)/fuzz-replay-asan scenes tests/bad $(FUZZ_DIR)/findings
+	$(FUZZ_BUILD)/fuzz-replay-asan scenes tests/bad $(FUZZ_DIR)/seeds \
+	    $(FUZZ_DIR)/findings
 
 fuzz: $(FUZZ_DIR)/fuzz-libfuzzer
 	@echo "To run a campaign (the corpus is scratch: keep it out of git):"
-	@echo "  mkdir -p $(FUZZ_CORPUS) && cp scenes/*.txt tests/bad/*.txt $(FUZZ_CORPUS)/"
+	@echo "  mkdir -p $(FUZZ_CORPUS) && cp scenes/*.txt tests/bad/*.txt $(FUZZ_DIR)/seeds/*.txt $(FUZZ_CORPUS)/"
 	@echo "  $(FUZZ_DIR)/fuzz-libfuzzer -max_len=4096 -timeout=10 \\"
 	@echo "      -rss_limit_mb=2048 -dict=$(FUZZ_DIR)/scene.dict \\"
 	@echo "      -print_final_stats=1 -max_total_time=3600 $(FUZZ_CORPUS)"
-	@echo "A crash is written to ./crash-*; minimise it with"
+	@echo "(add -fork=1 -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 to go on"
+	@echo "past findings.)  A crash is written to ./crash-*; minimise it with"
 	@echo "  $(FUZZ_DIR)/fuzz-libfuzzer -minimize_crash=1 -runs=10000 crash-..."
 	@echo "and keep it as $(FUZZ_DIR)/findings/NAME.txt (make fuzz-regress)."
 
@@ -61,7 +63,7 @@ $(FUZZ_DIR)/fuzz-libfuzzer: $(FUZZ_DEPS)
 # afl-clang-fast links AFL++'s own libFuzzer driver for -fsanitize=fuzzer.
 fuzz-afl: $(FUZZ_DIR)/fuzz-afl
 	@echo "To run a campaign (-m none: ASan needs the address space):"
-	@echo "  mkdir -p $(FUZZ_BUILD)/afl-in && cp scenes/*.txt tests/bad/*.txt $(FUZZ_BUILD)/afl-in/"
+	@echo "  mkdir -p $(FUZZ_BUILD)/afl-in && cp scenes/*.txt tests/bad/*.txt $(FUZZ_DIR)/seeds/*.txt $(FUZZ_BUILD)/afl-in/"
 	@echo "  AFL_SKIP_CPUFREQ=1 AFL_I_DONT_CARE_ABOUT_MISSING_CRASHES=1 \\"
 	@echo "      afl-fuzz -m none -t 10000 -x $(FUZZ_DIR)/scene.dict -V 3600 \\"
 	@echo "      -i $(FUZZ_BUILD)/afl-in -o $(FUZZ_BUILD)/afl-out -- $(FUZZ_DIR)/fuzz-afl"
