@@ -139,10 +139,14 @@ test_camera(void)
 	model_free(m);
 }
 
-/* sphere_hits for a ray from (4, 3, 5), against SPEC 4. */
+/*
+ * Call hits (sphere_hits or plane_hits) for the ray from (4, 3, 5) along dir
+ * against the object "KIND s { material g ATTRS }"; check the distance and,
+ * when hit is not NULL, the hit point (SPEC 4).
+ */
 static void
-sphere_case(const char *what, const char *sphere, vec_t dir, const char *dist,
-    const char *hit)
+hits_case(const char *what, double (*hits)(vec_t *, vec_t *, object_t *),
+    const char *object, vec_t dir, const char *dist, const char *hit)
 {
 	char text[512];
 	vec_t base = {4, 3, 5};
@@ -151,65 +155,46 @@ sphere_case(const char *what, const char *sphere, vec_t dir, const char *dist,
 	double t;
 
 	snprintf(text, sizeof(text), "camera c { pixeldim 2 2 worlddim 1 1 "
-	    "viewpoint 0 0 1 } material g { ambient 1 1 1 } sphere s { "
-	    "material g %s }", sphere);
+	    "viewpoint 0 0 1 } material g { ambient 1 1 1 } %s", object);
 	m = load(text);
 	obj = nth_object(m, 0);
-	t = sphere_hits(&base, &dir, obj);
+	t = hits(&base, &dir, obj);
 	check_num(what, t, "%.3f", dist);
 	if (hit)
 		check_vec(what, &obj->hitloc, "%.3f", hit);
 	model_free(m);
 }
+
+/* A sphere of the given attributes, for hits_case. */
+#define SPHERE(attrs) sphere_hits, "sphere s { material g " attrs " }"
+/* A plane of the given attributes, for hits_case. */
+#define PLANE(attrs) plane_hits, "plane p { material g " attrs " }"
 
 static void
 test_sphere(void)
 {
 	vec_t down = {0, 0, -1}, up = {0, 1, 0};
 
-	sphere_case("sphere r 5", "center 4 3.25 -6 radius 5", down, "6.006",
+	hits_case("sphere r 5", SPHERE("center 4 3.25 -6 radius 5"), down, "6.006",
 	    "4.000 3.000 -1.006");
-	sphere_case("sphere vertical ray", "center 4 3.25 -6 radius 5", up,
+	hits_case("sphere vertical ray", SPHERE("center 4 3.25 -6 radius 5"), up,
 	    "-1.000", NULL);
-	sphere_case("sphere r 3", "center 4 3.25 -6 radius 3", down, "8.010",
+	hits_case("sphere r 3", SPHERE("center 4 3.25 -6 radius 3"), down, "8.010",
 	    "4.000 3.000 -3.010");
-	sphere_case("sphere r 4", "center 2 3 -8 radius 4", down, "9.536",
+	hits_case("sphere r 4", SPHERE("center 2 3 -8 radius 4"), down, "9.536",
 	    "4.000 3.000 -4.536");
 	/* A tangent ray (disc = 0) is a miss: x = 4 touches radius 2 at x = 4. */
-	sphere_case("sphere tangent", "center 2 3 -8 radius 2", down, "-1.000",
+	hits_case("sphere tangent", SPHERE("center 2 3 -8 radius 2"), down, "-1.000",
 	    NULL);
 	/* Entry at z = +1 (the sphere straddles z = 0): rejected. */
-	sphere_case("sphere straddling z = 0", "center 4 3 -1 radius 2", down,
+	hits_case("sphere straddling z = 0", SPHERE("center 4 3 -1 radius 2"), down,
 	    "-1.000", NULL);
 	/* The sphere behind the viewpoint: the entry point has z > 0. */
-	sphere_case("sphere behind the viewpoint", "center 4 3 9 radius 1",
+	hits_case("sphere behind the viewpoint", SPHERE("center 4 3 9 radius 1"),
 	    down, "-1.000", NULL);
 	/* From inside: the near root lies behind the base, at z = 7 > 0. */
-	sphere_case("sphere around the base", "center 4 3 4 radius 3", down,
+	hits_case("sphere around the base", SPHERE("center 4 3 4 radius 3"), down,
 	    "-1.000", NULL);
-}
-
-/* plane_hits for a ray from (4, 3, 5), against SPEC 4. */
-static void
-plane_case(const char *what, const char *plane, vec_t dir, const char *dist,
-    const char *hit)
-{
-	char text[512];
-	vec_t base = {4, 3, 5};
-	model_t *m;
-	object_t *obj;
-	double t;
-
-	snprintf(text, sizeof(text), "camera c { pixeldim 2 2 worlddim 1 1 "
-	    "viewpoint 0 0 1 } material g { ambient 1 1 1 } plane p { "
-	    "material g %s }", plane);
-	m = load(text);
-	obj = nth_object(m, 0);
-	t = plane_hits(&base, &dir, obj);
-	check_num(what, t, "%.3f", dist);
-	if (hit)
-		check_vec(what, &obj->hitloc, "%.3f", hit);
-	model_free(m);
 }
 
 static void
@@ -218,18 +203,18 @@ test_plane(void)
 	vec_t down = {0, 0, -1}, up = {0, 1, 0}, slant = {0, -2.1, -1};
 
 	vec_unit(&slant, &slant);
-	plane_case("plane 1", "normal 0 0 1 point 3 2 -2", down, "7.000",
+	hits_case("plane 1", PLANE("normal 0 0 1 point 3 2 -2"), down, "7.000",
 	    "4.000 3.000 -2.000");
-	plane_case("plane 2", "normal 0 1 1 point 0 0 -7", down, "15.000",
+	hits_case("plane 2", PLANE("normal 0 1 1 point 0 0 -7"), down, "15.000",
 	    "4.000 3.000 -10.000");
-	plane_case("plane 2 hit at z = 0.161", "normal 0 1 1 point 0 0 -7",
+	hits_case("plane 2 hit at z = 0.161", PLANE("normal 0 1 1 point 0 0 -7"),
 	    slant, "-1.000", NULL);
-	plane_case("plane parallel ray", "normal 0 0 1 point 3 2 -2", up,
+	hits_case("plane parallel ray", PLANE("normal 0 0 1 point 3 2 -2"), up,
 	    "-1.000", NULL);
-	plane_case("plane behind the base", "normal 0 0 1 point 3 2 9", down,
+	hits_case("plane behind the base", PLANE("normal 0 0 1 point 3 2 9"), down,
 	    "-1.000", NULL);
 	/* A hit at z = 0.005 is inside the 0.01 tolerance of planes. */
-	plane_case("plane z tolerance", "normal 0 0 1 point 0 0 0.005", down,
+	hits_case("plane z tolerance", PLANE("normal 0 0 1 point 0 0 0.005"), down,
 	    "4.995", "4.000 3.000 0.005");
 }
 
@@ -296,87 +281,87 @@ light_at(model_t *m, object_t *obj, vec_t base, vec_t dir, drgb_t *pix)
 		illuminate(m, l->item, &base, obj, pix);
 }
 
-/* The colour ray_trace finds from base along dir. */
+/* Check the light on the first object of scene, seen from the origin down -z. */
 static void
-trace_from(model_t *m, vec_t base, vec_t dir, drgb_t *pix)
+light_case(const char *what, const char *scene, const char *want)
 {
-	vec_set(pix, 0, 0, 0);
-	ray_trace(m, &base, &dir, pix, 0, NULL);
+	vec_t eye = {0, 0, 0}, down = {0, 0, -1};
+	drgb_t pix;
+	model_t *m = load(scene);
+
+	light_at(m, nth_object(m, 0), eye, down, &pix);
+	check_vec(what, &pix, "%.6f", want);
+	model_free(m);
+}
+
+/* Check the colour ray_trace finds in scene from (0, 0, 1) down -z. */
+static void
+trace_case(const char *what, const char *scene, const char *want)
+{
+	vec_t base = {0, 0, 1}, down = {0, 0, -1};
+	drgb_t pix = {0, 0, 0};
+	model_t *m = load(scene);
+
+	ray_trace(m, &base, &down, &pix, 0, NULL);
+	check_vec(what, &pix, "%.6f", want);
+	model_free(m);
 }
 
 static void
 test_lights(void)
 {
-	vec_t eye = {0, 0, 0}, down = {0, 0, -1};
-	drgb_t pix;
-	model_t *m;
-
 	/* Light at the eye, 2 away, straight on: diffuse * emissivity * 1 / 2. */
-	m = load(CAM "material d { diffuse 3 2 1 } plane p { material d "
+	light_case("diffuse light straight on",
+	    CAM "material d { diffuse 3 2 1 } plane p { material d "
 	    "normal 0 0 1 point 0 0 -2 } light l { location 0 0 0 "
-	    "emissivity 2 2 2 }");
-	light_at(m, nth_object(m, 0), eye, down, &pix);
-	check_vec("diffuse light straight on", &pix, "%.6f",
+	    "emissivity 2 2 2 }",
 	    "3.000000 2.000000 1.000000");
-	model_free(m);
 	/* At 60 degrees: cos = 0.5, distance 4 -> diffuse * 2 * 0.5 / 4. */
-	m = load(CAM "material d { diffuse 4 4 4 } plane p { material d "
+	light_case("diffuse light at 60 degrees",
+	    CAM "material d { diffuse 4 4 4 } plane p { material d "
 	    "normal 0 0 1 point 0 0 -2 } light l { location 0 3.4641016151377544 0 "
-	    "emissivity 2 2 2 }");
-	light_at(m, nth_object(m, 0), eye, down, &pix);
-	check_vec("diffuse light at 60 degrees", &pix, "%.6f",
+	    "emissivity 2 2 2 }",
 	    "1.000000 1.000000 1.000000");
-	model_free(m);
 	/* A light behind the surface adds nothing. */
-	m = load(CAM "material d { diffuse 4 4 4 } plane p { material d "
+	light_case("light behind the surface",
+	    CAM "material d { diffuse 4 4 4 } plane p { material d "
 	    "normal 0 0 1 point 0 0 -2 } light l { location 0 0 -5 "
-	    "emissivity 2 2 2 }");
-	light_at(m, nth_object(m, 0), eye, down, &pix);
-	check_vec("light behind the surface", &pix, "%.6f",
+	    "emissivity 2 2 2 }",
 	    "0.000000 0.000000 0.000000");
-	model_free(m);
 	/* An opaque sphere between the plane and the light: shadow. */
-	m = load(CAM "material d { diffuse 3 2 1 } plane p { material d "
+	light_case("shadow of an opaque sphere",
+	    CAM "material d { diffuse 3 2 1 } plane p { material d "
 	    "normal 0 0 1 point 0 0 -2 } sphere s { material d center 0 0 -1 "
-	    "radius 0.5 } light l { location 0 0 0 emissivity 2 2 2 }");
-	light_at(m, nth_object(m, 0), eye, down, &pix);
-	check_vec("shadow of an opaque sphere", &pix, "%.6f",
+	    "radius 0.5 } light l { location 0 0 0 emissivity 2 2 2 }",
 	    "0.000000 0.000000 0.000000");
-	model_free(m);
 	/*
 	 * A transparent sphere (t 0.5, tint (0, 1, 0.5)) between: the light
 	 * becomes 0.5 * 2 * tint = (0, 1, 0.5), and as the lit object is a
 	 * plane and the occluder a sphere, the distance becomes the occluder's
 	 * to the light, 1.5: (3 * 0, 2 * 1, 1 * 0.5) / 1.5.
 	 */
-	m = load(CAM "material d { diffuse 3 2 1 } material g { diffuse 0 4 2 "
+	light_case("light through a transparent sphere",
+	    CAM "material d { diffuse 3 2 1 } material g { diffuse 0 4 2 "
 	    "transparency 0.5 } plane p { material d normal 0 0 1 point 0 0 -2 }"
 	    " sphere s { material g center 0 0 -1 radius 0.5 } light l { "
-	    "location 0 0 0 emissivity 2 2 2 }");
-	light_at(m, nth_object(m, 0), eye, down, &pix);
-	check_vec("light through a transparent sphere", &pix, "%.6f",
+	    "location 0 0 0 emissivity 2 2 2 }",
 	    "0.000000 1.333333 0.333333");
-	model_free(m);
 	/* Glint: eye and light both straight on, h . N = 1: emissivity * specular. */
-	m = load(CAM "material d { specular 0.5 shininess 20 } plane p { "
+	light_case("glint straight on",
+	    CAM "material d { specular 0.5 shininess 20 } plane p { "
 	    "material d normal 0 0 1 point 0 0 -2 } light l { location 0 0 0 "
-	    "emissivity 2 2 2 }");
-	light_at(m, nth_object(m, 0), eye, down, &pix);
-	check_vec("glint straight on", &pix, "%.6f",
+	    "emissivity 2 2 2 }",
 	    "1.000000 1.000000 1.000000");
-	model_free(m);
 	/*
 	 * Glint off axis: eye at the origin, light at (0, 2, 0), hit (0, 0, -2):
 	 * ldir = (0, 1, 1)/sqrt 2, v = (0, 0, 1), h = unit(v + ldir), h . N =
 	 * cos(22.5 degrees) = 0.9238795; ^2 = 0.8535534; diffuse 0.
 	 */
-	m = load(CAM "material d { specular 1 shininess 2 } plane p { "
+	light_case("glint at 45 degrees",
+	    CAM "material d { specular 1 shininess 2 } plane p { "
 	    "material d normal 0 0 1 point 0 0 -2 } light l { location 0 2 0 "
-	    "emissivity 1 1 1 }");
-	light_at(m, nth_object(m, 0), eye, down, &pix);
-	check_vec("glint at 45 degrees", &pix, "%.6f",
+	    "emissivity 1 1 1 }",
 	    "0.853553 0.853553 0.853553");
-	model_free(m);
 }
 
 static void
@@ -549,51 +534,39 @@ test_revsurf(void)
 static void
 test_trace(void)
 {
-	vec_t base = {0, 0, 1}, down = {0, 0, -1};
-	drgb_t pix;
-	model_t *m;
-
 	/* Ambient only: (2, 4, 6) at distance 2. */
-	m = load(CAM "material a { ambient 2 4 6 } plane p { material a normal "
-	    "0 0 1 point 0 0 -1 }");
-	trace_from(m, base, down, &pix);
-	check_vec("ray_trace ambient / distance", &pix, "%.6f",
+	trace_case("ray_trace ambient / distance",
+	    CAM "material a { ambient 2 4 6 } plane p { material a normal "
+	    "0 0 1 point 0 0 -1 }",
 	    "1.000000 2.000000 3.000000");
-	model_free(m);
 	/*
 	 * A mirror 26 away: the camera ray still sees it (MAX_DIST is tested
 	 * before a ray is followed), but its reflection starts past MAX_DIST
 	 * and adds nothing: (2, 4, 6) / 26 although the ceiling is there.
 	 */
-	m = load(CAM "material a { ambient 2 4 6 specular 1 } material g { "
+	trace_case("ray_trace: no reflection past MAX_DIST",
+	    CAM "material a { ambient 2 4 6 specular 1 } material g { "
 	    "ambient 0 3 0 } plane p { material a normal 0 1 1 point 0 0 -25 } "
-	    "plane c { material g normal 0 -1 0 point 0 1 0 }");
-	trace_from(m, base, down, &pix);
-	check_vec("ray_trace: no reflection past MAX_DIST", &pix, "%.6f",
+	    "plane c { material g normal 0 -1 0 point 0 1 0 }",
 	    "0.076923 0.153846 0.230769");
-	model_free(m);
 	/*
 	 * Transparency 0.5 (tint 1 1 1) at distance 2 with ambient (2, 2, 2),
 	 * a red wall 2 further: 0.5 (4, 0, 0) / 4 + 0.5 (1, 1, 1).
 	 */
-	m = load(CAM "material t { ambient 2 2 2 diffuse 1 1 1 transparency "
+	trace_case("ray_trace through a transparent plane",
+	    CAM "material t { ambient 2 2 2 diffuse 1 1 1 transparency "
 	    "0.5 } material r { ambient 4 0 0 } plane a { material t normal 0 0 1 "
-	    "point 0 0 -1 } plane b { material r normal 0 0 1 point 0 0 -3 }");
-	trace_from(m, base, down, &pix);
-	check_vec("ray_trace through a transparent plane", &pix, "%.6f",
+	    "point 0 0 -1 } plane b { material r normal 0 0 1 point 0 0 -3 }",
 	    "1.000000 0.500000 0.500000");
-	model_free(m);
 	/*
 	 * A mirror (specular 0.5) tilted 45 degrees sends the ray up +y to a
 	 * green ceiling 1 away: (2, 2, 2) / 2 + 0.5 (0, 3, 0) / 3.
 	 */
-	m = load(CAM "material mir { ambient 2 2 2 specular 0.5 } material g { "
+	trace_case("ray_trace off a mirror",
+	    CAM "material mir { ambient 2 2 2 specular 0.5 } material g { "
 	    "ambient 0 3 0 } plane m { material mir normal 0 1 1 point 0 0 -1 }"
-	    " plane c { material g normal 0 -1 0 point 0 1 0 }");
-	trace_from(m, base, down, &pix);
-	check_vec("ray_trace off a mirror", &pix, "%.6f",
+	    " plane c { material g normal 0 -1 0 point 0 1 0 }",
 	    "1.000000 1.500000 1.000000");
-	model_free(m);
 }
 
 static void
