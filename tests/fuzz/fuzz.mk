@@ -2,7 +2,7 @@
 # makefile includes it, and it uses that makefile's LIBSRC, HEADERS, CC,
 # ALL_CFLAGS, LDFLAGS and LDLIBS.  Run every command from the top folder.
 #
-#   make fuzz-replay   tests/fuzz/fuzz-replay: the harness with a main, gcc
+#   make fuzz-replay   tests/fuzz/replay: the harness with a main, gcc
 #   make fuzz-regress  replay scenes/, tests/bad/, tests/fuzz/seeds/ and
 #                      tests/fuzz/findings/ under gcc's ASan and UBSan
 #   make fuzz          tests/fuzz/fuzz-libfuzzer (clang, libFuzzer + ASan +
@@ -21,28 +21,21 @@ FUZZ_SRC    = $(LIBSRC) $(FUZZ_DIR)/fuzz.c
 FUZZ_DEPS   = $(FUZZ_SRC) $(HEADERS)
 FUZZ_BUILD  = build-fuzz
 FUZZ_CORPUS = $(FUZZ_BUILD)/corpus
-FUZZ_SAN    = -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero \
-              -fno-sanitize-recover=all
+FUZZ_SAN    = $(SANITIZE)
 FUZZ_CLANG  = clang
 FUZZ_CFLAGS = -g -O1 -std=c99 -ffp-contract=off
 AFL_CC      = afl-clang-fast
 
 .PHONY: fuzz fuzz-replay fuzz-regress fuzz-afl fuzz-clean
 
-fuzz-replay: $(FUZZ_DIR)/fuzz-replay
+# The replay program is the main makefile's tests/fuzz/replay (make test
+# runs it); fuzz-regress runs its sanitizer build.
+fuzz-replay: tests/fuzz/replay
 
-$(FUZZ_DIR)/fuzz-replay: $(FUZZ_DEPS)
-	$(CC) $(ALL_CFLAGS) -DFUZZ_REPLAY_MAIN -I. $(LDFLAGS) -o $@ \
-	    $(FUZZ_SRC) $(LDLIBS)
-
-$(FUZZ_BUILD)/fuzz-replay-asan: $(FUZZ_DEPS)
-	mkdir -p $(FUZZ_BUILD)
-	$(CC) $(STRICT) $(FUZZ_CFLAGS) $(FUZZ_SAN) -DFUZZ_REPLAY_MAIN -I. \
-	    -o $@ $(FUZZ_SRC) $(LDLIBS)
-
-# Every regression input must load, render and free cleanly.
-fuzz-regress: $(FUZZ_BUILD)/fuzz-replay-asan
-	$(FUZZ_BUILD)/fuzz-replay-asan scenes tests/bad $(FUZZ_DIR)/seeds \
+fuzz-regress:
+	$(MAKE) -s P=build-san/ CFLAGS="-O1 -g $(SANITIZE)" \
+	    LDFLAGS="$(SANITIZE)" build-san/tests/fuzz/replay
+	build-san/tests/fuzz/replay scenes tests/bad $(FUZZ_DIR)/seeds \
 	    $(FUZZ_DIR)/findings
 
 fuzz: $(FUZZ_DIR)/fuzz-libfuzzer
@@ -75,7 +68,7 @@ $(FUZZ_DIR)/fuzz-afl: $(FUZZ_DEPS)
 	    -o $@ $(FUZZ_SRC) $(LDLIBS)
 
 fuzz-clean:
-	rm -rf $(FUZZ_DIR)/fuzz-replay $(FUZZ_DIR)/fuzz-libfuzzer \
+	rm -rf $(FUZZ_DIR)/fuzz-libfuzzer \
 	    $(FUZZ_DIR)/fuzz-afl $(FUZZ_BUILD)
 
 .DEFAULT_GOAL := $(FUZZ_SAVED_GOAL)
