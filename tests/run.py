@@ -439,7 +439,8 @@ def total(path):
     if len(runs) != 3:
         f += 1
         print('FAIL make test: %d of its 3 runs (native, sanitizers, valgrind) reported' % len(runs))
-    print('%d passed, %d failed (native, ASan+UBSan and valgrind runs together)' % (p, f))
+    print('make test: the native, ASan+UBSan and valgrind runs together:')
+    print('%d passed, %d failed' % (p, f))
     return 1 if f else 0
 
 
