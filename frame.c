@@ -46,14 +46,21 @@ frame_local(const frame_t *f, const vec_t *v, vec_t *r)
 	*r = t;
 }
 
-/* Is the world point h inside the rectangle (0..w, 0..h from the point)? */
-int
-frame_inside(const frame_t *f, const vec_t *h, vec_t *r)
+/* r = rot (h - point): the world point h in the plane's coordinates. */
+void
+frame_coords(const frame_t *f, const vec_t *h, vec_t *r)
 {
 	vec_t d;
 
 	vec_diff(&f->plane.point, h, &d);
 	frame_local(f, &d, r);
+}
+
+/* Is the world point h inside the rectangle (0..w, 0..h from the point)? */
+int
+frame_inside(const frame_t *f, const vec_t *h, vec_t *r)
+{
+	frame_coords(f, h, r);
 	return r->x >= 0 && r->x <= f->dims[0] && r->y >= 0 &&
 	    r->y <= f->dims[1];
 }

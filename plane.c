@@ -10,6 +10,18 @@
 #include "rayfuncs.h"
 #include "vector.h"
 
+/* The distance from base along dir to the plane p, or -1: parallel or behind. */
+double
+plane_distance(const plane_t *p, const vec_t *base, const vec_t *dir)
+{
+	double ndotd = vec_dot(&p->normal, dir), t;
+
+	if (ndotd == 0)
+		return -1;
+	t = (vec_dot(&p->normal, &p->point) - vec_dot(&p->normal, base)) / ndotd;
+	return t > 0 ? t : -1;
+}
+
 /*
  * The distance from base along the unit vector dir to the plane, or -1:
  * parallel, behind the base, or a hit point at z > PLANE_Z_TOL.  The hit
@@ -19,14 +31,10 @@ double
 plane_hits(vec_t *base, vec_t *dir, object_t *obj)
 {
 	plane_t *p = obj->priv;
-	double ndotd, t;
+	double t = plane_distance(p, base, dir);
 	vec_t h;
 
-	ndotd = vec_dot(&p->normal, dir);
-	if (ndotd == 0)
-		return -1;
-	t = (vec_dot(&p->normal, &p->point) - vec_dot(&p->normal, base)) / ndotd;
-	if (!(t > 0))
+	if (t < 0)
 		return -1;
 	vec_scale(t, dir, &h);
 	vec_sum(&h, base, &h);

@@ -23,19 +23,14 @@ static int
 projector_visible(light_t *lt, vec_t *hit, drgb_t *emiss)
 {
 	projector_t *pj = lt->priv;
-	plane_t *p = &pj->frame.plane;
 	vec_t dir, at, r;
-	double ndotd, t;
 	drgb_t texel;
+	double t;
 
 	vec_diff(&lt->location, hit, &dir);
 	vec_unit(&dir, &dir);
-	ndotd = vec_dot(&p->normal, &dir);
-	if (ndotd == 0)
-		return 0;
-	t = (vec_dot(&p->normal, &p->point) -
-	    vec_dot(&p->normal, &lt->location)) / ndotd;
-	if (!(t > 0))
+	t = plane_distance(&pj->frame.plane, &lt->location, &dir);
+	if (t < 0)
 		return 0;
 	vec_scale(t, &dir, &at);
 	vec_sum(&at, &lt->location, &at);

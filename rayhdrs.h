@@ -58,6 +58,7 @@ double sphere_hits(vec_t *base, vec_t *dir, object_t *obj);
 
 /* plane.c */
 extern const entity_t plane_entity;
+double plane_distance(const plane_t *p, const vec_t *base, const vec_t *dir);
 double plane_hits(vec_t *base, vec_t *dir, object_t *obj);
 void plane_init(plane_t *p, attrs_t *a);
 void plane_dump_geometry(FILE *out, object_t *obj);
@@ -68,6 +69,7 @@ extern const entity_t tplane_entity;
 /* frame.c */
 int frame_init(frame_t *f, attrs_t *a, scan_t *s);
 void frame_local(const frame_t *f, const vec_t *v, vec_t *r);
+void frame_coords(const frame_t *f, const vec_t *h, vec_t *r);
 int frame_inside(const frame_t *f, const vec_t *h, vec_t *r);
 void frame_dump(FILE *out, const frame_t *f, int matrix);
 

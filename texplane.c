@@ -21,10 +21,9 @@ static void
 texplane_texel(object_t *obj, drgb_t *texel)
 {
 	texplane_t *tp = obj->priv;
-	vec_t d, r;
+	vec_t r;
 
-	vec_diff(&tp->frame.plane.point, &obj->hitloc, &d);
-	frame_local(&tp->frame, &d, &r);
+	frame_coords(&tp->frame, &obj->hitloc, &r);
 	texture_texel(tp->tex, tp->mode, &tp->frame, tp->cam, &r, texel);
 }
 

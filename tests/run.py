@@ -206,7 +206,7 @@ def test_cli():
         rc, _, err = ray(['-s', lab4, '/dev/null'])
         result(rc == 0 and os.path.exists('/dev/null') and not os.path.isfile('/dev/null'),
                'a device is written, never renamed over', err)
-        result(os.listdir(tmp) == ['f1.ppm', 'f2.ppm'] or sorted(os.listdir(tmp)) == ['f1.ppm', 'f2.ppm'],
+        result(sorted(os.listdir(tmp)) == ['f1.ppm', 'f2.ppm'],
                'no temporary files left', str(os.listdir(tmp)))
 
 
