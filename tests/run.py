@@ -168,7 +168,10 @@ def test_cli():
         result(rc == 0 and so.startswith(b'usage: ray') and err == '', 'ray -h prints usage')
         rc, so, err = ray(['-x'])
         result(rc == 1 and "unknown option '-x'" in err and so == b'', 'unknown option')
-        for bad in (['-q', 'round'], ['-a', '0'], ['-a', 'x'], ['-a', '2000'], ['-q']):
+        rc, so, err = ray(['-I'])
+        result(rc == 1 and err.startswith('ray: -I needs a folder'), '-I without a folder', err)
+        for bad in (['-q', 'round'], ['-a', '0'], ['-a', 'x'], ['-a', '2000'], ['-q'],
+                    ['scenes/lab4.txt']):
             rc, so, err = ray(bad + [lab4, os.path.join(tmp, 'x.ppm')])
             result(rc == 1 and err.startswith('ray: ') and not os.path.exists(os.path.join(tmp, 'x.ppm')),
                    'bad option %s' % ' '.join(bad), err)
@@ -201,6 +204,7 @@ def test_cli():
             rc, _, err = ray(['-s', lab4, '/dev/full'])
             result(rc == 1 and "cannot write the image to '/dev/full'" in err and
                    os.path.exists('/dev/full'), 'output file /dev/full', err)
+        test_texture_maxval(tmp)
         test_full_disk(tmp)
         test_out_of_memory(tmp)
         rc, _, err = ray(['-s', lab4, '/dev/null'])
@@ -208,6 +212,32 @@ def test_cli():
                'a device is written, never renamed over', err)
         result(sorted(os.listdir(tmp)) == ['f1.ppm', 'f2.ppm'],
                'no temporary files left', str(os.listdir(tmp)))
+
+
+def test_texture_maxval(tmp):
+    """A texture of maxval 15 is rescaled to 0..255: it renders as its 255 twin."""
+    texels = [(15, 0, 0), (0, 15, 0), (0, 0, 15), (15, 15, 15)]
+    scene = ('camera c { pixeldim 20 10 worlddim 8 6 viewpoint 4 3 5 }\n'
+             'material w { ambient 4 4 4 }\n'
+             'texture t { filename %s }\n'
+             'texplane p { material w normal 0 0 1 point 0 0 -2 xdir 1 0 0 '
+             'dimensions 8 6 texname t }\n')
+    outs = []
+    for name, maxval in (('t15.ppm', 15), ('t255.ppm', 255)):
+        with open(os.path.join(tmp, name), 'w') as f:
+            f.write('P3 2 2 %d\n' % maxval + ' '.join('%d %d %d' % tuple(v * maxval // 15 for v in t)
+                                                     for t in texels) + '\n')
+        with open(os.path.join(tmp, name + '.txt'), 'w') as f:
+            f.write(scene % name)
+        outs.append(os.path.join(tmp, name + '.out.ppm'))
+        rc, _, err = ray(['-s', name + '.txt', outs[-1]], cwd=tmp)
+        result(rc == 0, 'texture of maxval %d renders' % maxval, err)
+    rc, diff = ppmdiff(outs[0], outs[1])
+    result(rc == 0, 'texture of maxval 15 is rescaled to 255', diff)
+    for name in ('t15.ppm', 't255.ppm'):
+        for f in (name, name + '.txt', name + '.out.ppm'):
+            if os.path.exists(os.path.join(tmp, f)):
+                os.unlink(os.path.join(tmp, f))
 
 
 def mount_tmpfs(path, options):
@@ -317,6 +347,10 @@ def test_ppmdiff():
         red = [body[3 * i] == 255 and body[3 * i + 1] < 128 for i in range(6)]
         result(p.returncode == 1 and pic.startswith(b'P6 3 2 255\n') and
                red == [False, False, True, False, True, False], 'ppmdiff -o marks the differing pixels', repr(pic))
+        p = subprocess.run([PPMDIFF, '-o', os.path.join(tmp, 'nodir', 'w.ppm'), a, d],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        result(p.returncode == 2 and p.stderr.startswith(b"ppmdiff: cannot open '"),
+               'ppmdiff -o into a missing folder exits 2', p.stderr.decode())
         p = subprocess.run([PPMDIFF, '-q', a, d], stdout=subprocess.PIPE)
         result(p.returncode == 1 and p.stdout == b'', 'ppmdiff -q prints nothing')
         p = subprocess.run([PPMDIFF, a], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
