@@ -26,6 +26,30 @@ fplane_hits(vec_t *base, vec_t *dir, object_t *obj)
 	return t;
 }
 
+/*
+ * The box of a finite plane or texplane: its four corners, point + u w
+ * row0 + v h row1, and the slack of the rounding of H and of r.
+ */
+void
+fplane_bounds(object_t *obj, double reach, box_t *box)
+{
+	frame_t *f = obj->priv;
+	vec_t c, s;
+	int u, v;
+
+	box_empty(box);
+	for (u = 0; u < 2; u++) {
+		for (v = 0; v < 2; v++) {
+			vec_scale(u * f->dims[0], &f->row[0], &c);
+			vec_scale(v * f->dims[1], &f->row[1], &s);
+			vec_sum(&c, &s, &c);
+			vec_sum(&c, &f->plane.point, &c);
+			box_add(box, &c);
+		}
+	}
+	box_grow(box, bvh_slack(reach, box));
+}
+
 /* Print a finite plane in the log's layout. */
 static void
 fplane_dump(FILE *out, object_t *obj)
@@ -54,7 +78,7 @@ fplane_frame(attrs_t *a, size_t size, scan_t *s)
 }
 
 static const object_kind_t fplane_kind = {
-	"fplane", fplane_hits, fplane_dump, NULL, NULL, 1
+	"fplane", fplane_hits, fplane_dump, NULL, NULL, 1, fplane_bounds, 1
 };
 
 /* Make a finite plane entity. */

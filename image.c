@@ -5,6 +5,7 @@
 #define _POSIX_C_SOURCE 200809L	/* mkstemp, fchmod, umask */
 
 #include <errno.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -44,21 +45,162 @@ make_pixel(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g)
 	camera_store_pixel(cam, x, y, &pix, opts->quant);
 }
 
-/* Render the whole picture, bottom row first; -1 when out of memory. */
-int
-make_image(model_t *m, const render_opts_t *opts)
+/* The state of one render: rows are handed out to the threads in turn. */
+struct render {
+	model_t *m;
+	const render_opts_t *opts;
+	rng_t *rows;		/* the generator at the start of each row, or NULL */
+	pthread_mutex_t lock;
+	int next;		/* the next row to hand out */
+};
+
+/* Hand out the next row, or -1 when all are taken. */
+static int
+next_row(struct render *r)
 {
-	camera_t *cam = m->cam;
+	int y;
+
+	pthread_mutex_lock(&r->lock);
+	y = r->next < r->m->cam->pixel_dim[1] ? r->next++ : -1;
+	pthread_mutex_unlock(&r->lock);
+	return y;
+}
+
+/* Render rows until none is left, with the tracer m (the model or a copy). */
+static void
+render_rows(struct render *r, model_t *m)
+{
 	rng_t g;
 	int x, y;
 
-	if (camera_alloc_pixmap(cam) < 0)
-		return -1;
+	memset(&g, 0, sizeof(g));
+	while ((y = next_row(r)) >= 0) {
+		if (r->rows)
+			g = r->rows[y];
+		for (x = 0; x < m->cam->pixel_dim[0]; x++)
+			make_pixel(m, x, y, r->opts, &g);
+	}
+}
+
+/*
+ * A tracer of its own for a thread: the model with a copy of the objects,
+ * whose hit points the thread's rays change, and marks of its own.
+ */
+static model_t *
+tracer_copy(const model_t *m)
+{
+	model_t *t = malloc(sizeof(*t));
+
+	if (t == NULL)
+		return NULL;
+	*t = *m;
+	t->objv = malloc((size_t)m->nobj * sizeof(object_t) + 1);
+	t->mark = calloc((size_t)m->nobj + 1, sizeof(unsigned));
+	if (t->objv == NULL || t->mark == NULL) {
+		free(t->objv);
+		free(t->mark);
+		free(t);
+		return NULL;
+	}
+	memcpy(t->objv, m->objv, (size_t)m->nobj * sizeof(object_t));
+	t->scan = 0;
+	t->nlive = 0;
+	return t;
+}
+
+/* A thread: render rows with its own tracer. */
+static void *
+render_thread(void *arg)
+{
+	struct render *r = ((void **)arg)[0];
+	model_t *t = ((void **)arg)[1];
+
+	render_rows(r, t);
+	return NULL;
+}
+
+/*
+ * The generator's state at the start of every row, so that each pixel
+ * gets the numbers of the serial order (bottom row first, left to right,
+ * u then v for each sample), whichever thread renders it.
+ */
+static rng_t *
+row_states(const camera_t *cam, int samples)
+{
+	rng_t *rows = malloc((size_t)cam->pixel_dim[1] * sizeof(*rows));
+	rng_t g;
+	long i, n = 2L * samples * cam->pixel_dim[0];
+	int y;
+
+	if (rows == NULL)
+		return NULL;
 	rng_seed(&g, 1);
-	for (y = 0; y < cam->pixel_dim[1]; y++)
-		for (x = 0; x < cam->pixel_dim[0]; x++)
-			make_pixel(m, x, y, opts, &g);
-	return 0;
+	for (y = 0; y < cam->pixel_dim[1]; y++) {
+		rows[y] = g;
+		for (i = 0; i < n; i++)
+			rng_next(&g);
+	}
+	return rows;
+}
+
+/*
+ * Render the whole picture with opts->threads threads (the calling one
+ * among them); -1 when out of memory.  A thread that cannot be started
+ * leaves its rows to the others.
+ */
+int
+make_image(model_t *m, const render_opts_t *opts)
+{
+	struct render r;
+	pthread_t tid[MAX_THREADS];
+	void *args[MAX_THREADS][2];
+	model_t *copy[MAX_THREADS];
+	int i, n = opts->threads < 1 ? 1 : opts->threads, started = 0, rc = 0;
+
+	if (n > MAX_THREADS)
+		n = MAX_THREADS;
+	if (camera_alloc_pixmap(m->cam) < 0)
+		return -1;
+	r.m = m;
+	r.opts = opts;
+	r.next = 0;
+	r.rows = NULL;
+	if (opts->samples > 1 && (r.rows = row_states(m->cam, opts->samples)) == NULL)
+		return -1;
+	if (pthread_mutex_init(&r.lock, NULL) != 0) {
+		free(r.rows);
+		return -1;
+	}
+	for (i = 0; i < n - 1; i++) {
+		copy[i] = tracer_copy(m);
+		if (copy[i] == NULL) {
+			rc = -1;
+			break;
+		}
+		args[i][0] = &r;
+		args[i][1] = copy[i];
+		if (pthread_create(&tid[i], NULL, render_thread, args[i]) != 0) {
+			free(copy[i]->objv);
+			free(copy[i]->mark);
+			free(copy[i]);
+			break;
+		}
+		started++;
+	}
+	if (rc == 0)
+		render_rows(&r, m);
+	else
+		while (next_row(&r) >= 0)
+			;	/* take every row left: the others stop */
+	for (i = 0; i < started; i++) {
+		pthread_join(tid[i], NULL);
+		free(copy[i]->objv);
+		free(copy[i]->mark);
+		free(copy[i]);
+	}
+	pthread_mutex_destroy(&r.lock);
+	free(r.rows);
+	return rc;
 }
 
 /* Write the picture to out, named name in messages; -1 with a message in err. */

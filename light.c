@@ -92,6 +92,21 @@ object_tint(object_t *obj, drgb_t *tint)
 }
 
 /*
+ * The nearest object from start along ldir, as find_closest_object finds
+ * it; or, where nothing in the scene is transparent and the hierarchy is
+ * used, any object nearer than remaining: every such object shadows, so
+ * the answer is the same and the search stops at the first.
+ */
+static object_t *
+find_occluder(model_t *m, vec_t *start, vec_t *ldir, object_t *skip,
+    double remaining, double *close)
+{
+	if (!m->linear && !m->has_transparent && bvh_covers(m->bvh, start))
+		return bvh_any(m, start, ldir, skip, remaining, close);
+	return find_closest_object(m, start, ldir, skip, close);
+}
+
+/*
  * Follow the shadow ray from hit towards the light through transparent
  * occluders.  Returns 0 when an opaque object shadows the point, or when
  * more than MAX_DEPTH transparent ones do: two transparent surfaces in the
@@ -110,7 +125,7 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 	int depth;
 
 	for (depth = 0; depth <= MAX_DEPTH; depth++) {
-		occ = find_closest_object(m, start, ldir, skip, &close);
+		occ = find_occluder(m, start, ldir, skip, remaining, &close);
 		if (occ == NULL || close >= remaining)
 			return 1;
 		if (occ->mat->transparency == 0)

@@ -2,35 +2,53 @@
  * main.c - the ray command: read a scene, print its model, render it,
  * write the picture.  Only wiring: the work is in the modules.
  *
- *   ray [-s] [-q floor255|round255|trunc256] [-a N] [-I dir]
+ *   ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] [-I dir]
  *       [scene.txt [image.ppm]]
  *
  * Without file names it reads the scene from standard input and writes the
  * image to standard output, as the 2009 labs did.
  */
+#define _POSIX_C_SOURCE 200809L	/* sysconf */
+
+#include <float.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "ray.h"
 #include "rayhdrs.h"
 
 static const char usage[] =
-    "usage: ray [-s] [-q floor255|round255|trunc256] [-a N] [-I dir] "
-    "[scene.txt [image.ppm]]\n"
+    "usage: ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] "
+    "[-I dir]\n"
+    "           [scene.txt [image.ppm]]\n"
     "  Renders scene.txt (or standard input) into image.ppm (or standard\n"
     "  output) and prints the scene's model on standard error.\n"
     "  -s      silent: do not print the model\n"
     "  -q RULE quantisation: floor255 (default), round255 or trunc256\n"
     "  -a N    anti-aliasing: N jittered samples per pixel (1 to 1024)\n"
+    "  -t N    render with N threads (default: one per online processor)\n"
+    "  -l      the course's linear scan over the objects, one thread\n"
     "  -I DIR  look for texture files not found by their path in DIR\n"
+    "  -V      print the version and the arithmetic of this build\n"
     "  -h      print this help\n";
+
+/* What -V says of the arithmetic (README, "The arithmetic"). */
+#if FLT_EVAL_METHOD == 2
+static const char arithmetic[] = "x87 extended precision, rounded to double "
+    "where stored (the reference machine's)";
+#else
+static const char arithmetic[] = "double (not the reference machine's x87: "
+    "a few knife-edge pixels differ)";
+#endif
 
 /* The command line, as main understands it. */
 struct args {
 	const char *dirs[MAX_INCLUDES + 2];	/* the scene's folder, then -I */
 	int ndirs;
 	int silent;
+	int linear;
 	render_opts_t opts;
 	const char *scene;
 	const char *image;
@@ -41,6 +59,15 @@ static int
 fail(const char *msg)
 {
 	fprintf(stderr, "ray: %s\n", msg);
+	return 1;
+}
+
+/* Print a message and the usage; return the failure status. */
+static int
+fail_usage(const char *msg)
+{
+	fail(msg);
+	fputs(usage, stderr);
 	return 1;
 }
 
@@ -59,73 +86,108 @@ parse_quant(const char *name, quant_t *q)
 	return 0;
 }
 
-/* Parse argv into *a; returns 0, 1 on an error (message printed), 2 for -h. */
+/* Parse the whole number text, from lo to hi, into *n; -1 when it is not one. */
+static int
+parse_count(const char *text, long lo, long hi, int *n)
+{
+	char *end;
+	long v = strtol(text, &end, 10);
+
+	if (end == text || *end != '\0' || v < lo || v > hi)
+		return -1;
+	*n = (int)v;
+	return 0;
+}
+
+/* The number of online processors: -t's default. */
+static int
+online_processors(void)
+{
+	long n = sysconf(_SC_NPROCESSORS_ONLN);
+
+	return n < 1 ? 1 : n > MAX_THREADS ? MAX_THREADS : (int)n;
+}
+
+/* Parse the option opt, whose value is val (NULL at the end); 0 or 1 (error). */
+static int
+parse_value(struct args *a, char opt, const char *val)
+{
+	char msg[ERR_LEN];
+
+	if (val == NULL) {
+		snprintf(msg, sizeof(msg), "-%c needs %s", opt, opt == 'I' ?
+		    "a folder" : opt == 'q' ? "a rule" : "a number");
+		return fail_usage(msg);
+	}
+	switch (opt) {
+	case 'q':
+		if (parse_quant(val, &a->opts.quant) == 0)
+			return 0;
+		snprintf(msg, sizeof(msg), "unknown quantisation '%.40s' "
+		    "(expected floor255, round255 or trunc256)", val);
+		return fail(msg);
+	case 'a':
+		if (parse_count(val, 1, MAX_SAMPLES, &a->opts.samples) == 0)
+			return 0;
+		snprintf(msg, sizeof(msg), "-a needs a number of samples from "
+		    "1 to %d, found '%.40s'", MAX_SAMPLES, val);
+		return fail(msg);
+	case 't':
+		if (parse_count(val, 1, MAX_THREADS, &a->opts.threads) == 0)
+			return 0;
+		snprintf(msg, sizeof(msg), "-t needs a number of threads from "
+		    "1 to %d, found '%.40s'", MAX_THREADS, val);
+		return fail(msg);
+	default:
+		if (a->ndirs < MAX_INCLUDES) {
+			a->dirs[1 + a->ndirs++] = val;
+			return 0;
+		}
+		snprintf(msg, sizeof(msg), "at most %d -I folders", MAX_INCLUDES);
+		return fail(msg);
+	}
+}
+
+/* Parse argv into *a; returns 0, 1 on an error (message printed), 2 for -h, 3 for -V. */
 static int
 parse_args(int argc, char **argv, struct args *a)
 {
-	char msg[ERR_LEN], *end;
+	char msg[ERR_LEN];
 	int i, files = 0;
 
 	memset(a, 0, sizeof(*a));
 	a->opts.samples = 1;
+	a->opts.threads = 0;
 	for (i = 1; i < argc; i++) {
 		const char *arg = argv[i];
 
 		if (strcmp(arg, "-h") == 0 || strcmp(arg, "--help") == 0)
 			return 2;
+		if (strcmp(arg, "-V") == 0 || strcmp(arg, "--version") == 0)
+			return 3;
 		if (strcmp(arg, "-s") == 0) {
 			a->silent = 1;
-		} else if (strcmp(arg, "-I") == 0) {
-			if (i + 1 >= argc || a->ndirs >= MAX_INCLUDES) {
-				snprintf(msg, sizeof(msg), "-I needs a folder "
-				    "(at most %d of them)", MAX_INCLUDES);
-				return fail(msg);
-			}
-			a->dirs[1 + a->ndirs++] = argv[++i];
-		} else if (strcmp(arg, "-q") == 0 || strcmp(arg, "-a") == 0) {
-			if (i + 1 >= argc) {
-				snprintf(msg, sizeof(msg), "option %s needs a "
-				    "value", arg);
-				fail(msg);
-				fputs(usage, stderr);
+		} else if (strcmp(arg, "-l") == 0) {
+			a->linear = 1;
+		} else if (strcmp(arg, "-q") == 0 || strcmp(arg, "-a") == 0 ||
+		    strcmp(arg, "-t") == 0 || strcmp(arg, "-I") == 0) {
+			if (parse_value(a, arg[1], i + 1 < argc ? argv[i + 1] :
+			    NULL) != 0)
 				return 1;
-			}
-			if (arg[1] == 'q' && parse_quant(argv[++i],
-			    &a->opts.quant) < 0) {
-				snprintf(msg, sizeof(msg), "unknown quantisation "
-				    "'%.40s' (expected floor255, round255 or "
-				    "trunc256)", argv[i]);
-				return fail(msg);
-			}
-			if (arg[1] == 'a') {
-				long n = strtol(argv[++i], &end, 10);
-
-				if (*end != '\0' || end == argv[i] || n < 1 ||
-				    n > MAX_SAMPLES) {
-					snprintf(msg, sizeof(msg), "-a needs a "
-					    "number of samples from 1 to %d, "
-					    "found '%.40s'", MAX_SAMPLES, argv[i]);
-					return fail(msg);
-				}
-				a->opts.samples = (int)n;
-			}
+			i++;
 		} else if (arg[0] == '-' && arg[1] != '\0') {
 			snprintf(msg, sizeof(msg), "unknown option '%.40s'", arg);
-			fail(msg);
-			fputs(usage, stderr);
-			return 1;
-		} else if (files == 0) {
-			a->scene = arg;
-			files++;
-		} else if (files == 1) {
-			a->image = arg;
-			files++;
+			return fail_usage(msg);
+		} else if (files < 2) {
+			*(files++ == 0 ? &a->scene : &a->image) = arg;
 		} else {
-			fail("too many file names");
-			fputs(usage, stderr);
-			return 1;
+			return fail_usage("too many file names");
 		}
 	}
+	if (a->linear)
+		a->opts.threads = 1;
+	else if (a->opts.threads == 0)
+		a->opts.threads = online_processors();
 	if (a->scene && strcmp(a->scene, "-") == 0)
 		a->scene = NULL;
 	if (a->image && strcmp(a->image, "-") == 0)
@@ -162,6 +224,9 @@ main(int argc, char **argv)
 	case 2:
 		fputs(usage, stdout);
 		return fclose(stdout) == 0 ? 0 : 1;
+	case 3:
+		printf("ray %s\narithmetic: %s\n", RAY_VERSION, arithmetic);
+		return fclose(stdout) == 0 ? 0 : 1;
 	}
 	if (model_read_file(a.scene, &text, &len, err) < 0) {
 		fail(err);
@@ -174,6 +239,7 @@ main(int argc, char **argv)
 		fail(err);
 		goto done;
 	}
+	m->linear = a.linear;
 	if (!a.silent)
 		model_dump(stderr, m);
 	if (make_image(m, &a.opts) < 0) {

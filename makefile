@@ -16,9 +16,32 @@
 CC      = gcc
 CFLAGS  = -O2 -g
 LDFLAGS =
-LDLIBS  = -lm
-STRICT  = -std=c99 -Wall -Wextra -pedantic -ffp-contract=off
-ALL_CFLAGS = $(STRICT) $(CFLAGS)
+LDLIBS  = -lm -pthread
+STRICT  = -std=c99 -Wall -Wextra -pedantic -ffp-contract=off -pthread
+
+# The arithmetic (README, "The arithmetic"): x87 extended precision, each
+# expression in a 64-bit-mantissa register and rounded to double where it
+# is stored, as the instructor's machine computed; or plain double where
+# the compiler cannot do that (clang, or a machine without x87).  The
+# default is x87 when $(CC) accepts -mfpmath=387; make ARITH=double builds
+# the other on purpose.  The flags are kept out of CFLAGS so that setting
+# CFLAGS does not lose them; the tests check the result, not the flags.
+X87_OK := $(shell echo 'int x;' | $(CC) -mfpmath=387 -fexcess-precision=standard \
+            -x c -c -o /dev/null - 2>/dev/null && echo yes)
+ARITH  = $(if $(X87_OK),x87,double)
+ARITH_FLAGS_x87    = -mfpmath=387 -fexcess-precision=standard
+ARITH_FLAGS_double =
+ARITH_FLAGS = $(ARITH_FLAGS_$(ARITH))
+ALL_CFLAGS = $(STRICT) $(CFLAGS) $(ARITH_FLAGS)
+# The hierarchy's box tests need not compute as the reference machine did
+# (they are conservative by a margin): on x86-64 they use SSE2, which is
+# some three times faster than x87 rounded at every store.
+SSE_OK := $(shell echo 'int x;' | $(CC) -mfpmath=sse -msse2 -x c -c -o /dev/null - \
+            2>/dev/null && $(CC) -dumpmachine 2>/dev/null | grep -q '^x86_64' && echo yes)
+BVH_FLAGS = $(if $(SSE_OK),-mfpmath=sse -msse2)
+$(P)bvh.o: ARITH_FLAGS := $(ARITH_FLAGS) $(BVH_FLAGS)
+# The test runner expects the arithmetic the makefile chose.
+export RAY_ARITH := $(ARITH)
 # Where objects and programs go: empty for the top folder (the course's
 # habit); the sanitizer build uses build-san/.
 P =
@@ -27,7 +50,7 @@ P =
 LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          spotlight.c projector.c sphere.c plane.c tplane.c frame.c \
          fplane.c texplane.c triangle.c revsurf.c texture.c ppmread.c \
-         raytrace.c random.c image.c
+         raytrace.c bvh.c random.c image.c
 LIBOBJ = $(LIBSRC:%.c=$(P)%.o)
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h
 
@@ -36,7 +59,7 @@ SANITIZE = -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero
 VALGRIND = valgrind -q --error-exitcode=99 --leak-check=full \
            --errors-for-leak-kinds=definite,indirect
 
-.PHONY: all test check test-plain test-san test-valgrind tar bench clean \
+.PHONY: FORCE all test check test-plain test-san test-valgrind test-double tar bench clean \
         refcheck fuzz
 
 all: $(P)ray $(P)ppmdiff
@@ -54,13 +77,20 @@ $(P)tests/unit: $(P)tests/unit.o $(LIBOBJ)
 $(P)tests/fuzz/replay: $(P)tests/fuzz/replay.o $(LIBOBJ)
 	$(CC) $(LDFLAGS) -o $@ $(P)tests/fuzz/replay.o $(LIBOBJ) $(LDLIBS)
 
-$(P)tests/fuzz/replay.o: tests/fuzz/fuzz.c
+$(P)tests/fuzz/replay.o: tests/fuzz/fuzz.c $(P).cflags
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -DFUZZ_REPLAY_MAIN -I. -MMD -MP -c -o $@ $<
 
-$(P)%.o: %.c
+$(P)%.o: %.c $(P).cflags
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -I. -MMD -MP -c -o $@ $<
+
+# The compiler and flags of the last build: objects are remade when they change
+# (make ARITH=double after make, for one).
+$(P).cflags: FORCE
+	@mkdir -p $(dir $@)
+	@echo '$(CC) $(ALL_CFLAGS)' | cmp -s - $@ || echo '$(CC) $(ALL_CFLAGS)' > $@
+FORCE:
 
 # Each run adds its counts to .test-results; the last line adds them up.
 test check:
@@ -68,6 +98,7 @@ test check:
 	-@$(MAKE) --no-print-directory test-plain RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-san RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-valgrind RESULTS_FILE=$(CURDIR)/.test-results
+	-@$(MAKE) --no-print-directory test-double RESULTS_FILE=$(CURDIR)/.test-results
 	@python3 tests/run.py --total .test-results
 
 test-plain: all tests/unit tests/fuzz/replay
@@ -82,9 +113,21 @@ test-san:
 	    python3 tests/run.py
 
 # A subset under valgrind (it is some 50 times slower): any error fails it.
+# valgrind simulates x87 with 64-bit doubles, so the pictures are those of
+# the double arithmetic: RAY_ARITH=double skips the golden images that
+# depend on it (tests/arith-dependent.txt) and the unit test expects it.
 test-valgrind: all tests/unit tests/fuzz/replay
-	RAY_WRAP="$(VALGRIND)" CORPUS_EVERY=25 RESULTS_FILE=$(RESULTS_FILE) \
+	RAY_WRAP="$(VALGRIND)" RAY_ARITH=double CORPUS_EVERY=25 \
+	    RESULTS_FILE=$(RESULTS_FILE) \
 	    python3 tests/run.py unit golden errors corpus cli fuzz
+
+# The suite against a build in double arithmetic, as on a machine without
+# x87 (make ARITH=double): everything but the arithmetic-dependent pictures.
+test-double:
+	$(MAKE) -s P=build-double/ ARITH=double build-double/ray \
+	    build-double/ppmdiff build-double/tests/unit build-double/tests/fuzz/replay
+	RAY_BUILD=build-double RAY_ARITH=double RESULTS_FILE=$(RESULTS_FILE) \
+	    python3 tests/run.py unit golden errors cli ppmdiff logs
 
 # The instructor's scenes against their reference images (tests/refcheck.py).
 REFS = ../shared/course-refs/mp3
@@ -104,7 +147,7 @@ sphere.tar.gz: $(TARFILES)
 clean:
 	rm -rf ray ppmdiff tests/unit *.o *.d tests/*.o tests/*.d sphere.tar.gz .test-results \
 	    tests/fuzz/replay tests/fuzz/*.o tests/fuzz/*.d \
-	    build-san build-fuzz
+	    build-san build-double build-fuzz .cflags
 
 -include $(wildcard $(P)*.d $(P)tests/*.d $(P)tests/fuzz/*.d)
 -include tests/fuzz/fuzz.mk

@@ -405,6 +405,40 @@ model_new(void)
 	return m;
 }
 
+/*
+ * Put the loaded objects in one array in file order (m->objv, which the
+ * list then points into), and build what tracing needs: the cost of a
+ * scan, whether anything is transparent, the hierarchy and its marks.
+ * -1 when out of memory.
+ */
+static int
+model_index(model_t *m)
+{
+	link_t *l;
+	int i = 0;
+
+	m->nobj = m->objs->count;
+	m->objv = calloc((size_t)m->nobj + 1, sizeof(object_t));
+	m->mark = calloc((size_t)m->nobj + 1, sizeof(unsigned));
+	if (m->objv == NULL || m->mark == NULL) {
+		free(m->objv);
+		m->objv = NULL;
+		return -1;
+	}
+	for (l = m->objs->head; l; l = l->next, i++) {
+		object_t *obj = l->item;
+
+		m->objv[i] = *obj;
+		m->objv[i].index = i;
+		free(obj);
+		l->item = &m->objv[i];
+		m->scan_cost += m->objv[i].cost;
+		if (m->objv[i].mat->transparency != 0)
+			m->has_transparent = 1;
+	}
+	return bvh_build(m);
+}
+
 /* The work of one ray with its shadow rays: every object tested once per light and once more. */
 static long long
 ray_work(model_t *m)
@@ -449,6 +483,10 @@ model_load(const char *fname, const char *const *dirs, const char *text,
 		goto fail;
 	}
 	m->ray_work = ray_work(m);
+	if (model_index(m) < 0) {
+		scan_error(&s, last, "out of memory");
+		goto fail;
+	}
 	return m;
 fail:
 	snprintf(err, ERR_LEN, "%s", s.err);
@@ -482,11 +520,22 @@ model_dump(FILE *out, model_t *m)
 void
 model_free(model_t *m)
 {
+	int i;
+
 	if (m == NULL)
 		return;
 	camera_free(m->cam);
 	list_free(m->mats, free);
-	list_free(m->objs, object_free);
+	if (m->objv) {
+		for (i = 0; i < m->nobj; i++)
+			free(m->objv[i].priv);
+		list_free(m->objs, NULL);
+	} else {
+		list_free(m->objs, object_free);
+	}
+	free(m->objv);
+	free(m->mark);
+	bvh_free(m->bvh);
 	list_free(m->lights, light_free);
 	list_free(m->textures, texture_free);
 	free(m);

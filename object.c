@@ -49,6 +49,8 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	obj->mat = a->material;
 	obj->priv = priv;
 	obj->cost = kind->cost;
+	obj->bounds = kind->bounds;
+	obj->planar = kind->planar;
 	return 0;
 }
 

@@ -34,6 +34,9 @@
 #include <stdint.h>
 #include <stdio.h>
 
+/* The version -V prints. */
+#define RAY_VERSION     "1.1"
+
 /* Tracing stops once a path is longer than this (the 2015 value). */
 #define MAX_DIST        20.0
 /* Reflections and refractions nest at most this deep, whatever the distances;
@@ -65,6 +68,8 @@
 #define MAX_SCENE_BYTES (64L * 1024 * 1024)
 /* Most samples per pixel that -a accepts. */
 #define MAX_SAMPLES     1024
+/* Most threads that -t accepts. */
+#define MAX_THREADS     256
 /* Most -I folders. */
 #define MAX_INCLUDES    16
 /* Longest error message. */
@@ -130,6 +135,16 @@ typedef struct texture_type {
 	irgb_t *texels;		/* top row first, as in the file */
 } texture_t;
 
+/*
+ * An axis-aligned box: its smallest and largest corners, and the radius
+ * of a ball about its centre that holds the same points (0: none is
+ * known tighter than the box).
+ */
+typedef struct box_type {
+	vec_t lo, hi;
+	double ball;
+} box_t;
+
 /* An object of the scene: a sphere, a plane, ... */
 typedef struct object_type {
 	char name[NAME_LEN + 1];
@@ -139,11 +154,19 @@ typedef struct object_type {
 	void (*dumper)(FILE *out, struct object_type *obj);
 	void (*getamb)(struct object_type *obj, drgb_t *value);
 	void (*getdiff)(struct object_type *obj, drgb_t *value);
+	/*
+	 * The box that holds every point where hits can return a hit for a
+	 * ray whose base lies within reach of the object, rounding included;
+	 * NULL for an unbounded object (bvh.c).
+	 */
+	void (*bounds)(struct object_type *obj, double reach, box_t *box);
+	int planar;		/* priv begins with a plane_t that hits go through */
 	material_t *mat;
 	void *priv;		/* the kind's own data, freed with free() */
 	vec_t hitloc;		/* the last hit point */
 	vec_t normal;		/* the unit normal there */
 	long cost;		/* the work of one hits call, in sphere tests */
+	int index;		/* its place in the file, from 0 */
 } object_t;
 
 /* The geometry of a plane; plane-like kinds keep it first in their data. */
@@ -168,6 +191,9 @@ typedef struct object_kind {
 	void (*getamb)(object_t *obj, drgb_t *value);	/* NULL: the material's */
 	void (*getdiff)(object_t *obj, drgb_t *value);	/* NULL: the material's */
 	long cost;		/* the work of one hits call, in sphere tests */
+	/* The object's box (see object_t); NULL: unbounded. */
+	void (*bounds)(object_t *obj, double reach, box_t *box);
+	int planar;		/* priv begins with a plane_t (plane.c) */
 } object_kind_t;
 
 /* A light: a point light, or a spotlight or projector with a test of its own. */
@@ -181,15 +207,31 @@ typedef struct light_type {
 	void *priv;		/* the kind's own data, freed with free() */
 } light_t;
 
-/* A loaded scene. */
+struct bvh_type;
+
+/*
+ * A loaded scene, and the state of one tracer of it: each thread traces
+ * its own copy (image.c), whose objects hold that thread's hit points.
+ */
 typedef struct model_type {
 	camera_t *cam;
 	list_t *mats;
-	list_t *objs;
+	list_t *objs;		/* the objects in file order, for the dump */
 	list_t *lights;
 	list_t *textures;
 	long long ray_work;	/* the work of one ray and its shadow rays */
 	long long work_left;	/* what the camera ray being traced may still cost */
+	object_t *objv;		/* the objects in file order: what rays change */
+	int nobj;
+	long scan_cost;		/* the work of testing every object once */
+	int has_transparent;	/* some object lets light through */
+	int linear;		/* trace with the course's linear scan */
+	struct bvh_type *bvh;	/* the hierarchy over the bounded objects */
+	unsigned *mark;		/* per object: the scan that tested it last */
+	unsigned scan;		/* the number of the current scan */
+	/* The objects of the rays being traced, outermost first (raytrace.c). */
+	object_t *live[MAX_DEPTH + 2];
+	int nlive;
 } model_t;
 
 /* The degree and separation of glibc's TYPE_3 random() generator. */
@@ -206,6 +248,7 @@ typedef struct rng_type {
 typedef struct render_opts {
 	quant_t quant;
 	int samples;		/* anti-aliasing samples per pixel; 1: none */
+	int threads;		/* how many threads render */
 } render_opts_t;
 
 /* The attributes of the scene language: one bit each in attrs_t.seen. */

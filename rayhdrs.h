@@ -76,6 +76,7 @@ void frame_dump(FILE *out, const frame_t *f, int matrix);
 /* fplane.c */
 extern const entity_t fplane_entity;
 double fplane_hits(vec_t *base, vec_t *dir, object_t *obj);
+void fplane_bounds(object_t *obj, double reach, box_t *box);
 frame_t *fplane_frame(attrs_t *a, size_t size, scan_t *s);
 
 /* texplane.c */
@@ -115,6 +116,20 @@ extern const entity_t spotlight_entity;
 
 /* projector.c */
 extern const entity_t projector_entity;
+
+/* bvh.c */
+void box_empty(box_t *b);
+void box_add(box_t *b, const vec_t *p);
+void box_grow(box_t *b, double by);
+double bvh_slack(double reach, const box_t *b);
+int bvh_build(model_t *m);
+int bvh_covers(const struct bvh_type *bvh, const vec_t *base);
+void bvh_free(struct bvh_type *bvh);
+size_t bvh_bytes(const struct bvh_type *bvh);
+object_t *bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
+    double *dist);
+object_t *bvh_any(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
+    double maxdist, double *dist);
 
 /* raytrace.c */
 object_t *find_closest_object(model_t *m, vec_t *base, vec_t *dir,

@@ -10,7 +10,9 @@
  * The object nearest to base along dir, skipping last_hit, with its
  * distance in *dist; NULL when nothing is hit.  Objects are tried in file
  * order and a later one must be strictly nearer to win.  The tests are
- * charged to m->work_left.
+ * charged to m->work_left.  This linear scan is the course's, and the
+ * executable specification (ray -l); the hierarchy of bvh.c finds the
+ * same object and leaves the same state where it is read (see there).
  */
 object_t *
 find_closest_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
@@ -18,10 +20,12 @@ find_closest_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
 {
 	object_t *closest = NULL;
 	double mindist = 0;
-	link_t *l;
+	int i;
 
-	for (l = m->objs->head; l; l = l->next) {
-		object_t *obj = l->item;
+	if (!m->linear && bvh_covers(m->bvh, base))
+		return bvh_closest(m, base, dir, last_hit, dist);
+	for (i = 0; i < m->nobj; i++) {
+		object_t *obj = &m->objv[i];
 		double t;
 
 		if (obj == last_hit)
@@ -60,6 +64,7 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	obj = find_closest_object(m, base, dir, last_hit, &dist);
 	if (obj == NULL)
 		return;
+	m->live[m->nlive++] = obj;	/* its hit point is read until we return */
 	obj->getamb(obj, &thisray);
 	for (l = m->lights->head; l; l = l->next)
 		illuminate(m, l->item, base, obj, &thisray);
@@ -87,6 +92,7 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 		vec_sum(&thisray, &spec, &thisray);
 	}
 	vec_sum(pix, &thisray, pix);
+	m->nlive--;
 }
 
 /*

@@ -5,9 +5,10 @@
  *
  *   1: r = 4 - 2h/3 (a cone)   2: r = 1 + 0.5 cos h   3: r = 1 + 0.5 sin h
  *
- * There is no closed form for the hit, so the ray is sampled inside the
- * bounding cylinder and the first sign change of (distance to the axis -
- * r(h)) is refined by bisection.
+ * There is no closed form for the hit.  The course's root finder (RULES.md,
+ * revsurf, step by step) bisects between the ray's base and its closest
+ * approach to the axis, to a bracket of REV_BRACKET: no further, since the
+ * reference images show exactly that precision.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -17,12 +18,12 @@
 #include "rayfuncs.h"
 #include "vector.h"
 
-/* Samples along the ray inside the bounding cylinder. */
-#define REV_SAMPLES 256
-/* Bisection steps after a sign change. */
-#define REV_BISECT 60
-/* How far a ray along the axis is followed. */
-#define REV_FAR 1e4
+/* The bisection stops once the bracket is this narrow (the rule, not a tuning). */
+#define REV_BRACKET 1e-4
+/* The work of one test, in sphere tests: two gaps and some 17 halvings. */
+#define REV_COST 24
+/* Rays hit up to this far in front of the screen, as planes do. */
+#define REV_Z_TOL PLANE_Z_TOL
 
 typedef struct revsurf_type {
 	int surfer;
@@ -49,115 +50,146 @@ profile(int surfer, double h, double *slope)
 	}
 }
 
-/* The largest radius of a profile. */
+/* The ray's start and direction, split along the axis and across it. */
+struct revray {
+	double qa, da;		/* q0 . a and D . a */
+	vec_t qp, dp;		/* the parts across the axis */
+};
+
+/* Split v into its length along the unit axis a (returned) and the rest, *across. */
 static double
-max_radius(int surfer)
+split(const vec_t *v, const vec_t *a, vec_t *across)
 {
-	return surfer == 1 ? 4 : 1.5;
-}
+	double along = vec_dot(v, a);
+	vec_t s;
 
-/* Distance to the axis minus the radius, at distance t along the ray. */
-static double
-gap(revsurf_t *rs, const vec_t *q0, const vec_t *dir, double t)
-{
-	vec_t q;
-	double h, rho2, slope;
-
-	vec_scale(t, dir, &q);
-	vec_sum(&q, q0, &q);
-	h = vec_dot(&q, &rs->axis);
-	rho2 = vec_dot(&q, &q) - h * h;
-	return sqrt(rho2 > 0 ? rho2 : 0) - profile(rs->surfer, h, &slope);
-}
-
-/* Narrow [*lo, *hi] to where the ray is inside the bounding cylinder; 0 if nowhere. */
-static int
-clip(revsurf_t *rs, const vec_t *q0, const vec_t *dir, double *lo, double *hi)
-{
-	double qa = vec_dot(q0, &rs->axis), da = vec_dot(dir, &rs->axis);
-	double a, b, c, disc, t0, t1, rmax = max_radius(rs->surfer);
-	vec_t qp, dp, s;
-
-	if (da == 0) {
-		if (qa < 0 || qa > rs->height)
-			return 0;
-	} else {
-		t0 = -qa / da;
-		t1 = (rs->height - qa) / da;
-		*lo = fmax(*lo, fmin(t0, t1));
-		*hi = fmin(*hi, fmax(t0, t1));
-	}
-	vec_scale(qa, &rs->axis, &s);
-	vec_diff(&s, q0, &qp);
-	vec_scale(da, &rs->axis, &s);
-	vec_diff(&s, dir, &dp);
-	a = vec_dot(&dp, &dp);
-	b = 2 * vec_dot(&qp, &dp);
-	c = vec_dot(&qp, &qp) - rmax * rmax;
-	if (a == 0) {
-		if (c > 0)
-			return 0;
-	} else {
-		disc = b * b - 4 * a * c;
-		if (disc < 0)
-			return 0;
-		*lo = fmax(*lo, (-b - sqrt(disc)) / (2 * a));
-		*hi = fmin(*hi, (-b + sqrt(disc)) / (2 * a));
-	}
-	return *lo < *hi;
+	vec_scale(along, a, &s);
+	vec_diff(&s, v, across);
+	return along;
 }
 
 /*
- * The distance to the first hit on the surface, or -1.  The hit point and
- * normal unit(radial - r r' axis) are stored before the z test.
+ * The distance to the axis minus the radius at distance t along the ray
+ * (negative: inside the surface); the profile is used for every height.
+ */
+static double
+gap(const revsurf_t *rs, const struct revray *q, double t)
+{
+	vec_t radial;
+	double slope;
+
+	vec_scale(t, &q->dp, &radial);
+	vec_sum(&radial, &q->qp, &radial);
+	return vec_len(&radial) - profile(rs->surfer, q->qa + q->da * t,
+	    &slope);
+}
+
+/* Do a and b have opposite signs? */
+static int
+opposite(double a, double b)
+{
+	return (a < 0 && b > 0) || (a > 0 && b < 0);
+}
+
+/* Store in obj the hit point at t along dir from base and its normal; return the height. */
+static double
+store_hit(object_t *obj, const vec_t *base, const vec_t *dir, double t)
+{
+	revsurf_t *rs = obj->priv;
+	vec_t radial, s;
+	double h, r, slope;
+
+	vec_scale(t, dir, &obj->hitloc);
+	vec_sum(&obj->hitloc, base, &obj->hitloc);
+	vec_diff(&rs->base, &obj->hitloc, &radial);
+	h = split(&radial, &rs->axis, &radial);
+	r = profile(rs->surfer, h, &slope);
+	vec_scale(r * slope, &rs->axis, &s);
+	vec_diff(&s, &radial, &obj->normal);
+	vec_unit(&obj->normal, &obj->normal);
+	return h;
+}
+
+/*
+ * The distance to the hit, or -1 (RULES.md, revsurf).  The ray hits only
+ * when it is inside the surface at its closest approach t_c to the axis
+ * and outside at its base; the root between is bisected.  The hit point
+ * and normal are stored before any rejection: on height, then t <= 0, then
+ * z.
  */
 double
 revsurf_hits(vec_t *base, vec_t *dir, object_t *obj)
 {
 	revsurf_t *rs = obj->priv;
-	double lo = 1e-9, hi = REV_FAR, t, step, g0, g1, a, b, h, r, slope;
-	vec_t q0, hit, radial, s;
-	int i;
+	struct revray q;
+	vec_t q0;
+	double dd, tc, a, b, mid, ga, gm, h, t;
 
 	vec_diff(&rs->base, base, &q0);
-	if (!clip(rs, &q0, dir, &lo, &hi))
+	q.qa = split(&q0, &rs->axis, &q.qp);
+	q.da = split(dir, &rs->axis, &q.dp);
+	dd = vec_dot(&q.dp, &q.dp);
+	if (dd == 0)
+		return -1;	/* along the axis */
+	tc = -vec_dot(&q.qp, &q.dp) / dd;
+	ga = gap(rs, &q, 0);
+	if (!opposite(ga, gap(rs, &q, tc)))
 		return -1;
-	step = (hi - lo) / REV_SAMPLES;
-	g0 = gap(rs, &q0, dir, lo);
-	for (i = 1; i <= REV_SAMPLES; i++) {
-		t = lo + i * step;
-		g1 = gap(rs, &q0, dir, t);
-		if ((g0 < 0) != (g1 < 0))
-			break;
-		g0 = g1;
-	}
-	if (i > REV_SAMPLES)
-		return -1;
-	a = t - step;
-	b = t;
-	for (i = 0; i < REV_BISECT; i++) {
-		double mid = (a + b) / 2;
-
-		if ((gap(rs, &q0, dir, mid) < 0) == (g0 < 0))
-			a = mid;
-		else
+	a = 0;
+	b = tc;
+	while (b - a > REV_BRACKET) {
+		mid = (a + b) / 2;
+		gm = gap(rs, &q, mid);
+		if (opposite(ga, gm)) {
 			b = mid;
+		} else {
+			a = mid;
+			ga = gm;
+		}
 	}
 	t = (a + b) / 2;
-	vec_scale(t, dir, &hit);
-	vec_sum(&hit, base, &hit);
-	obj->hitloc = hit;
-	vec_diff(&rs->base, &hit, &radial);
-	h = vec_dot(&radial, &rs->axis);
-	vec_scale(h, &rs->axis, &s);
-	vec_diff(&s, &radial, &radial);
-	r = profile(rs->surfer, h, &slope);
-	vec_scale(r * slope, &rs->axis, &s);
-	vec_diff(&s, &radial, &obj->normal);
-	vec_unit(&obj->normal, &obj->normal);
-	if (hit.z > 0)
+	h = store_hit(obj, base, dir, t);
+	if (h < 0 || h > rs->height || t <= 0 || obj->hitloc.z > REV_Z_TOL)
 		return -1;
 	return t;
+}
+
+/*
+ * The largest radius a root can have: the profile's largest value for
+ * heights within REV_BRACKET of 0 .. height.
+ */
+static double
+max_radius(const revsurf_t *rs)
+{
+	if (rs->surfer == 1)
+		return 4 + 2 * REV_BRACKET / 3;
+	return 1.5;
+}
+
+/*
+ * The box of a surface of revolution.  A hit lies within REV_BRACKET of a
+ * root of gap (the bracket holds one), whose height is within REV_BRACKET
+ * of 0 .. height and whose distance to the axis is the radius there: so
+ * the box of the axis segment, widened by the largest radius.
+ */
+static void
+revsurf_bounds(object_t *obj, double reach, box_t *box)
+{
+	revsurf_t *rs = obj->priv;
+	double r = max_radius(rs) + 2 * REV_BRACKET;
+	vec_t end, d;
+
+	vec_set(&d, r, r, r);
+	vec_scale(-REV_BRACKET, &rs->axis, &end);
+	vec_sum(&end, &rs->base, &end);
+	box_empty(box);
+	box_add(box, &end);
+	vec_scale(rs->height + REV_BRACKET, &rs->axis, &end);
+	vec_sum(&end, &rs->base, &end);
+	box_add(box, &end);
+	vec_diff(&d, &box->lo, &box->lo);
+	vec_sum(&box->hi, &d, &box->hi);
+	box_grow(box, bvh_slack(reach, box));
 }
 
 /* Print a surface of revolution in the log's layout. */
@@ -175,7 +207,8 @@ revsurf_dump(FILE *out, object_t *obj)
 
 static const object_kind_t revsurf_kind = {
 	"revsurf", revsurf_hits, revsurf_dump, NULL, NULL,
-	2 + REV_SAMPLES + REV_BISECT	/* the calls of gap() in one test */
+	REV_COST,	/* about the calls of gap() in one test */
+	revsurf_bounds, 0
 };
 
 /* Make a surface of revolution entity. */

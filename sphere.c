@@ -1,6 +1,7 @@
 /*
  * sphere.c - spheres: the lab 4 hits function.
  */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 
@@ -56,8 +57,29 @@ sphere_dump(FILE *out, object_t *obj)
 	fprintf(out, "%-12s%6.1f\n\n", "radius", sp->radius);
 }
 
+/*
+ * The sphere's box.  sphere_hits rounds |vp|^2 - r^2, so disc > 0 admits
+ * rays that pass up to sqrt(r^2 + 6 eps (reach^2 + r^2)) from the center
+ * (the errors of b^2, 4ac and their difference); 16 eps is safe.
+ */
+static void
+sphere_bounds(object_t *obj, double reach, box_t *box)
+{
+	sphere_t *sp = obj->priv;
+	double r2 = sp->radius * sp->radius;
+	double r = sqrt(r2 + 16 * DBL_EPSILON * (reach * reach + r2));
+	vec_t d;
+
+	vec_set(&d, r, r, r);
+	vec_diff(&d, &sp->center, &box->lo);
+	vec_sum(&sp->center, &d, &box->hi);
+	box->ball = 0;
+	box_grow(box, bvh_slack(reach, box));
+	box->ball = r + bvh_slack(reach, box);
+}
+
 static const object_kind_t sphere_kind = {
-	"sphere", sphere_hits, sphere_dump, NULL, NULL, 1
+	"sphere", sphere_hits, sphere_dump, NULL, NULL, 1, sphere_bounds, 0
 };
 
 /* Make a sphere entity. */

@@ -141,6 +141,7 @@ texture_texel(texture_t *tex, int mode, const frame_t *f, const camera_t *cam,
     const vec_t *r, drgb_t *texel)
 {
 	int xdim = tex->size[0], ydim = tex->size[1], i, j;
+	double pw, ph;		/* stored, so rounded to double (RULES.md) */
 	irgb_t *p;
 
 	if (mode == 0) {
@@ -149,10 +150,10 @@ texture_texel(texture_t *tex, int mode, const frame_t *f, const camera_t *cam,
 		i = i < 0 ? 0 : i >= xdim ? xdim - 1 : i;
 		j = j < 0 ? 0 : j >= ydim ? ydim - 1 : j;
 	} else {
-		i = pos_mod(trunc_int(r->x / (cam->world_dim[0] /
-		    cam->pixel_dim[0])), xdim);
-		j = pos_mod(trunc_int(r->y / (cam->world_dim[1] /
-		    cam->pixel_dim[1])), ydim);
+		pw = cam->world_dim[0] / cam->pixel_dim[0];
+		ph = cam->world_dim[1] / cam->pixel_dim[1];
+		i = pos_mod(trunc_int(r->x / pw), xdim);
+		j = pos_mod(trunc_int(r->y / ph), ydim);
 	}
 	p = tex->texels + (size_t)(ydim - 1 - j) * (size_t)xdim + (size_t)i;
 	texel->x = p->r / 256.0;

@@ -55,8 +55,22 @@ triangle_dump(FILE *out, object_t *obj)
 	fprintf(out, "\n");
 }
 
+/* The triangle's box: its vertices, and the slack of rounding. */
+static void
+triangle_bounds(object_t *obj, double reach, box_t *box)
+{
+	triangle_t *tr = obj->priv;
+	int i;
+
+	box_empty(box);
+	for (i = 0; i < 3; i++)
+		box_add(box, &tr->v[i]);
+	box_grow(box, bvh_slack(reach, box));
+}
+
 static const object_kind_t triangle_kind = {
-	"triangle", triangle_hits, triangle_dump, NULL, NULL, 1
+	"triangle", triangle_hits, triangle_dump, NULL, NULL, 1,
+	triangle_bounds, 1
 };
 
 /* Make a triangle entity; 'normal' and 'point' are accepted and ignored. */

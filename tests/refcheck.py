@@ -19,7 +19,7 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-RAY = os.path.join(ROOT, 'ray')
+RAY = os.path.join(ROOT, os.environ.get('RAY_BUILD', ''), 'ray')
 PPMDIFF = os.path.join(ROOT, 'ppmdiff')
 
 # Reference images made with anti-aliasing: image name -> (scene, samples).

@@ -19,6 +19,7 @@ run only every N-th case of the generated corpus.
 Ends with the line "N passed, M failed"; exits 1 when anything failed.
 """
 import os
+import platform
 import re
 import shlex
 import shutil
@@ -34,6 +35,10 @@ PPMDIFF = os.path.join(BUILD, 'ppmdiff')
 UNIT = os.path.join(BUILD, 'tests', 'unit')
 REFS = os.path.join(ROOT, '..', 'shared', 'course-refs')
 WRAP = shlex.split(os.environ.get('RAY_WRAP', ''))
+# The arithmetic the programs compute in (the makefile exports it): x87, or
+# double for a double build and under valgrind, which simulates x87 in double.
+ARITH = os.environ.get('RAY_ARITH') or (
+    'x87' if platform.machine() in ('x86_64', 'i386', 'i686') else 'double')
 
 passed = failed = skipped = 0
 
@@ -98,6 +103,12 @@ def test_unit():
     result(p.returncode == (1 if n_fail else 0), 'unit exit status')
 
 
+def arith_dependent():
+    """The golden scenes whose pictures depend on the arithmetic."""
+    with open(os.path.join(ROOT, 'tests', 'arith-dependent.txt')) as f:
+        return {line.split()[0] for line in f if line.strip() and not line.startswith('#')}
+
+
 def test_golden():
     golden = os.path.join(ROOT, 'tests', 'golden')
     with tempfile.TemporaryDirectory() as tmp:
@@ -114,6 +125,10 @@ def test_golden():
             rc, _, err = ray(['-s'] + scene_args(scene) + [scene, out])
             if rc != 0:
                 result(False, 'render %s' % scene, err)
+                continue
+            if ARITH == 'double' and base in arith_dependent():
+                skip('golden %s: its pixels depend on the arithmetic '
+                     '(tests/arith-dependent.txt), and this build computes in double' % scene)
                 continue
             rc, diff = ppmdiff(out, ref)
             result(rc == 0, 'golden %s' % scene, diff)
@@ -166,6 +181,12 @@ def test_cli():
     with tempfile.TemporaryDirectory() as tmp:
         rc, so, err = ray(['-h'])
         result(rc == 0 and so.startswith(b'usage: ray') and err == '', 'ray -h prints usage')
+        # -V names the arithmetic the build was compiled for (valgrind
+        # runs an x87 build in double, so there only the line is checked).
+        rc, so, err = ray(['-V'])
+        want = b'arithmetic: ' + (b'' if WRAP else b'x87' if ARITH == 'x87' else b'double')
+        result(rc == 0 and so.startswith(b'ray ') and want in so and err == '',
+               'ray -V names the arithmetic (%s)' % ARITH, so.decode(errors='replace'))
         rc, so, err = ray(['-x'])
         result(rc == 1 and "unknown option '-x'" in err and so == b'', 'unknown option')
         rc, so, err = ray(['-I'])

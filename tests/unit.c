@@ -500,35 +500,126 @@ test_revsurf(void)
 	model_t *m;
 	object_t *obj;
 
-	/* surfer 2 about the y axis through (0, 0, -5): r(0) = 1.5. */
+	/*
+	 * surfer 2 about the y axis through (0, 0, -5): r(0) = 1.5.  The rule
+	 * (RULES.md) bisects [0, t_c] = [0, 10] to a bracket of at most 1e-4:
+	 * 17 halvings, u = 10 / 2^17.  The root 8.5 = 111411.2 u lies in
+	 * [111411 u, 111412 u], so t = 111411.5 u = 8.50002288818359375.
+	 */
 	m = load(CAM "material d { ambient 1 1 1 } revsurf r { material d "
 	    "surfer 2 base 0 0 -5 direction 0 1 0 height 3 }");
 	obj = nth_object(m, 0);
-	check_num("revsurf surfer 2 at h 0", obj->hits(&base, &down, obj),
-	    "%.6f", "8.500000");
+	check_exact("revsurf surfer 2 at h 0", obj->hits(&base, &down, obj),
+	    8.50002288818359375);
 	check_vec("revsurf surfer 2 normal at h 0", &obj->normal, "%.6f",
 	    "0.000000 0.000000 1.000000");
-	/* At h = pi/2: r = 1, r' = -0.5, normal unit((0,0,1) + 0.5 (0,1,0)). */
+	/*
+	 * At h = pi/2: r = 1, r' = -0.5.  The root 9 = 117964.8 u, so
+	 * t = 117964.5 u = 8.99997711181640625; the radial part there is
+	 * (0, 0, 10 - t) and the normal unit((0, 0.5, 1.0000228881835938)).
+	 */
 	vec_set(&base, 0, 1.5707963267948966, 5);
-	check_num("revsurf surfer 2 at h pi/2", obj->hits(&base, &down, obj),
-	    "%.6f", "9.000000");
+	check_exact("revsurf surfer 2 at h pi/2", obj->hits(&base, &down, obj),
+	    8.99997711181640625);
 	check_vec("revsurf surfer 2 normal at h pi/2", &obj->normal, "%.6f",
-	    "0.000000 0.447214 0.894427");
+	    "0.000000 0.447205 0.894431");
 	vec_set(&base, 0, 3.5, 5);
 	check_num("revsurf above its height", obj->hits(&base, &down, obj),
 	    "%.6f", "-1.000000");
 	model_free(m);
-	/* surfer 1, the cone r = 4 - 2h/3: at h 3, r = 2; its normal uses r' = -4/3. */
+	/*
+	 * surfer 1, the cone r = 4 - 2h/3: at h 3, r = 2; its normal uses
+	 * r' = -4/3.  The root 8 = 104857.6 u, so t = 104857.5 u =
+	 * 7.99999237060546875.
+	 */
 	m = load(CAM "material d { ambient 1 1 1 } revsurf r { material d "
 	    "surfer 1 base 0 0 -5 direction 0 2 0 height 6 }");
 	obj = nth_object(m, 0);
 	vec_set(&base, 0, 3, 5);
-	check_num("revsurf cone at h 3", obj->hits(&base, &down, obj), "%.6f",
-	    "8.000000");
-	/* radial (0, 0, 2) - 2 (-4/3) (0, 1, 0) = (0, 8/3, 2): unit (0, 0.8, 0.6). */
+	check_exact("revsurf cone at h 3", obj->hits(&base, &down, obj),
+	    7.99999237060546875);
+	/*
+	 * radial (0, 0, 10 - t) - 2 (-4/3) (0, 1, 0) = (0, 8/3, 2.0000076294):
+	 * unit (0, 0.799999, 0.600001), not quite (0, 0.8, 0.6).
+	 */
 	check_vec("revsurf cone normal", &obj->normal, "%.6f",
-	    "0.000000 0.800000 0.600000");
+	    "0.000000 0.799999 0.600001");
+	/* Outside the cone's largest radius 4 at the closest approach: a miss. */
+	vec_set(&base, 4.5, 3, 5);
+	check_num("revsurf outside at the closest approach",
+	    obj->hits(&base, &down, obj), "%.6f", "-1.000000");
+	/*
+	 * Going away from the axis, t_c = -10 < 0: the loop does not run and
+	 * t = t_c / 2 = -5, whose point is stored before t <= 0 rejects it.
+	 */
+	vec_set(&base, 0, 3, 5);
+	vec_set(&down, 0, 0, 1);
+	check_num("revsurf behind the base", obj->hits(&base, &down, obj),
+	    "%.6f", "-1.000000");
+	check_vec("revsurf behind the base: point stored", &obj->hitloc,
+	    "%.3f", "0.000 3.000 0.000");
 	model_free(m);
+	/* Above its height 3: the point at h 3.5 is stored, then rejected. */
+	m = load(CAM "material d { ambient 1 1 1 } revsurf r { material d "
+	    "surfer 2 base 0 0 -5 direction 0 1 0 height 3 }");
+	obj = nth_object(m, 0);
+	vec_set(&base, 0, 3.5, 5);
+	vec_set(&down, 0, 0, -1);
+	check_num("revsurf above its height: rejected",
+	    obj->hits(&base, &down, obj), "%.6f", "-1.000000");
+	check_num("revsurf above its height: point stored", obj->hitloc.y,
+	    "%.3f", "3.500");
+	model_free(m);
+}
+
+/*
+ * The arithmetic of the build (RULES.md, "The arithmetic of the reference
+ * machine"), through the project's own code: results that differ between
+ * x87 extended evaluation, rounded where stored, and double evaluation.
+ * RAY_ARITH (set by the makefile) says which the build must have.
+ */
+static void
+test_arith(void)
+{
+	const char *want = getenv("RAY_ARITH");
+	int x87;
+	vec_t a = {1e16, 1, -1e16}, ones = {1, 1, 1}, r = {2.0, 0, 0};
+	irgb_t texels[200];
+	texture_t tex;
+	camera_t cam;
+	frame_t f;
+	drgb_t texel;
+
+#if defined(__i386__) || defined(__x86_64__)
+	x87 = want == NULL || strcmp(want, "double") != 0;
+#else
+	x87 = want != NULL && strcmp(want, "x87") == 0;
+#endif
+	/* 1e16 + 1 is exact in a 64-bit mantissa, not in a 53-bit one. */
+	check_exact(x87 ? "x87 arithmetic: vec_dot keeps 1e16 + 1 extended" :
+	    "double arithmetic: vec_dot rounds 1e16 + 1", vec_dot(&a, &ones),
+	    x87 ? 1 : 0);
+	/*
+	 * texplane2's knife edge: r.x = 2.0 over the stored pixel size
+	 * 8 / 640 = 0.01250000000000000069 is 159.99999999999999112 extended
+	 * (texel 159) and 160 when rounded to a double.
+	 */
+	memset(&tex, 0, sizeof(tex));
+	memset(&cam, 0, sizeof(cam));
+	memset(&f, 0, sizeof(f));
+	memset(texels, 0, sizeof(texels));
+	texels[159].r = 255;
+	tex.size[0] = 200;
+	tex.size[1] = 1;
+	tex.texels = texels;
+	cam.pixel_dim[0] = 640;
+	cam.pixel_dim[1] = 480;
+	cam.world_dim[0] = 8;
+	cam.world_dim[1] = 6;
+	texture_texel(&tex, 1, &f, &cam, &r, &texel);
+	check_num(x87 ? "x87 arithmetic: tile texel of r.x = 2.0 is 159" :
+	    "double arithmetic: tile texel of r.x = 2.0 is 160", texel.x,
+	    "%.6f", x87 ? "0.996094" : "0.000000");
 }
 
 static void
@@ -669,6 +760,7 @@ main(void)
 	test_trace();
 	test_texture();
 	test_projector();
+	test_arith();
 	printf("unit: %d passed, %d failed\n", passed, failed);
 	return failed != 0;
 }

@@ -1,0 +1,750 @@
+/*
+ * bvh.c - the acceleration of find_closest_object: a bounding-volume
+ * hierarchy over the bounded objects (spheres, finite planes, texplanes,
+ * triangles, surfaces of revolution), with the unbounded ones (planes,
+ * tiled planes) tested on the side.  It finds what the course's linear
+ * scan finds, and leaves every object that is read later in the state the
+ * linear scan leaves it in (RULES.md, "Arithmetic the images depend on"):
+ *
+ * - The nearest object (smallest t > 0, ties to the earlier in the file)
+ *   is found by testing every object whose box the ray meets; every object
+ *   lies in exactly one leaf, so none is tested twice in a scan, and the
+ *   nearest one's hit point is the one this scan made.
+ * - The only other objects whose state is read later are the objects of
+ *   the rays being traced (m->live): a secondary ray's base is such an
+ *   object's hitloc, and it reads its point and normal again after the
+ *   shadow rays and the first child ray.  Each scan tests them all, as
+ *   the linear scan would.  The base of a scan is the hit point of the
+ *   object it skips, so no test moves it.
+ * - The work budget is charged per object of the scene, as the linear scan
+ *   charges it, so the same rays are cut.
+ *
+ * Boxes are conservative: each kind's bounds function widens its box by
+ * the rounding of its hits function for a base within "reach"; rays whose
+ * base lies outside the region that reach covers go to the linear scan.
+ * The boxes are stored as floats rounded outwards, 32 bytes a node.
+ */
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "vector.h"
+
+/* Bins of the surface area heuristic. */
+#define BVH_BINS	16
+/* A leaf holds at most this many objects, unless they cannot be split. */
+#define BVH_LEAF	4
+/* Below this depth every split is at the median, which bounds the depth. */
+#define BVH_DEEP	40
+/* The traversal stack: BVH_DEEP + log2 of the largest scene, and more. */
+#define BVH_STACK	128
+/* Bases this far outside the scene (at least) still use the hierarchy. */
+#define BVH_REACH_MIN	1e3
+
+/* A node: a leaf of objects, or an inner node whose first child follows it. */
+typedef struct bvh_node {
+	float lo[3], hi[3];
+	int32_t first;		/* leaf: first of items; inner: the second child */
+	int32_t count;		/* leaf: number of items; inner: 0 */
+} bvh_node_t;
+
+struct bvh_type {
+	bvh_node_t *nodes;
+	int nnodes;
+	int *items;		/* object indices, leaf by leaf */
+	float (*balls)[4];	/* per item: a ball that holds its hits, or r < 0 */
+	int nitems;
+	int *side;		/* the unbounded objects, in file order */
+	int nside;
+	box_t region;		/* bases inside it are traced by the hierarchy */
+};
+
+/* What a build works on: the objects' boxes and centres. */
+struct build {
+	box_t *boxes;
+	vec_t *centre;
+	int *items;
+	bvh_node_t *nodes;
+	int nnodes;
+};
+
+/* A ray prepared for box and ball tests. */
+struct bray {
+	double o[3], inv[3], d[3], dd;
+};
+
+/* Make b empty: adding a point makes it that point. */
+void
+box_empty(box_t *b)
+{
+	vec_set(&b->lo, HUGE_VAL, HUGE_VAL, HUGE_VAL);
+	vec_set(&b->hi, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
+	b->ball = 0;
+}
+
+/* Grow b to hold the point p. */
+void
+box_add(box_t *b, const vec_t *p)
+{
+	b->lo.x = fmin(b->lo.x, p->x);
+	b->lo.y = fmin(b->lo.y, p->y);
+	b->lo.z = fmin(b->lo.z, p->z);
+	b->hi.x = fmax(b->hi.x, p->x);
+	b->hi.y = fmax(b->hi.y, p->y);
+	b->hi.z = fmax(b->hi.z, p->z);
+}
+
+/* Widen b by "by" on every side. */
+void
+box_grow(box_t *b, double by)
+{
+	vec_t d;
+
+	vec_set(&d, by, by, by);
+	vec_diff(&d, &b->lo, &b->lo);
+	vec_sum(&b->hi, &d, &b->hi);
+}
+
+/* Grow a to hold the box b. */
+static void
+box_join(box_t *a, const box_t *b)
+{
+	box_add(a, &b->lo);
+	box_add(a, &b->hi);
+}
+
+/* The largest magnitude of a coordinate of b. */
+static double
+box_magnitude(const box_t *b)
+{
+	double m = 0;
+
+	m = fmax(m, fmax(fabs(b->lo.x), fabs(b->hi.x)));
+	m = fmax(m, fmax(fabs(b->lo.y), fabs(b->hi.y)));
+	return fmax(m, fmax(fabs(b->lo.z), fabs(b->hi.z)));
+}
+
+/*
+ * How much the rounding of a hits function can move a hit point of a ray
+ * whose base lies within reach of the box b: some ulps of the largest
+ * coordinate involved, with room to spare.
+ */
+double
+bvh_slack(double reach, const box_t *b)
+{
+	return 64 * DBL_EPSILON * (reach + box_magnitude(b)) + 1e-300;
+}
+
+/* Half the surface area of b (the heuristic's measure). */
+static double
+box_area(const box_t *b)
+{
+	double dx = b->hi.x - b->lo.x, dy = b->hi.y - b->lo.y;
+	double dz = b->hi.z - b->lo.z;
+
+	if (!(dx >= 0 && dy >= 0 && dz >= 0))
+		return 0;
+	return dx * dy + dy * dz + dz * dx;
+}
+
+/* Coordinate axis (0, 1, 2) of v. */
+static double
+axis_of(const vec_t *v, int axis)
+{
+	return axis == 0 ? v->x : axis == 1 ? v->y : v->z;
+}
+
+/* The float just below (or, up != 0, above) the double v. */
+static float
+round_out(double v, int up)
+{
+	float f = (float)v;
+
+	if (!up && (double)f > v)
+		f = nextafterf(f, -HUGE_VALF);
+	if (up && (double)f < v)
+		f = nextafterf(f, HUGE_VALF);
+	return f;
+}
+
+/* Store the box b in the node n as floats that hold it. */
+static void
+node_set_box(bvh_node_t *n, const box_t *b)
+{
+	n->lo[0] = round_out(b->lo.x, 0);
+	n->lo[1] = round_out(b->lo.y, 0);
+	n->lo[2] = round_out(b->lo.z, 0);
+	n->hi[0] = round_out(b->hi.x, 1);
+	n->hi[1] = round_out(b->hi.y, 1);
+	n->hi[2] = round_out(b->hi.z, 1);
+}
+
+/* An item and its key, for the median split. */
+struct keyed {
+	double key;
+	int item;
+};
+
+/* Order keyed items by key, then by item (a total order: qsort is not stable). */
+static int
+keyed_cmp(const void *a, const void *b)
+{
+	const struct keyed *p = a, *q = b;
+
+	if (p->key != q->key)
+		return p->key < q->key ? -1 : 1;
+	return p->item - q->item;
+}
+
+/* Split items[first .. first+count) at the median along axis; 0 when out of memory. */
+static int
+split_median(struct build *b, int first, int count, int axis)
+{
+	struct keyed *k = malloc((size_t)count * sizeof(*k));
+	int i;
+
+	if (k == NULL)
+		return 0;
+	for (i = 0; i < count; i++) {
+		k[i].item = b->items[first + i];
+		k[i].key = axis_of(&b->centre[k[i].item], axis);
+	}
+	qsort(k, (size_t)count, sizeof(*k), keyed_cmp);
+	for (i = 0; i < count; i++)
+		b->items[first + i] = k[i].item;
+	free(k);
+	return count / 2;
+}
+
+/* The bin of centre c along axis, for centres from lo spread over ext. */
+static int
+bin_of(double c, double lo, double ext)
+{
+	int i = (int)((c - lo) / ext * BVH_BINS);
+
+	return i < 0 ? 0 : i >= BVH_BINS ? BVH_BINS - 1 : i;
+}
+
+/* The box of the centres of items[first .. first+count) and its longest axis. */
+static int
+centre_axis(struct build *b, int first, int count, box_t *cb)
+{
+	int i, axis = 0;
+
+	box_empty(cb);
+	for (i = 0; i < count; i++)
+		box_add(cb, &b->centre[b->items[first + i]]);
+	if (cb->hi.y - cb->lo.y > cb->hi.x - cb->lo.x)
+		axis = 1;
+	if (cb->hi.z - cb->lo.z > axis_of(&cb->hi, axis) - axis_of(&cb->lo, axis))
+		axis = 2;
+	return axis;
+}
+
+/*
+ * Choose where to split items[first .. first+count) by the binned surface
+ * area heuristic along axis, the longest of their centres' box cb, and
+ * partition them there.  Returns how many go to the first child: 0 for a
+ * leaf, -1 to split at the median instead.
+ */
+static int
+split_sah(struct build *b, int first, int count, const box_t *all,
+    const box_t *cb, int axis)
+{
+	box_t bins[BVH_BINS], acc;
+	int n[BVH_BINS], right_n[BVH_BINS], i, j, best = -1, left;
+	double ext, lo, cost, bestcost, right_area[BVH_BINS];
+
+	lo = axis_of(&cb->lo, axis);
+	ext = axis_of(&cb->hi, axis) - lo;
+	if (!(ext > 0))
+		return 0;	/* every centre in one place: a leaf */
+	for (i = 0; i < BVH_BINS; i++) {
+		n[i] = 0;
+		box_empty(&bins[i]);
+	}
+	for (i = 0; i < count; i++) {
+		int it = b->items[first + i];
+
+		j = bin_of(axis_of(&b->centre[it], axis), lo, ext);
+		n[j]++;
+		box_join(&bins[j], &b->boxes[it]);
+	}
+	box_empty(&acc);
+	for (i = BVH_BINS - 1, j = 0; i > 0; i--) {
+		box_join(&acc, &bins[i]);
+		j += n[i];
+		right_area[i] = box_area(&acc);
+		right_n[i] = j;
+	}
+	box_empty(&acc);
+	bestcost = count * box_area(all);
+	for (i = 0, j = 0; i < BVH_BINS - 1; i++) {
+		box_join(&acc, &bins[i]);
+		j += n[i];
+		if (j == 0 || right_n[i + 1] == 0)
+			continue;
+		cost = 0.5 * box_area(all) + j * box_area(&acc) +
+		    right_n[i + 1] * right_area[i + 1];
+		if (cost < bestcost) {
+			bestcost = cost;
+			best = i;
+		}
+	}
+	if (best < 0)
+		return count <= BVH_LEAF ? 0 : -1;
+	for (i = first, j = first + count - 1; i <= j;) {
+		if (bin_of(axis_of(&b->centre[b->items[i]], axis), lo, ext) <=
+		    best) {
+			i++;
+		} else {
+			int t = b->items[i];
+
+			b->items[i] = b->items[j];
+			b->items[j--] = t;
+		}
+	}
+	left = i - first;
+	return left > 0 && left < count ? left : -1;
+}
+
+/* Build the subtree of items[first .. first+count) at depth; -1 when out of memory. */
+static int
+build_node(struct build *b, int first, int count, int depth)
+{
+	int me = b->nnodes++, left, axis, i;
+	box_t all, cb;
+
+	box_empty(&all);
+	for (i = 0; i < count; i++)
+		box_join(&all, &b->boxes[b->items[first + i]]);
+	node_set_box(&b->nodes[me], &all);
+	b->nodes[me].first = first;
+	b->nodes[me].count = count;
+	if (count <= 1)
+		return 0;
+	axis = centre_axis(b, first, count, &cb);
+	left = split_sah(b, first, count, &all, &cb, axis);
+	if (left > 0 && depth >= BVH_DEEP)
+		left = -1;
+	if (left < 0) {
+		left = split_median(b, first, count, axis);
+		if (left == 0)
+			return -1;
+	}
+	if (left == 0)
+		return 0;
+	b->nodes[me].count = 0;
+	if (build_node(b, first, left, depth + 1) < 0)
+		return -1;
+	b->nodes[me].first = b->nnodes;
+	return build_node(b, first + left, count - left, depth + 1);
+}
+
+/*
+ * The region whose bases the hierarchy serves: the scene's bounded objects,
+ * the viewpoint and the lights, widened by BVH_REACH_MIN or ten times its
+ * size.  Returns the reach: how far a base in it can be from an object.
+ */
+static double
+bvh_region(model_t *m, box_t *region)
+{
+	box_t b;
+	link_t *l;
+	double size;
+	int i;
+
+	box_empty(region);
+	box_add(region, &m->cam->view_point);
+	for (l = m->lights->head; l; l = l->next)
+		box_add(region, &((light_t *)l->item)->location);
+	for (i = 0; i < m->nobj; i++) {
+		if (m->objv[i].bounds == NULL)
+			continue;
+		m->objv[i].bounds(&m->objv[i], 0, &b);
+		box_join(region, &b);
+	}
+	vec_diff(&region->lo, &region->hi, &b.lo);
+	size = vec_len(&b.lo);
+	box_grow(region, fmax(BVH_REACH_MIN, 10 * size));
+	vec_diff(&region->lo, &region->hi, &b.lo);
+	return vec_len(&b.lo);
+}
+
+/*
+ * The ball of each item as floats: the centre rounded, the radius rounded
+ * up and widened by the centre's rounding; a radius of -1 when the object
+ * has no ball.
+ */
+static void
+set_balls(struct bvh_type *bvh, const box_t *boxes, const vec_t *centre)
+{
+	int k;
+
+	for (k = 0; k < bvh->nitems; k++) {
+		int i = bvh->items[k];
+		const vec_t *c = &centre[i];
+		double mag = fmax(fabs(c->x), fmax(fabs(c->y), fabs(c->z)));
+
+		bvh->balls[k][0] = (float)c->x;
+		bvh->balls[k][1] = (float)c->y;
+		bvh->balls[k][2] = (float)c->z;
+		bvh->balls[k][3] = boxes[i].ball > 0 ? round_out(boxes[i].ball +
+		    2 * mag * FLT_EPSILON, 1) : -1;
+	}
+}
+
+/* Build m->bvh over m->objv; -1 when out of memory. */
+int
+bvh_build(model_t *m)
+{
+	struct bvh_type *bvh = calloc(1, sizeof(*bvh));
+	struct build b;
+	double reach;
+	int i, rc = -1;
+
+	memset(&b, 0, sizeof(b));
+	if (bvh == NULL)
+		return -1;
+	m->bvh = bvh;
+	bvh->items = malloc((size_t)m->nobj * sizeof(int) + 1);
+	bvh->side = malloc((size_t)m->nobj * sizeof(int) + 1);
+	b.boxes = malloc((size_t)m->nobj * sizeof(box_t) + 1);
+	b.centre = malloc((size_t)m->nobj * sizeof(vec_t) + 1);
+	bvh->nodes = malloc((size_t)(2 * m->nobj) * sizeof(bvh_node_t) + 1);
+	bvh->balls = malloc((size_t)m->nobj * sizeof(*bvh->balls) + 1);
+	if (!bvh->items || !bvh->side || !b.boxes || !b.centre || !bvh->nodes ||
+	    !bvh->balls)
+		goto done;
+	reach = bvh_region(m, &bvh->region);
+	for (i = 0; i < m->nobj; i++) {
+		object_t *obj = &m->objv[i];
+
+		if (obj->bounds == NULL) {
+			bvh->side[bvh->nside++] = i;
+			continue;
+		}
+		obj->bounds(obj, reach, &b.boxes[i]);
+		vec_sum(&b.boxes[i].lo, &b.boxes[i].hi, &b.centre[i]);
+		vec_scale(0.5, &b.centre[i], &b.centre[i]);
+		bvh->items[bvh->nitems++] = i;
+	}
+	b.items = bvh->items;
+	b.nodes = bvh->nodes;
+	rc = 0;
+	if (bvh->nitems > 0)
+		rc = build_node(&b, 0, bvh->nitems, 0);
+	bvh->nnodes = b.nnodes;
+	set_balls(bvh, b.boxes, b.centre);
+done:
+	free(b.boxes);
+	free(b.centre);
+	return rc;
+}
+
+/* Free a hierarchy; NULL is fine. */
+void
+bvh_free(struct bvh_type *bvh)
+{
+	if (bvh == NULL)
+		return;
+	free(bvh->nodes);
+	free(bvh->items);
+	free(bvh->balls);
+	free(bvh->side);
+	free(bvh);
+}
+
+/* The memory the hierarchy holds, in bytes. */
+size_t
+bvh_bytes(const struct bvh_type *bvh)
+{
+	return sizeof(*bvh) + (size_t)bvh->nnodes * sizeof(bvh_node_t) +
+	    (size_t)(bvh->nitems + bvh->nside) * sizeof(int) +
+	    (size_t)bvh->nitems * sizeof(*bvh->balls);
+}
+
+/* Is base inside the region the hierarchy serves? */
+int
+bvh_covers(const struct bvh_type *bvh, const vec_t *base)
+{
+	const box_t *r = &bvh->region;
+
+	return base->x >= r->lo.x && base->x <= r->hi.x &&
+	    base->y >= r->lo.y && base->y <= r->hi.y &&
+	    base->z >= r->lo.z && base->z <= r->hi.z;
+}
+
+/* Prepare the ray for box tests: 1 / 0 is an infinity, as the tests expect. */
+static void
+bray_init(struct bray *r, const vec_t *base, const vec_t *dir)
+{
+	r->o[0] = base->x;
+	r->o[1] = base->y;
+	r->o[2] = base->z;
+	r->inv[0] = 1 / dir->x;
+	r->inv[1] = 1 / dir->y;
+	r->inv[2] = 1 / dir->z;
+	r->d[0] = dir->x;
+	r->d[1] = dir->y;
+	r->d[2] = dir->z;
+	r->dd = vec_dot(dir, dir);
+}
+
+/*
+ * Does the ray's line surely miss the ball b (x, y, z, r)?  Its distance
+ * to the centre is computed with an error below 4 eps |v|^2, so 32 eps
+ * leaves room: a sphere's hits function then finds disc <= 0 and returns
+ * before it stores anything (sphere_bounds gives the ball).
+ */
+static int
+ball_misses(const float *b, const struct bray *r)
+{
+	double vx = b[0] - r->o[0], vy = b[1] - r->o[1], vz = b[2] - r->o[2];
+	double vv = vx * vx + vy * vy + vz * vz;
+	double vd = vx * r->d[0] + vy * r->d[1] + vz * r->d[2];
+	double rr = (double)b[3] * b[3];
+
+	return b[3] > 0 && vv - vd * vd / r->dd > rr + 32 * DBL_EPSILON * vv;
+}
+
+/*
+ * Does the ray surely meet the plane of p behind its base, or beyond far,
+ * or not at all?  Then plane_hits returns -1 before it stores anything,
+ * or a distance greater than far.  The numerator and the denominator of t
+ * are computed as plane_distance computes them, to within 16 eps of their
+ * terms, and only a clear margin decides.
+ */
+static int
+plane_misses(const plane_t *p, const vec_t *base, const vec_t *dir,
+    double far)
+{
+	double nd = vec_dot(&p->normal, dir), np = vec_dot(&p->normal, &p->point);
+	double nb = vec_dot(&p->normal, base), num = np - nb;
+	double err = 16 * DBL_EPSILON * (fabs(np) + fabs(nb)) + 1e-300;
+	double derr = 16 * DBL_EPSILON;
+
+	if ((num > err && nd < -derr) || (num < -err && nd > derr))
+		return 1;	/* behind the base */
+	if (fabs(nd) <= derr || fabs(num) <= err)
+		return 0;
+	return (fabs(num) - err) / (fabs(nd) + derr) > far * (1 + 1e-9);
+}
+
+/*
+ * Does the ray meet the node's box between 0 and far?  *near gets where it
+ * enters.  A NaN (a zero direction component along a face of the box)
+ * narrows nothing, so a ray in the plane of a face counts as meeting it.
+ */
+static int
+box_hit(const bvh_node_t *n, const struct bray *r, double far, double *near)
+{
+	double tmin = 0, tmax = far, a, b;
+	int i;
+
+	for (i = 0; i < 3; i++) {
+		a = (n->lo[i] - r->o[i]) * r->inv[i];
+		b = (n->hi[i] - r->o[i]) * r->inv[i];
+		if (a > b) {
+			double t = a;
+
+			a = b;
+			b = t;
+		}
+		if (a > tmin)
+			tmin = a;
+		if (b < tmax)
+			tmax = b;
+	}
+	*near = tmin;
+	return tmin <= tmax;
+}
+
+/* The nearest hit so far: the file-order tie rule of the linear scan. */
+struct nearest {
+	object_t *obj;
+	double t;
+};
+
+/* Test obj and keep it when it is nearer, or as near and earlier in the file. */
+static void
+try_object(struct nearest *best, object_t *obj, vec_t *base, vec_t *dir)
+{
+	double t = obj->hits(base, dir, obj);
+
+	if (t > 0 && (best->obj == NULL || t < best->t ||
+	    (t == best->t && obj->index < best->obj->index))) {
+		best->obj = obj;
+		best->t = t;
+	}
+}
+
+/*
+ * Begin a scan: charge the work of the linear scan, and test the live
+ * objects (all of them, whatever the scan finds later), marking them.
+ */
+static void
+scan_begin(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
+    struct nearest *best)
+{
+	int i;
+
+	m->work_left -= m->scan_cost - (skip ? skip->cost : 0);
+	if (++m->scan == 0) {
+		memset(m->mark, 0, (size_t)m->nobj * sizeof(*m->mark));
+		m->scan = 1;
+	}
+	for (i = 0; i < m->nlive; i++) {
+		object_t *obj = m->live[i];
+
+		if (obj == skip || m->mark[obj->index] == m->scan)
+			continue;
+		m->mark[obj->index] = m->scan;
+		try_object(best, obj, base, dir);
+	}
+}
+
+/*
+ * Test the unbounded objects that are not live, but those whose plane the
+ * ray surely meets behind its base or beyond far (they cannot be the
+ * nearest, and their state is not read).  With any != 0 stop at the first
+ * hit nearer than far.
+ */
+static void
+scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
+    struct nearest *best, int any, double far)
+{
+	struct bvh_type *bvh = m->bvh;
+	int i;
+
+	for (i = 0; i < bvh->nside; i++) {
+		object_t *obj = &m->objv[bvh->side[i]];
+		double limit = best->obj && best->t < far ? best->t : far;
+
+		if (obj == skip || m->mark[obj->index] == m->scan ||
+		    (obj->planar && plane_misses(obj->priv, base, dir, limit)))
+			continue;
+		try_object(best, obj, base, dir);
+		if (any && best->obj && best->t < far)
+			return;
+	}
+}
+
+/* Test the objects of a leaf, but those whose ball the ray surely misses. */
+static void
+scan_leaf(model_t *m, const bvh_node_t *n, const struct bray *r,
+    vec_t *base, vec_t *dir, object_t *skip, struct nearest *best)
+{
+	int k;
+
+	for (k = n->first; k < n->first + n->count; k++) {
+		object_t *obj = &m->objv[m->bvh->items[k]];
+
+		if (obj != skip && m->mark[obj->index] != m->scan &&
+		    !ball_misses(m->bvh->balls[k], r))
+			try_object(best, obj, base, dir);
+	}
+}
+
+/*
+ * Walk the hierarchy, nearer child first, for hits nearer than far (and
+ * than the best so far); with any != 0 stop at the first.
+ */
+static void
+walk(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
+    struct nearest *best, int any, double far)
+{
+	const bvh_node_t *nodes = m->bvh->nodes;
+	struct { int node; double near; } stack[BVH_STACK];
+	struct bray r;
+	double na, nb, limit;
+	int sp = 0, node, a, b, ha, hb;
+
+	if (m->bvh->nnodes == 0)
+		return;
+	bray_init(&r, base, dir);
+	if (!box_hit(&nodes[0], &r, far, &na))
+		return;
+	stack[sp].node = 0;
+	stack[sp++].near = na;
+	while (sp > 0) {
+		sp--;
+		limit = best->obj ? fmin(best->t, far) : far;
+		if (stack[sp].near > limit)
+			continue;
+		node = stack[sp].node;
+		while (nodes[node].count == 0) {
+			a = node + 1;
+			b = nodes[node].first;
+			limit = best->obj ? fmin(best->t, far) : far;
+			ha = box_hit(&nodes[a], &r, limit, &na);
+			hb = box_hit(&nodes[b], &r, limit, &nb);
+			if (ha && hb) {
+				if (nb < na) {
+					int t = a;
+					double tn = na;
+
+					a = b;
+					b = t;
+					na = nb;
+					nb = tn;
+				}
+				stack[sp].node = b;
+				stack[sp++].near = nb;
+				node = a;
+			} else if (ha) {
+				node = a;
+			} else if (hb) {
+				node = b;
+			} else {
+				node = -1;
+				break;
+			}
+		}
+		if (node < 0)
+			continue;
+		scan_leaf(m, &nodes[node], &r, base, dir, skip, best);
+		if (any && best->obj && best->t < far)
+			return;
+	}
+}
+
+/*
+ * find_closest_object through the hierarchy: the object the linear scan
+ * would find, with its distance in *dist, or NULL.
+ */
+object_t *
+bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip, double *dist)
+{
+	struct nearest best = {NULL, 0};
+
+	scan_begin(m, base, dir, skip, &best);
+	walk(m, base, dir, skip, &best, 0, HUGE_VAL);
+	scan_side(m, base, dir, skip, &best, 0, HUGE_VAL);
+	*dist = best.t;
+	return best.obj;
+}
+
+/*
+ * Some object hit nearer than maxdist, or NULL: for a shadow ray in a
+ * scene where nothing is transparent, any such occluder shadows the point,
+ * so the search may stop at the first (the live objects are all tested).
+ */
+object_t *
+bvh_any(model_t *m, vec_t *base, vec_t *dir, object_t *skip, double maxdist,
+    double *dist)
+{
+	struct nearest best = {NULL, 0};
+
+	scan_begin(m, base, dir, skip, &best);
+	if (!(best.obj && best.t < maxdist))
+		scan_side(m, base, dir, skip, &best, 1, maxdist);
+	if (!(best.obj && best.t < maxdist))
+		walk(m, base, dir, skip, &best, 1, maxdist);
+	*dist = best.t;
+	return best.obj;
+}
