@@ -248,6 +248,8 @@ typedef struct scan_type {
 	char tok[256];		/* the current token, NUL-terminated */
 	size_t toklen;		/* its true length (may exceed the buffer) */
 	int tokline;		/* its line */
+	int lastline;		/* the line of the last token: where the end
+				   of the text is reported */
 	int pushed;		/* scan_next returns the current token again */
 	int at_eof;		/* the current "token" is the end of the text */
 	char err[ERR_LEN];	/* the message of the first error */

@@ -26,6 +26,7 @@ scan_init(scan_t *s, const char *fname, const char *text, size_t len)
 	s->text = text;
 	s->len = len;
 	s->line = 1;
+	s->lastline = 1;
 }
 
 /* Is c a byte that separates tokens? */
@@ -59,7 +60,9 @@ skip_blanks(scan_t *s)
 /*
  * Read the next token into s->tok; return 0 at the end of the text.
  * A token longer than the buffer keeps its true length in s->toklen, so
- * that the loader can refuse it by name.
+ * that the loader can refuse it by name.  The end of the text is on the
+ * line of the last token, as gcc reports it: blank lines and comments after
+ * it do not move an error there.
  */
 int
 scan_next(scan_t *s)
@@ -71,13 +74,14 @@ scan_next(scan_t *s)
 		return !s->at_eof;
 	}
 	skip_blanks(s);
-	s->tokline = s->line;
 	if (s->pos >= s->len) {
+		s->tokline = s->lastline;
 		s->at_eof = 1;
 		s->tok[0] = '\0';
 		s->toklen = 0;
 		return 0;
 	}
+	s->tokline = s->lastline = s->line;
 	start = s->pos;
 	if (s->text[s->pos] == '{' || s->text[s->pos] == '}') {
 		s->pos++;

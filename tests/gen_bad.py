@@ -5,7 +5,8 @@ cases(texture) yields (name, scene bytes, expected message) for several
 hundred malformed scenes, each derived from a valid scene of every entity
 kind: every attribute missing, given twice, with too few and too many
 values, not a number, nan, inf, 1e999, out of its range, names undefined;
-the scene cut at every token boundary; binary garbage, an empty file, a
+the scene cut at every token boundary (some followed by blank lines and a
+comment, which do not move the error); binary garbage, an empty file, a
 10 MB line, unbalanced braces, unknown names, a material used before it is
 defined, two cameras, no camera.  The expected messages are written from
 the rules of the scene language (README), not taken from ray's output.
@@ -301,9 +302,13 @@ def cases(texture):
             at, endline = where[-1]
             line, msg = message(at, endline)
             yield '%s-%s-%s.txt' % (kw, name, tag), text.encode(), '%d: %s' % (line, msg)
-    # The whole valid scene cut at every token.
-    for tag, text, line, msg in truncations(ents):
+    # The whole valid scene cut at every token; every fifth cut again with
+    # blank lines and a comment after it: the end of the file is on the line
+    # of the last token all the same.
+    for n, (tag, text, line, msg) in enumerate(truncations(ents)):
         yield tag + '.txt', text.encode(), '%d: %s' % (line, msg)
+        if n % 5 == 0:
+            yield tag + '-trailing.txt', (text + '\n\n  \n# the end\n\n').encode(), '%d: %s' % (line, msg)
     # Whole-file cases.
     cam = 'camera c { pixeldim 20 10 worlddim 8 6 viewpoint 4 3 5 }\n'
     yield 'empty.txt', b'', '1: the scene has no camera'

@@ -159,6 +159,15 @@ def test_errors():
             result(False, 'error case %s has an "# expect:" line' % name)
             continue
         check_bad_scene(case_dir, name, want)
+    # The end of a file is on the line of its last token (gcc's rule), not
+    # on the line after the last newline: a one-line file reports line 1.
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, text in (('eof-no-newline.txt', b'camera'), ('eof-newline.txt', b'camera\n'),
+                           ('eof-blank-lines.txt', b'camera\n\n \n'), ('eof-comment.txt', b'camera\n# the end\n'),
+                           ('eof-cr-lf.txt', b'camera\r\n\r\n')):
+            with open(os.path.join(tmp, name), 'wb') as f:
+                f.write(text)
+            check_bad_scene(tmp, name, "ray: %s:1: expected a name after 'camera', found end of file" % name)
 
 
 def test_cli():
