@@ -1,8 +1,9 @@
 /*
  * image.c - making the picture: one or more rays per pixel, the quantised
- * pixels into the camera's pixel map, and the map into a file.
+ * pixels into the camera's pixel map, and the map into a file, but never
+ * into a terminal or over one of the files the scene was read from.
  */
-#define _POSIX_C_SOURCE 200809L	/* mkstemp, fchmod, umask */
+#define _POSIX_C_SOURCE 200809L	/* mkstemp, fchmod, umask, isatty */
 
 #include <errno.h>
 #include <stdio.h>
@@ -168,4 +169,65 @@ image_write(camera_t *cam, const char *path, char *err)
 fail:
 	unlink(tmp);
 	return -1;
+}
+
+/*
+ * Refuse to send the picture to standard output (path NULL) when that is
+ * a terminal, which its bytes would garble; -1 with a message in err.
+ * main checks this before it reads the scene, so that nobody waits for a
+ * render that cannot be written.
+ */
+int
+image_check_terminal(const char *path, char *err)
+{
+	if (path != NULL || !isatty(STDOUT_FILENO))
+		return 0;
+	snprintf(err, ERR_LEN, "standard output is a terminal: name an image "
+	    "file (ray scene.txt image.ppm) or redirect it (ray scene.txt > "
+	    "image.ppm)");
+	return -1;
+}
+
+/*
+ * Refuse an output (standard output when path is NULL) that is one of the
+ * files the model was read from: the scene (standard input when scene is
+ * NULL) or a texture.  Files are compared by device and inode, so another
+ * spelling, a hard link or a symbolic link of an input is caught too.
+ * -1 with a message in err; main checks this before anything is written.
+ */
+int
+image_check_inputs(const char *path, const char *scene, model_t *m, char *err)
+{
+	char what[300];
+	file_id_t out, in;
+	link_t *l;
+
+	if (file_id_get(path, STDOUT_FILENO, &out) < 0)
+		return 0;	/* not there yet: a new file is no input */
+	if (path)
+		snprintf(what, sizeof(what), "the output '%.280s'", path);
+	else
+		snprintf(what, sizeof(what), "standard output");
+	if (file_id_get(scene, STDIN_FILENO, &in) == 0 &&
+	    file_id_same(&out, &in)) {
+		if (scene == NULL)
+			snprintf(err, ERR_LEN, "%s is the scene itself (read "
+			    "from standard input)", what);
+		else if (path && strcmp(path, scene) == 0)
+			snprintf(err, ERR_LEN, "%s is the scene itself", what);
+		else
+			snprintf(err, ERR_LEN, "%s is the scene '%.150s' itself",
+			    what, scene);
+		return -1;
+	}
+	for (l = m->textures->head; l; l = l->next) {
+		texture_t *tex = l->item;
+
+		if (file_id_same(&out, &tex->id)) {
+			snprintf(err, ERR_LEN, "%s is the texture '%s' (%.120s)",
+			    what, tex->name, tex->path);
+			return -1;
+		}
+	}
+	return 0;
 }

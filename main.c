@@ -163,6 +163,10 @@ main(int argc, char **argv)
 		fputs(usage, stdout);
 		return fclose(stdout) == 0 ? 0 : 1;
 	}
+	if (image_check_terminal(a.image, err) < 0) {
+		fail(err);
+		goto done;
+	}
 	if (model_read_file(a.scene, &text, &len, err) < 0) {
 		fail(err);
 		goto done;
@@ -171,6 +175,10 @@ main(int argc, char **argv)
 	a.dirs[0] = dir;
 	m = model_load(a.scene ? a.scene : "stdin", a.dirs, text, len, err);
 	if (m == NULL) {
+		fail(err);
+		goto done;
+	}
+	if (image_check_inputs(a.image, a.scene, m, err) < 0) {
 		fail(err);
 		goto done;
 	}

@@ -7,8 +7,11 @@
  * bytes.  Exits 0 when the pixels are equal, 1 when they differ (or the
  * sizes do), 2 when a file cannot be read.  y is counted as the course
  * counts it, 0 at the bottom; the file row is given too.  -o writes a
- * picture of the differences: the first image dimmed, differing pixels red.
+ * picture of the differences: the first image dimmed, differing pixels red;
+ * it is refused (exit 2) when it is one of the two inputs.
  */
+#define _POSIX_C_SOURCE 200809L	/* fileno */
+
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,6 +25,7 @@ struct image {
 	const char *name;
 	int w, h, maxval;
 	irgb_t *px;
+	file_id_t id;		/* the file it was read from */
 };
 
 /* Read the image called name; -1 with the message printed. */
@@ -37,6 +41,12 @@ load(struct image *im, const char *name)
 	if (in == NULL) {
 		fprintf(stderr, "ppmdiff: cannot open '%s': %s\n", name,
 		    strerror(errno));
+		return -1;
+	}
+	if (file_id_get(NULL, fileno(in), &im->id) < 0) {
+		fprintf(stderr, "ppmdiff: cannot read '%s': %s\n", name,
+		    strerror(errno));
+		fclose(in);
 		return -1;
 	}
 	rc = ppm_read(in, &im->w, &im->h, &im->maxval, &im->px, err,
@@ -106,6 +116,33 @@ write_diff(const char *name, const struct image *a, const struct image *b)
 	return 0;
 }
 
+/*
+ * Is the output name, by device and inode, one of the inputs a and b?
+ * Then say so and return -1: writing it would destroy that input.
+ */
+static int
+check_output(const char *name, const struct image *a, const struct image *b)
+{
+	const struct image *in;
+	file_id_t out;
+
+	if (file_id_get(name, -1, &out) < 0)
+		return 0;	/* a new file */
+	if (file_id_same(&out, &a->id))
+		in = a;
+	else if (file_id_same(&out, &b->id))
+		in = b;
+	else
+		return 0;
+	if (strcmp(name, in->name) == 0)
+		fprintf(stderr, "ppmdiff: the output '%s' is an input itself\n",
+		    name);
+	else
+		fprintf(stderr, "ppmdiff: the output '%s' is the input '%s' "
+		    "itself\n", name, in->name);
+	return -1;
+}
+
 /* Compare and report; returns the exit status. */
 static int
 compare(const struct image *a, const struct image *b, int quiet)
@@ -173,6 +210,8 @@ main(int argc, char **argv)
 	if (load(&a, names[0]) < 0)
 		return 2;
 	if (load(&b, names[1]) < 0)
+		goto done;
+	if (diffname && check_output(diffname, &a, &b) < 0)
 		goto done;
 	if (a.w != b.w || a.h != b.h) {
 		printf("sizes differ: %s is %d x %d, %s is %d x %d\n", a.name,

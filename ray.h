@@ -122,10 +122,18 @@ typedef struct material_type {
 	double transparency;
 } material_t;
 
+/* Which file a name is: its device and inode (fileid.c). */
+typedef struct file_id {
+	uintmax_t dev;
+	uintmax_t ino;
+} file_id_t;
+
 /* A PPM image used by texplanes and projectors. */
 typedef struct texture_type {
 	char name[NAME_LEN + 1];
 	char filename[PATH_LEN + 1];
+	char path[2 * PATH_LEN + 2];	/* where it was read from */
+	file_id_t id;		/* the file it was read from */
 	int size[2];		/* xdim, ydim */
 	irgb_t *texels;		/* top row first, as in the file */
 } texture_t;

@@ -96,6 +96,10 @@ void texture_texel(texture_t *tex, int mode, const frame_t *f,
     const camera_t *cam, const vec_t *r, drgb_t *texel);
 void texture_free(void *item);
 
+/* fileid.c */
+int file_id_get(const char *path, int fd, file_id_t *id);
+int file_id_same(const file_id_t *a, const file_id_t *b);
+
 /* ppmread.c */
 int ppm_read(FILE *in, int *w, int *h, int *maxval, irgb_t **pixels,
     char *err, size_t errsize);
@@ -131,5 +135,8 @@ void make_pixel(model_t *m, int x, int y, const render_opts_t *opts,
     rng_t *g);
 int make_image(model_t *m, const render_opts_t *opts);
 int image_write(camera_t *cam, const char *path, char *err);
+int image_check_terminal(const char *path, char *err);
+int image_check_inputs(const char *path, const char *scene, model_t *m,
+    char *err);
 
 #endif /* RAYHDRS_H */

@@ -26,7 +26,8 @@ file_name(const char *path)
 /*
  * Open the texture file name: relative to the scene's folder (dirs[0]),
  * else by its file name in the folders of -I (dirs[1], ...).  *path gets
- * the first place tried, for the message when none works.
+ * the place it was opened at, or the first place tried, for the message
+ * when none works.
  */
 static FILE *
 open_texture(const char *name, const char *const *dirs, char *path,
@@ -48,8 +49,10 @@ open_texture(const char *name, const char *const *dirs, char *path,
 	for (i = 1; dirs[i]; i++) {
 		snprintf(other, sizeof(other), "%s/%s", dirs[i], file_name(name));
 		in = fopen(other, "rb");
-		if (in)
+		if (in) {
+			snprintf(path, size, "%s", other);
 			return in;
+		}
 	}
 	errno = err;
 	return NULL;
@@ -90,6 +93,9 @@ texture_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 	}
 	snprintf(tex->name, sizeof(tex->name), "%s", name);
 	snprintf(tex->filename, sizeof(tex->filename), "%s", a->filename);
+	snprintf(tex->path, sizeof(tex->path), "%s", path);
+	tex->id.dev = (uintmax_t)st.st_dev;
+	tex->id.ino = (uintmax_t)st.st_ino;
 	rc = ppm_read(in, &tex->size[0], &tex->size[1], &maxval,
 	    &tex->texels, msg, sizeof(msg));
 	fclose(in);

@@ -6,7 +6,8 @@ Sections (all by default; name some to run only those):
   golden   every scenes/NAME.txt rendered and compared with tests/golden/NAME.ppm
   errors   every malformed scene in tests/bad: exact message, exit 1, no image
   corpus   the generated malformed scenes of tests/gen_bad.py, checked likewise
-  cli      the command line: usage, stdin/stdout, missing files, write errors
+  cli      the command line: usage, stdin/stdout, missing files, write errors,
+           outputs that are inputs, standard output on a terminal
   ppmdiff  ppmdiff's reading, report and exit codes
   fuzz     the fuzz harness replays scenes/, the malformed cases and tests/fuzz/findings
   logs     the model dump against the instructor's logs (../shared/course-refs)
@@ -214,6 +215,8 @@ def test_cli():
             result(rc == 1 and "cannot write the image to '/dev/full'" in err and
                    os.path.exists('/dev/full'), 'output file /dev/full', err)
         test_texture_maxval(tmp)
+        test_output_is_input(tmp)
+        test_terminal()
         test_full_disk(tmp)
         test_out_of_memory(tmp)
         rc, _, err = ray(['-s', lab4, '/dev/null'])
@@ -247,6 +250,120 @@ def test_texture_maxval(tmp):
         for f in (name, name + '.txt', name + '.out.ppm'):
             if os.path.exists(os.path.join(tmp, f)):
                 os.unlink(os.path.join(tmp, f))
+
+
+def snapshot(folder):
+    """Every file under folder: whether it is a symbolic link, its inode and its bytes."""
+    files = {}
+    for dirpath, _, names in os.walk(folder):
+        for name in names:
+            path = os.path.join(dirpath, name)
+            with open(path, 'rb') as f:
+                files[os.path.relpath(path, folder)] = (os.path.islink(path), os.lstat(path).st_ino, f.read())
+    return files
+
+
+def test_output_is_input(tmp):
+    """An output that is the scene or a texture, however it is named: refused, every file left as it was."""
+    d = os.path.join(tmp, 'inputs')
+    os.makedirs(os.path.join(d, 'textures'))
+    shutil.copy(os.path.join(ROOT, 'scenes', 'texplane1.txt'), os.path.join(d, 'scene.txt'))
+    shutil.copy(os.path.join(ROOT, 'scenes', 'textures', 'checker.ppm'), os.path.join(d, 'textures'))
+    os.symlink('scene.txt', os.path.join(d, 'link.txt'))
+    os.link(os.path.join(d, 'scene.txt'), os.path.join(d, 'hard.txt'))
+    os.symlink(os.path.join('textures', 'checker.ppm'), os.path.join(d, 'tex-link.ppm'))
+    texture = os.path.join(d, 'textures', 'checker.ppm')
+    scene_msg = "ray: the output '%s' is the scene '%s' itself\n"
+    tex_msg = "ray: the output '%s' is the texture 'checker' (%s)\n"
+    cases = [('the scene by its name', d, ['scene.txt', 'scene.txt'],
+              "ray: the output 'scene.txt' is the scene itself\n"),
+             ('the scene by ./', d, ['scene.txt', './scene.txt'], scene_msg % ('./scene.txt', 'scene.txt')),
+             ('the scene by a symbolic link', d, ['scene.txt', 'link.txt'], scene_msg % ('link.txt', 'scene.txt')),
+             ('the scene by a hard link', d, ['scene.txt', 'hard.txt'], scene_msg % ('hard.txt', 'scene.txt')),
+             ('the scene read by a symbolic link', d, ['link.txt', 'scene.txt'], scene_msg % ('scene.txt', 'link.txt')),
+             ('the scene by its full path', tmp, ['inputs/scene.txt', os.path.join(d, 'scene.txt')],
+              scene_msg % (os.path.join(d, 'scene.txt'), 'inputs/scene.txt')),
+             ('a texture', d, ['scene.txt', 'textures/checker.ppm'],
+              tex_msg % ('textures/checker.ppm', 'textures/checker.ppm')),
+             ('a texture by a symbolic link', d, ['scene.txt', 'tex-link.ppm'],
+              tex_msg % ('tex-link.ppm', 'textures/checker.ppm')),
+             ('a texture by its full path', tmp, ['inputs/scene.txt', texture],
+              tex_msg % (texture, 'inputs/textures/checker.ppm'))]
+    before = snapshot(d)
+    for what, cwd, args, want in cases:
+        rc, so, err = ray(args, cwd=cwd)
+        after = snapshot(d)
+        result(rc == 1 and err == want and so == b'' and after == before, 'output is %s: refused' % what,
+               'status %d, stderr %r, want %r, files changed: %s'
+               % (rc, err, want, sorted(k for k in set(before) | set(after) if before.get(k) != after.get(k))))
+    # Standard output appended to the scene, and the scene on standard input written over.
+    scene = os.path.join(d, 'scene.txt')
+    for what, args, stdin, stdout, want in (
+            ('standard output appended to the scene', ['scene.txt'], None, scene,
+             "ray: standard output is the scene 'scene.txt' itself\n"),
+            ('the scene read from standard input', ['-', 'hard.txt'], scene, None,
+             "ray: the output 'hard.txt' is the scene itself (read from standard input)\n")):
+        with open(stdin or os.devnull, 'rb') as fin, open(stdout or os.devnull, 'ab') as fout:
+            p = subprocess.run(WRAP + [RAY] + args, cwd=d, stdin=fin, stdout=fout, stderr=subprocess.PIPE)
+        err = p.stderr.decode('utf-8', 'replace')
+        after = snapshot(d)
+        result(p.returncode == 1 and err == want and after == before, 'output is %s: refused' % what,
+               'status %d, stderr %r, want %r' % (p.returncode, err, want))
+    # An existing file that is no input is written as before.
+    with open(os.path.join(d, 'old.ppm'), 'wb') as f:
+        f.write(b'P6 1 1 255\n\x01\x02\x03')
+    rc, _, err = ray(['-s', 'scene.txt', 'old.ppm'], cwd=d)
+    with open(os.path.join(d, 'old.ppm'), 'rb') as f:
+        result(rc == 0 and f.read(16).startswith(b'P6 200 150 255\n'), 'an existing image that is no input is replaced',
+               err)
+    shutil.rmtree(d)
+
+
+def on_terminal(args, stdin=None, seconds=60):
+    """Run ray with standard output on a pseudo-terminal; (status, stderr text, the bytes the terminal got)."""
+    import pty
+    import select
+    import time
+    master, slave = pty.openpty()
+    got = b''
+    try:
+        with open(stdin or os.devnull, 'rb') as fin, tempfile.TemporaryFile() as ferr:
+            p = subprocess.Popen(WRAP + [RAY] + args, cwd=ROOT, stdin=fin, stdout=slave, stderr=ferr)
+            deadline = time.time() + seconds
+            # Read the terminal while ray runs, so that a program that does write there cannot block on it.
+            while True:
+                done = p.poll() is not None
+                while select.select([master], [], [], 0 if done else 0.05)[0]:
+                    chunk = os.read(master, 65536)
+                    if not chunk:
+                        break
+                    got += chunk
+                if done:
+                    break
+                if time.time() > deadline:
+                    p.kill()
+            ferr.seek(0)
+            return p.returncode, ferr.read().decode('utf-8', 'replace'), got
+    finally:
+        os.close(master)
+        os.close(slave)
+
+
+def test_terminal():
+    """Standard output on a terminal: no image, a message saying what to do, before the scene is read."""
+    want = ('ray: standard output is a terminal: name an image file (ray scene.txt image.ppm) '
+            'or redirect it (ray scene.txt > image.ppm)\n')
+    lab4 = os.path.join(ROOT, 'scenes', 'lab4.txt')
+    bad = os.path.join(ROOT, 'tests', 'bad', 'unclosed-entity.txt')
+    for what, args, stdin in (('a scene file', ['scenes/lab4.txt'], None),
+                              ('a scene on standard input', [], lab4),
+                              ('a malformed scene (refused before it is read)', [bad], None),
+                              ('a missing scene (refused before it is read)', ['no-such.txt'], None)):
+        rc, err, got = on_terminal(args, stdin)
+        result(rc == 1 and err == want and got == b'', 'standard output on a terminal, %s' % what,
+               'status %d, stderr %r, %d bytes on the terminal' % (rc, err, len(got)))
+    rc, err, got = on_terminal(['-h'])
+    result(rc == 0 and got.startswith(b'usage: ray'), 'ray -h still prints on a terminal', repr(got[:80]))
 
 
 def mount_tmpfs(path, options):
@@ -360,6 +477,22 @@ def test_ppmdiff():
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         result(p.returncode == 2 and p.stderr.startswith(b"ppmdiff: cannot open '"),
                'ppmdiff -o into a missing folder exits 2', p.stderr.decode())
+        # -o onto one of the inputs, however it is named: refused, exit 2, both files left as they were.
+        os.symlink('d.ppm', os.path.join(tmp, 'd-link.ppm'))
+        os.link(a, os.path.join(tmp, 'a-hard.ppm'))
+        before = snapshot(tmp)
+        for what, out, want in (('the first input', a, "the output '%s' is an input itself" % a),
+                                ('the second input', d, "the output '%s' is an input itself" % d),
+                                ('the first input by a hard link', os.path.join(tmp, 'a-hard.ppm'),
+                                 "the output '%s' is the input '%s' itself" % (os.path.join(tmp, 'a-hard.ppm'), a)),
+                                ('the second input by a symbolic link', os.path.join(tmp, 'd-link.ppm'),
+                                 "the output '%s' is the input '%s' itself" % (os.path.join(tmp, 'd-link.ppm'), d)),
+                                ('the second input by ./', './d.ppm', "the output './d.ppm' is the input '%s' itself"
+                                 % d)):
+            p = subprocess.run([PPMDIFF, '-o', out, a, d], cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            err = p.stderr.decode()
+            result(p.returncode == 2 and err == 'ppmdiff: %s\n' % want and p.stdout == b'' and snapshot(tmp) == before,
+                   'ppmdiff -o onto %s is refused' % what, 'status %d, stderr %r, want %r' % (p.returncode, err, want))
         p = subprocess.run([PPMDIFF, '-q', a, d], stdout=subprocess.PIPE)
         result(p.returncode == 1 and p.stdout == b'', 'ppmdiff -q prints nothing')
         p = subprocess.run([PPMDIFF, a], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
