@@ -7,6 +7,8 @@
 #   make refcheck   compare with the reference images in REFS=DIR
 #   make tar        sphere.tar.gz, to hand in with sendlab.102.<section> 4
 #   make bench      print speed figures
+#   make install    ray, ppmdiff and their man pages into $(DESTDIR)$(PREFIX)
+#                   (PREFIX=/usr/local); make uninstall removes them
 #   make fuzz       build the libFuzzer harness (see README)
 #   make clean
 #
@@ -22,6 +24,12 @@ ALL_CFLAGS = $(STRICT) $(CFLAGS)
 # Where objects and programs go: empty for the top folder (the course's
 # habit); the sanitizer build uses build-san/.
 P =
+# Where make install puts the programs and the man pages.
+PREFIX  = /usr/local
+BINDIR  = $(PREFIX)/bin
+MANDIR  = $(PREFIX)/share/man/man1
+INSTALL = install
+MANPAGES = ray.1 ppmdiff.1
 
 # The renderer's modules; main.c only wires them.
 LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
@@ -37,7 +45,7 @@ VALGRIND = valgrind -q --error-exitcode=99 --leak-check=full \
            --errors-for-leak-kinds=definite,indirect
 
 .PHONY: all test check test-plain test-san test-valgrind tar bench clean \
-        refcheck fuzz
+        refcheck fuzz install uninstall
 
 all: $(P)ray $(P)ppmdiff
 
@@ -95,8 +103,18 @@ refcheck: all
 bench: all
 	python3 tests/bench.py
 
+# The programs and the man pages, under DESTDIR (for packaging) and PREFIX.
+install: all
+	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR)
+	$(INSTALL) -m 755 ray ppmdiff $(DESTDIR)$(BINDIR)
+	$(INSTALL) -m 644 $(MANPAGES) $(DESTDIR)$(MANDIR)
+
+uninstall:
+	rm -f $(DESTDIR)$(BINDIR)/ray $(DESTDIR)$(BINDIR)/ppmdiff
+	rm -f $(MANPAGES:%=$(DESTDIR)$(MANDIR)/%)
+
 # The submission: everything needed to build, in sphere.tar.gz.
-TARFILES = makefile $(HEADERS) main.c $(LIBSRC) ppmdiff.c README.md scenes
+TARFILES = makefile $(HEADERS) main.c $(LIBSRC) ppmdiff.c $(MANPAGES) README.md scenes
 tar: sphere.tar.gz
 sphere.tar.gz: $(TARFILES)
 	tar -czf $@ $(TARFILES)
