@@ -228,6 +228,10 @@ main(int argc, char **argv)
 		printf("ray %s\narithmetic: %s\n", RAY_VERSION, arithmetic);
 		return fclose(stdout) == 0 ? 0 : 1;
 	}
+	if (image_check_terminal(a.image, err) < 0) {
+		fail(err);
+		goto done;
+	}
 	if (model_read_file(a.scene, &text, &len, err) < 0) {
 		fail(err);
 		goto done;
@@ -240,6 +244,10 @@ main(int argc, char **argv)
 		goto done;
 	}
 	m->linear = a.linear;
+	if (image_check_inputs(a.image, a.scene, m, err) < 0) {
+		fail(err);
+		goto done;
+	}
 	if (!a.silent)
 		model_dump(stderr, m);
 	if (make_image(m, &a.opts) < 0) {

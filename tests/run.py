@@ -6,11 +6,14 @@ Sections (all by default; name some to run only those):
   golden   every scenes/NAME.txt rendered and compared with tests/golden/NAME.ppm
   errors   every malformed scene in tests/bad: exact message, exit 1, no image
   corpus   the generated malformed scenes of tests/gen_bad.py, checked likewise
-  cli      the command line: usage, stdin/stdout, missing files, write errors
+  cli      the command line: usage, stdin/stdout, missing files, write errors,
+           outputs that are inputs, standard output on a terminal
   ppmdiff  ppmdiff's reading, report and exit codes
   fuzz     the fuzz harness replays scenes/, the malformed cases and tests/fuzz/findings
   logs     the model dump against the instructor's logs (../shared/course-refs)
   tarball  make tar, unpack in an empty folder, build, render, compare
+  man      the man pages: groff -ww and mandoc -Tlint clean, every option in them
+  install  make install and make uninstall into a temporary DESTDIR
 
 Set RAY_WRAP to run every ray command under a wrapper, for example
 RAY_WRAP="valgrind -q --error-exitcode=99 --leak-check=full", RAY_BUILD to
@@ -174,6 +177,15 @@ def test_errors():
             result(False, 'error case %s has an "# expect:" line' % name)
             continue
         check_bad_scene(case_dir, name, want)
+    # The end of a file is on the line of its last token (gcc's rule), not
+    # on the line after the last newline: a one-line file reports line 1.
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, text in (('eof-no-newline.txt', b'camera'), ('eof-newline.txt', b'camera\n'),
+                           ('eof-blank-lines.txt', b'camera\n\n \n'), ('eof-comment.txt', b'camera\n# the end\n'),
+                           ('eof-cr-lf.txt', b'camera\r\n\r\n')):
+            with open(os.path.join(tmp, name), 'wb') as f:
+                f.write(text)
+            check_bad_scene(tmp, name, "ray: %s:1: expected a name after 'camera', found end of file" % name)
 
 
 def test_cli():
@@ -226,6 +238,8 @@ def test_cli():
             result(rc == 1 and "cannot write the image to '/dev/full'" in err and
                    os.path.exists('/dev/full'), 'output file /dev/full', err)
         test_texture_maxval(tmp)
+        test_output_is_input(tmp)
+        test_terminal()
         test_full_disk(tmp)
         test_out_of_memory(tmp)
         rc, _, err = ray(['-s', lab4, '/dev/null'])
@@ -259,6 +273,120 @@ def test_texture_maxval(tmp):
         for f in (name, name + '.txt', name + '.out.ppm'):
             if os.path.exists(os.path.join(tmp, f)):
                 os.unlink(os.path.join(tmp, f))
+
+
+def snapshot(folder):
+    """Every file under folder: whether it is a symbolic link, its inode and its bytes."""
+    files = {}
+    for dirpath, _, names in os.walk(folder):
+        for name in names:
+            path = os.path.join(dirpath, name)
+            with open(path, 'rb') as f:
+                files[os.path.relpath(path, folder)] = (os.path.islink(path), os.lstat(path).st_ino, f.read())
+    return files
+
+
+def test_output_is_input(tmp):
+    """An output that is the scene or a texture, however it is named: refused, every file left as it was."""
+    d = os.path.join(tmp, 'inputs')
+    os.makedirs(os.path.join(d, 'textures'))
+    shutil.copy(os.path.join(ROOT, 'scenes', 'texplane1.txt'), os.path.join(d, 'scene.txt'))
+    shutil.copy(os.path.join(ROOT, 'scenes', 'textures', 'checker.ppm'), os.path.join(d, 'textures'))
+    os.symlink('scene.txt', os.path.join(d, 'link.txt'))
+    os.link(os.path.join(d, 'scene.txt'), os.path.join(d, 'hard.txt'))
+    os.symlink(os.path.join('textures', 'checker.ppm'), os.path.join(d, 'tex-link.ppm'))
+    texture = os.path.join(d, 'textures', 'checker.ppm')
+    scene_msg = "ray: the output '%s' is the scene '%s' itself\n"
+    tex_msg = "ray: the output '%s' is the texture 'checker' (%s)\n"
+    cases = [('the scene by its name', d, ['scene.txt', 'scene.txt'],
+              "ray: the output 'scene.txt' is the scene itself\n"),
+             ('the scene by ./', d, ['scene.txt', './scene.txt'], scene_msg % ('./scene.txt', 'scene.txt')),
+             ('the scene by a symbolic link', d, ['scene.txt', 'link.txt'], scene_msg % ('link.txt', 'scene.txt')),
+             ('the scene by a hard link', d, ['scene.txt', 'hard.txt'], scene_msg % ('hard.txt', 'scene.txt')),
+             ('the scene read by a symbolic link', d, ['link.txt', 'scene.txt'], scene_msg % ('scene.txt', 'link.txt')),
+             ('the scene by its full path', tmp, ['inputs/scene.txt', os.path.join(d, 'scene.txt')],
+              scene_msg % (os.path.join(d, 'scene.txt'), 'inputs/scene.txt')),
+             ('a texture', d, ['scene.txt', 'textures/checker.ppm'],
+              tex_msg % ('textures/checker.ppm', 'textures/checker.ppm')),
+             ('a texture by a symbolic link', d, ['scene.txt', 'tex-link.ppm'],
+              tex_msg % ('tex-link.ppm', 'textures/checker.ppm')),
+             ('a texture by its full path', tmp, ['inputs/scene.txt', texture],
+              tex_msg % (texture, 'inputs/textures/checker.ppm'))]
+    before = snapshot(d)
+    for what, cwd, args, want in cases:
+        rc, so, err = ray(args, cwd=cwd)
+        after = snapshot(d)
+        result(rc == 1 and err == want and so == b'' and after == before, 'output is %s: refused' % what,
+               'status %d, stderr %r, want %r, files changed: %s'
+               % (rc, err, want, sorted(k for k in set(before) | set(after) if before.get(k) != after.get(k))))
+    # Standard output appended to the scene, and the scene on standard input written over.
+    scene = os.path.join(d, 'scene.txt')
+    for what, args, stdin, stdout, want in (
+            ('standard output appended to the scene', ['scene.txt'], None, scene,
+             "ray: standard output is the scene 'scene.txt' itself\n"),
+            ('the scene read from standard input', ['-', 'hard.txt'], scene, None,
+             "ray: the output 'hard.txt' is the scene itself (read from standard input)\n")):
+        with open(stdin or os.devnull, 'rb') as fin, open(stdout or os.devnull, 'ab') as fout:
+            p = subprocess.run(WRAP + [RAY] + args, cwd=d, stdin=fin, stdout=fout, stderr=subprocess.PIPE)
+        err = p.stderr.decode('utf-8', 'replace')
+        after = snapshot(d)
+        result(p.returncode == 1 and err == want and after == before, 'output is %s: refused' % what,
+               'status %d, stderr %r, want %r' % (p.returncode, err, want))
+    # An existing file that is no input is written as before.
+    with open(os.path.join(d, 'old.ppm'), 'wb') as f:
+        f.write(b'P6 1 1 255\n\x01\x02\x03')
+    rc, _, err = ray(['-s', 'scene.txt', 'old.ppm'], cwd=d)
+    with open(os.path.join(d, 'old.ppm'), 'rb') as f:
+        result(rc == 0 and f.read(16).startswith(b'P6 200 150 255\n'), 'an existing image that is no input is replaced',
+               err)
+    shutil.rmtree(d)
+
+
+def on_terminal(args, stdin=None, seconds=60):
+    """Run ray with standard output on a pseudo-terminal; (status, stderr text, the bytes the terminal got)."""
+    import pty
+    import select
+    import time
+    master, slave = pty.openpty()
+    got = b''
+    try:
+        with open(stdin or os.devnull, 'rb') as fin, tempfile.TemporaryFile() as ferr:
+            p = subprocess.Popen(WRAP + [RAY] + args, cwd=ROOT, stdin=fin, stdout=slave, stderr=ferr)
+            deadline = time.time() + seconds
+            # Read the terminal while ray runs, so that a program that does write there cannot block on it.
+            while True:
+                done = p.poll() is not None
+                while select.select([master], [], [], 0 if done else 0.05)[0]:
+                    chunk = os.read(master, 65536)
+                    if not chunk:
+                        break
+                    got += chunk
+                if done:
+                    break
+                if time.time() > deadline:
+                    p.kill()
+            ferr.seek(0)
+            return p.returncode, ferr.read().decode('utf-8', 'replace'), got
+    finally:
+        os.close(master)
+        os.close(slave)
+
+
+def test_terminal():
+    """Standard output on a terminal: no image, a message saying what to do, before the scene is read."""
+    want = ('ray: standard output is a terminal: name an image file (ray scene.txt image.ppm) '
+            'or redirect it (ray scene.txt > image.ppm)\n')
+    lab4 = os.path.join(ROOT, 'scenes', 'lab4.txt')
+    bad = os.path.join(ROOT, 'tests', 'bad', 'unclosed-entity.txt')
+    for what, args, stdin in (('a scene file', ['scenes/lab4.txt'], None),
+                              ('a scene on standard input', [], lab4),
+                              ('a malformed scene (refused before it is read)', [bad], None),
+                              ('a missing scene (refused before it is read)', ['no-such.txt'], None)):
+        rc, err, got = on_terminal(args, stdin)
+        result(rc == 1 and err == want and got == b'', 'standard output on a terminal, %s' % what,
+               'status %d, stderr %r, %d bytes on the terminal' % (rc, err, len(got)))
+    rc, err, got = on_terminal(['-h'])
+    result(rc == 0 and got.startswith(b'usage: ray'), 'ray -h still prints on a terminal', repr(got[:80]))
 
 
 def mount_tmpfs(path, options):
@@ -372,6 +500,22 @@ def test_ppmdiff():
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         result(p.returncode == 2 and p.stderr.startswith(b"ppmdiff: cannot open '"),
                'ppmdiff -o into a missing folder exits 2', p.stderr.decode())
+        # -o onto one of the inputs, however it is named: refused, exit 2, both files left as they were.
+        os.symlink('d.ppm', os.path.join(tmp, 'd-link.ppm'))
+        os.link(a, os.path.join(tmp, 'a-hard.ppm'))
+        before = snapshot(tmp)
+        for what, out, want in (('the first input', a, "the output '%s' is an input itself" % a),
+                                ('the second input', d, "the output '%s' is an input itself" % d),
+                                ('the first input by a hard link', os.path.join(tmp, 'a-hard.ppm'),
+                                 "the output '%s' is the input '%s' itself" % (os.path.join(tmp, 'a-hard.ppm'), a)),
+                                ('the second input by a symbolic link', os.path.join(tmp, 'd-link.ppm'),
+                                 "the output '%s' is the input '%s' itself" % (os.path.join(tmp, 'd-link.ppm'), d)),
+                                ('the second input by ./', './d.ppm', "the output './d.ppm' is the input '%s' itself"
+                                 % d)):
+            p = subprocess.run([PPMDIFF, '-o', out, a, d], cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            err = p.stderr.decode()
+            result(p.returncode == 2 and err == 'ppmdiff: %s\n' % want and p.stdout == b'' and snapshot(tmp) == before,
+                   'ppmdiff -o onto %s is refused' % what, 'status %d, stderr %r, want %r' % (p.returncode, err, want))
         p = subprocess.run([PPMDIFF, '-q', a, d], stdout=subprocess.PIPE)
         result(p.returncode == 1 and p.stdout == b'', 'ppmdiff -q prints nothing')
         p = subprocess.run([PPMDIFF, a], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
@@ -434,6 +578,71 @@ def test_tarball():
         result(a.returncode == 0 and b[0] == 0 and rc == 0, 'the tarball renders lab4 as the tree does', diff)
 
 
+def usage_options(text):
+    """The options a usage message names: -x and --word; [-lsV] names -l, -s and -V."""
+    opts = set()
+    for o in re.findall(r'(?<![\w-])(--?[A-Za-z][\w-]*)', text):
+        if re.match(r'-[A-Za-z]{2,}$', o) and re.search(r'\[%s\]' % re.escape(o), text):
+            opts.update('-' + c for c in o[1:])
+        else:
+            opts.add(o)
+    return sorted(opts)
+
+
+def test_man():
+    """The man pages: lint clean (groff -ww, mandoc -Tlint), and every option of the usage in them."""
+    pages = ['ray.1', 'ppmdiff.1']
+    linters = [(name, cmd) for name, cmd in (('groff -man -ww -z', ['groff', '-man', '-ww', '-z']),
+                                              ('mandoc -Tlint', ['mandoc', '-Tlint']))
+               if shutil.which(cmd[0])]
+    if not linters:
+        skip('man pages: neither groff nor mandoc is installed (apt-get install groff-base)')
+    for name, cmd in linters:
+        for page in pages:
+            p = subprocess.run(cmd + [page], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            out = p.stdout.decode('utf-8', 'replace')
+            result(p.returncode == 0 and out == '', '%s %s: no warnings' % (name, page), out)
+    rc, so, _ = ray(['-h'])
+    p = subprocess.run([PPMDIFF], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    for page, usage in (('ray.1', so.decode()), ('ppmdiff.1', p.stderr.decode())):
+        with open(os.path.join(ROOT, page)) as f:
+            text = f.read()
+        options = text[text.find('.SH OPTIONS'):text.find('\n.SH', text.find('.SH OPTIONS') + 1)]
+        opts = usage_options(usage)
+        missing = [o for o in opts if not re.search(r'^\.B[IR]? (.* )?"?%s(?![\w-])' % re.escape(o.replace('-', '\\-')),
+                                                     options, re.M)]
+        result(opts and not missing, '%s documents every option of the usage (%s)' % (page, ' '.join(opts)),
+               'missing: %s' % ' '.join(missing))
+
+
+def test_install():
+    """make install and make uninstall into a temporary DESTDIR, with the default PREFIX and another."""
+    want = {'bin/ray': ('ray', 0o755), 'bin/ppmdiff': ('ppmdiff', 0o755),
+            'share/man/man1/ray.1': ('ray.1', 0o644), 'share/man/man1/ppmdiff.1': ('ppmdiff.1', 0o644)}
+    with tempfile.TemporaryDirectory() as dest:
+        for prefix in (None, '/opt/ray'):
+            make = ['make', '-s', 'DESTDIR=' + dest] + (['PREFIX=' + prefix] if prefix else [])
+            root = dest + (prefix or '/usr/local')
+            where = 'PREFIX=%s' % (prefix or '/usr/local (the default)')
+            p = subprocess.run(make + ['install'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            result(p.returncode == 0, 'make install, %s' % where, p.stdout.decode())
+            for rel, (src, mode) in sorted(want.items()):
+                path = os.path.join(root, rel)
+                ok = os.path.isfile(path)
+                if ok:
+                    with open(path, 'rb') as a, open(os.path.join(ROOT, src), 'rb') as b:
+                        ok = a.read() == b.read()
+                got = os.stat(path).st_mode & 0o7777 if os.path.exists(path) else None
+                result(ok and got == mode, 'make install, %s: %s, mode %o' % (where, rel, mode),
+                       'present and equal %s, mode %s' % (ok, oct(got) if got is not None else 'none'))
+            p = subprocess.run([os.path.join(root, 'bin', 'ray'), '-h'], stdout=subprocess.PIPE)
+            result(p.returncode == 0 and p.stdout.startswith(b'usage: ray'), 'the installed ray runs, %s' % where)
+            p = subprocess.run(make + ['uninstall'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            left = [os.path.relpath(os.path.join(d, f), dest) for d, _, files in os.walk(dest) for f in files]
+            result(p.returncode == 0 and left == [], 'make uninstall, %s, removes every file' % where,
+                   p.stdout.decode() + ' left: %s' % left)
+
+
 def test_corpus():
     """The generated corpus (tests/gen_bad.py): every case as the hand-written ones."""
     sys.path.insert(0, os.path.join(ROOT, 'tests'))
@@ -483,7 +692,8 @@ def test_fuzz():
 
 SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors),
             ('corpus', test_corpus),
-            ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('fuzz', test_fuzz), ('logs', test_logs), ('tarball', test_tarball)]
+            ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('fuzz', test_fuzz), ('logs', test_logs), ('tarball', test_tarball),
+            ('man', test_man), ('install', test_install)]
 
 
 def total(path):
