@@ -29,6 +29,9 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "ray.h"
 #include "rayhdrs.h"
@@ -45,16 +48,23 @@
 /* Bases this far outside the scene (at least) still use the hierarchy. */
 #define BVH_REACH_MIN	1e3
 
-/* A node: a leaf of objects, or an inner node whose first child follows it. */
+/*
+ * An inner node: the boxes of its two children, as floats rounded
+ * outwards (axis by axis, child 0 then 1, so that both are tested at
+ * once), and for each child either an inner node (count 0: child is its
+ * index) or a leaf (items[child .. child + count)).  64 bytes.
+ */
 typedef struct bvh_node {
-	float lo[3], hi[3];
-	int32_t first;		/* leaf: first of items; inner: the second child */
-	int32_t count;		/* leaf: number of items; inner: 0 */
+	float lo[3][2], hi[3][2];
+	int32_t child[2];
+	int32_t count[2];
 } bvh_node_t;
 
 struct bvh_type {
-	bvh_node_t *nodes;
+	bvh_node_t *nodes;	/* the inner nodes, the root first */
 	int nnodes;
+	int root, root_count;	/* the root, as a child reference (see bvh_node) */
+	box_t root_box;
 	int *items;		/* object indices, leaf by leaf */
 	float (*balls)[4];	/* per item: a ball that holds its hits, or r < 0 */
 	int nitems;
@@ -171,16 +181,16 @@ round_out(double v, int up)
 	return f;
 }
 
-/* Store the box b in the node n as floats that hold it. */
+/* Store the box b as child c of the node n, in floats that hold it. */
 static void
-node_set_box(bvh_node_t *n, const box_t *b)
+node_set_box(bvh_node_t *n, int c, const box_t *b)
 {
-	n->lo[0] = round_out(b->lo.x, 0);
-	n->lo[1] = round_out(b->lo.y, 0);
-	n->lo[2] = round_out(b->lo.z, 0);
-	n->hi[0] = round_out(b->hi.x, 1);
-	n->hi[1] = round_out(b->hi.y, 1);
-	n->hi[2] = round_out(b->hi.z, 1);
+	n->lo[0][c] = round_out(b->lo.x, 0);
+	n->lo[1][c] = round_out(b->lo.y, 0);
+	n->lo[2][c] = round_out(b->lo.z, 0);
+	n->hi[0][c] = round_out(b->hi.x, 1);
+	n->hi[1][c] = round_out(b->hi.y, 1);
+	n->hi[2][c] = round_out(b->hi.z, 1);
 }
 
 /* An item and its key, for the median split. */
@@ -312,23 +322,27 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 	return left > 0 && left < count ? left : -1;
 }
 
-/* Build the subtree of items[first .. first+count) at depth; -1 when out of memory. */
+/*
+ * Build the subtree of items[first .. first+count) at depth: its box in
+ * *all, and in *child and *n the reference a parent keeps (see bvh_node).
+ * -1 when out of memory.
+ */
 static int
-build_node(struct build *b, int first, int count, int depth)
+build_node(struct build *b, int first, int count, int depth, box_t *all,
+    int32_t *child, int32_t *n)
 {
-	int me = b->nnodes++, left, axis, i;
-	box_t all, cb;
+	int me, left, axis, i, c;
+	box_t cb, sub;
 
-	box_empty(&all);
+	box_empty(all);
 	for (i = 0; i < count; i++)
-		box_join(&all, &b->boxes[b->items[first + i]]);
-	node_set_box(&b->nodes[me], &all);
-	b->nodes[me].first = first;
-	b->nodes[me].count = count;
+		box_join(all, &b->boxes[b->items[first + i]]);
+	*child = first;
+	*n = count;
 	if (count <= 1)
 		return 0;
 	axis = centre_axis(b, first, count, &cb);
-	left = split_sah(b, first, count, &all, &cb, axis);
+	left = split_sah(b, first, count, all, &cb, axis);
 	if (left > 0 && depth >= BVH_DEEP)
 		left = -1;
 	if (left < 0) {
@@ -337,12 +351,18 @@ build_node(struct build *b, int first, int count, int depth)
 			return -1;
 	}
 	if (left == 0)
-		return 0;
-	b->nodes[me].count = 0;
-	if (build_node(b, first, left, depth + 1) < 0)
-		return -1;
-	b->nodes[me].first = b->nnodes;
-	return build_node(b, first + left, count - left, depth + 1);
+		return 0;	/* a leaf */
+	me = b->nnodes++;
+	*child = me;
+	*n = 0;
+	for (c = 0; c < 2; c++) {
+		if (build_node(b, c ? first + left : first, c ? count - left :
+		    left, depth + 1, &sub, &b->nodes[me].child[c],
+		    &b->nodes[me].count[c]) < 0)
+			return -1;
+		node_set_box(&b->nodes[me], c, &sub);
+	}
+	return 0;
 }
 
 /*
@@ -415,7 +435,7 @@ bvh_build(model_t *m)
 	bvh->side = malloc((size_t)m->nobj * sizeof(int) + 1);
 	b.boxes = malloc((size_t)m->nobj * sizeof(box_t) + 1);
 	b.centre = malloc((size_t)m->nobj * sizeof(vec_t) + 1);
-	bvh->nodes = malloc((size_t)(2 * m->nobj) * sizeof(bvh_node_t) + 1);
+	bvh->nodes = malloc((size_t)m->nobj * sizeof(bvh_node_t) + 1);
 	bvh->balls = malloc((size_t)m->nobj * sizeof(*bvh->balls) + 1);
 	if (!bvh->items || !bvh->side || !b.boxes || !b.centre || !bvh->nodes ||
 	    !bvh->balls)
@@ -437,7 +457,8 @@ bvh_build(model_t *m)
 	b.nodes = bvh->nodes;
 	rc = 0;
 	if (bvh->nitems > 0)
-		rc = build_node(&b, 0, bvh->nitems, 0);
+		rc = build_node(&b, 0, bvh->nitems, 0, &bvh->root_box,
+		    &bvh->root, &bvh->root_count);
 	bvh->nnodes = b.nnodes;
 	set_balls(bvh, b.boxes, b.centre);
 done:
@@ -479,19 +500,29 @@ bvh_covers(const struct bvh_type *bvh, const vec_t *base)
 	    base->z >= r->lo.z && base->z <= r->hi.z;
 }
 
-/* Prepare the ray for box tests: 1 / 0 is an infinity, as the tests expect. */
+/*
+ * Prepare the ray for box tests.  A direction component of (nearly) zero
+ * gets an inverse of +-1e300, not an infinity: 0 * inf would be a NaN.
+ * The box then holds the ray's slab for all t it can matter for, as every
+ * hit point lies inside a box by its slack: a ray exactly on a face meets
+ * no hit point there.
+ */
 static void
 bray_init(struct bray *r, const vec_t *base, const vec_t *dir)
 {
+	int i;
+
 	r->o[0] = base->x;
 	r->o[1] = base->y;
 	r->o[2] = base->z;
-	r->inv[0] = 1 / dir->x;
-	r->inv[1] = 1 / dir->y;
-	r->inv[2] = 1 / dir->z;
 	r->d[0] = dir->x;
 	r->d[1] = dir->y;
 	r->d[2] = dir->z;
+	for (i = 0; i < 3; i++) {
+		r->inv[i] = 1 / r->d[i];
+		if (!(fabs(r->inv[i]) < 1e300))
+			r->inv[i] = signbit(r->d[i]) ? -1e300 : 1e300;
+	}
 	r->dd = vec_dot(dir, dir);
 }
 
@@ -535,33 +566,70 @@ plane_misses(const plane_t *p, const vec_t *base, const vec_t *dir,
 	return (fabs(num) - err) / (fabs(nd) + derr) > far * (1 + 1e-9);
 }
 
-/*
- * Does the ray meet the node's box between 0 and far?  *near gets where it
- * enters.  A NaN (a zero direction component along a face of the box)
- * narrows nothing, so a ray in the plane of a face counts as meeting it.
- */
+/* Does the ray meet the box b between 0 and far?  *near gets where it enters. */
 static int
-box_hit(const bvh_node_t *n, const struct bray *r, double far, double *near)
+box_hit(const box_t *b, const struct bray *r, double far, double *near)
 {
-	double tmin = 0, tmax = far, a, b;
+	double lo[3] = {b->lo.x, b->lo.y, b->lo.z}, hi[3] = {b->hi.x, b->hi.y,
+	    b->hi.z};
+	double tmin = 0, tmax = far, a, c;
 	int i;
 
 	for (i = 0; i < 3; i++) {
-		a = (n->lo[i] - r->o[i]) * r->inv[i];
-		b = (n->hi[i] - r->o[i]) * r->inv[i];
-		if (a > b) {
+		a = (lo[i] - r->o[i]) * r->inv[i];
+		c = (hi[i] - r->o[i]) * r->inv[i];
+		if (a > c) {
 			double t = a;
 
-			a = b;
-			b = t;
+			a = c;
+			c = t;
 		}
-		if (a > tmin)
-			tmin = a;
-		if (b < tmax)
-			tmax = b;
+		tmin = a > tmin ? a : tmin;
+		tmax = c < tmax ? c : tmax;
 	}
 	*near = tmin;
 	return tmin <= tmax;
+}
+
+/*
+ * Which children of n does the ray meet between 0 and far: bit 0 for
+ * child 0, bit 1 for child 1; near[c] gets where it enters child c.  Both
+ * boxes at once, in SSE2 where there is SSE2.
+ */
+static int
+children_hit(const bvh_node_t *n, const struct bray *r, double far,
+    double near[2])
+{
+#ifdef __SSE2__
+	__m128d tmin = _mm_setzero_pd(), tmax = _mm_set1_pd(far), lo, hi, o, inv;
+	int i;
+
+	for (i = 0; i < 3; i++) {
+		o = _mm_set1_pd(r->o[i]);
+		inv = _mm_set1_pd(r->inv[i]);
+		lo = _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(
+		    (const __m128i *)n->lo[i])));
+		hi = _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(
+		    (const __m128i *)n->hi[i])));
+		lo = _mm_mul_pd(_mm_sub_pd(lo, o), inv);
+		hi = _mm_mul_pd(_mm_sub_pd(hi, o), inv);
+		tmin = _mm_max_pd(tmin, _mm_min_pd(lo, hi));
+		tmax = _mm_min_pd(tmax, _mm_max_pd(lo, hi));
+	}
+	_mm_storeu_pd(near, tmin);
+	return _mm_movemask_pd(_mm_cmple_pd(tmin, tmax));
+#else
+	box_t b;
+	int c, mask = 0;
+
+	for (c = 0; c < 2; c++) {
+		vec_set(&b.lo, n->lo[0][c], n->lo[1][c], n->lo[2][c]);
+		vec_set(&b.hi, n->hi[0][c], n->hi[1][c], n->hi[2][c]);
+		if (box_hit(&b, r, far, &near[c]))
+			mask |= 1 << c;
+	}
+	return mask;
+#endif
 }
 
 /* The nearest hit so far: the file-order tie rule of the linear scan. */
@@ -636,12 +704,12 @@ scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 
 /* Test the objects of a leaf, but those whose ball the ray surely misses. */
 static void
-scan_leaf(model_t *m, const bvh_node_t *n, const struct bray *r,
+scan_leaf(model_t *m, int first, int count, const struct bray *r,
     vec_t *base, vec_t *dir, object_t *skip, struct nearest *best)
 {
 	int k;
 
-	for (k = n->first; k < n->first + n->count; k++) {
+	for (k = first; k < first + count; k++) {
 		object_t *obj = &m->objv[m->bvh->items[k]];
 
 		if (obj != skip && m->mark[obj->index] != m->scan &&
@@ -650,66 +718,81 @@ scan_leaf(model_t *m, const bvh_node_t *n, const struct bray *r,
 	}
 }
 
+/* Is the search over: with any != 0, something is nearer than far? */
+static int
+found(const struct nearest *best, int any, double far)
+{
+	return any && best->obj && best->t < far;
+}
+
 /*
  * Walk the hierarchy, nearer child first, for hits nearer than far (and
- * than the best so far); with any != 0 stop at the first.
+ * than the best so far); with any != 0 stop at the first.  Leaves are
+ * tested as they are met; inner nodes wait on a stack with their entry
+ * distance, and are dropped when the best is nearer by then.
  */
 static void
 walk(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
     struct nearest *best, int any, double far)
 {
-	const bvh_node_t *nodes = m->bvh->nodes;
-	struct { int node; double near; } stack[BVH_STACK];
+	const struct bvh_type *bvh = m->bvh;
+	struct { int32_t child, count; double near; } stack[BVH_STACK];
 	struct bray r;
-	double na, nb, limit;
-	int sp = 0, node, a, b, ha, hb;
+	double near[2], limit;
+	int sp = 0, c, mask, first;
+	int32_t node;
 
-	if (m->bvh->nnodes == 0)
+	if (bvh->nitems == 0)
 		return;
 	bray_init(&r, base, dir);
-	if (!box_hit(&nodes[0], &r, far, &na))
+	if (!box_hit(&bvh->root_box, &r, far, &near[0]))
 		return;
-	stack[sp].node = 0;
-	stack[sp++].near = na;
-	while (sp > 0) {
-		sp--;
-		limit = best->obj ? fmin(best->t, far) : far;
-		if (stack[sp].near > limit)
-			continue;
-		node = stack[sp].node;
-		while (nodes[node].count == 0) {
-			a = node + 1;
-			b = nodes[node].first;
-			limit = best->obj ? fmin(best->t, far) : far;
-			ha = box_hit(&nodes[a], &r, limit, &na);
-			hb = box_hit(&nodes[b], &r, limit, &nb);
-			if (ha && hb) {
-				if (nb < na) {
-					int t = a;
-					double tn = na;
+	if (bvh->root_count > 0) {
+		scan_leaf(m, bvh->root, bvh->root_count, &r, base, dir, skip,
+		    best);
+		return;
+	}
+	node = bvh->root;
+	for (;;) {
+		const bvh_node_t *n = &bvh->nodes[node];
 
-					a = b;
-					b = t;
-					na = nb;
-					nb = tn;
-				}
-				stack[sp].node = b;
-				stack[sp++].near = nb;
-				node = a;
-			} else if (ha) {
-				node = a;
-			} else if (hb) {
-				node = b;
+		limit = best->obj && best->t < far ? best->t : far;
+		mask = children_hit(n, &r, limit, near);
+		first = mask == 3 ? near[1] < near[0] : mask >> 1;
+		node = -1;
+		for (c = 0; c < (mask == 3 ? 2 : mask != 0); c++) {
+			int k = c ? !first : first;
+
+			if (n->count[k] > 0 && node < 0) {
+				scan_leaf(m, n->child[k], n->count[k], &r, base,
+				    dir, skip, best);
+				if (found(best, any, far))
+					return;
+			} else if (node < 0) {
+				node = n->child[k];
 			} else {
-				node = -1;
-				break;
+				stack[sp].child = n->child[k];
+				stack[sp].count = n->count[k];
+				stack[sp++].near = near[k];
 			}
 		}
-		if (node < 0)
-			continue;
-		scan_leaf(m, &nodes[node], &r, base, dir, skip, best);
-		if (any && best->obj && best->t < far)
-			return;
+		while (node < 0) {
+			/* The nearest waiting child that can still hold a hit. */
+			limit = best->obj && best->t < far ? best->t : far;
+			while (sp > 0 && stack[sp - 1].near > limit)
+				sp--;
+			if (sp == 0)
+				return;
+			sp--;
+			if (stack[sp].count == 0) {
+				node = stack[sp].child;
+			} else {
+				scan_leaf(m, stack[sp].child, stack[sp].count, &r,
+				    base, dir, skip, best);
+				if (found(best, any, far))
+					return;
+			}
+		}
 	}
 }
 
@@ -741,9 +824,9 @@ bvh_any(model_t *m, vec_t *base, vec_t *dir, object_t *skip, double maxdist,
 	struct nearest best = {NULL, 0};
 
 	scan_begin(m, base, dir, skip, &best);
-	if (!(best.obj && best.t < maxdist))
+	if (!found(&best, 1, maxdist))
 		scan_side(m, base, dir, skip, &best, 1, maxdist);
-	if (!(best.obj && best.t < maxdist))
+	if (!found(&best, 1, maxdist))
 		walk(m, base, dir, skip, &best, 1, maxdist);
 	*dist = best.t;
 	return best.obj;

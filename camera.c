@@ -90,15 +90,20 @@ quantise(double v, quant_t q)
 
 	if (!(v > 0))
 		return 0;	/* negative or NaN */
+	/*
+	 * floor(x) of the course, x rounded to a double as floor's argument
+	 * is: x >= 0, so floor is the truncation of the conversion, which
+	 * the x87 does without the control-word loads of floor (they stall).
+	 */
 	switch (q) {
 	case QUANT_ROUND255:
-		x = floor(255 * v + 0.5);
+		x = 255 * v + 0.5;
 		break;
 	case QUANT_TRUNC256:
-		x = floor(256 * v);
+		x = 256 * v;
 		break;
 	default:
-		x = floor(255 * v);
+		x = 255 * v;
 		break;
 	}
 	return x >= 255 ? 255 : (unsigned char)x;

@@ -163,7 +163,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	dist = vec_len(&to_light);
 	if (!(dist > 0))
 		return;		/* the light is at the hit point, as doubles tell */
-	vec_unit(&to_light, &ldir);
+	vec_scale(1 / dist, &to_light, &ldir);	/* vec_unit, its length known */
 	cosine = vec_dot(&ldir, n);
 	if (cosine <= 0)
 		return;

@@ -51,9 +51,21 @@ dump_head(FILE *out, const char *kind, const char *name)
 static inline int
 trunc_int(long double v)
 {
+	long n;
+
 	if (!(v > -1e9 && v < 1e9))
 		return 0;
-	return (int)v;
+	/*
+	 * (int)v, without the two control-word loads that the x87 needs
+	 * for a truncating conversion (they stall it): the nearest integer,
+	 * moved one towards zero when it lies beyond v.  Exact.
+	 */
+	n = lrintl(v);
+	if (v >= 0 && (long double)n > v)
+		n--;
+	else if (v < 0 && (long double)n < v)
+		n++;
+	return (int)n;
 }
 
 /* a mod n, in 0 .. n-1 also for a negative a. */
