@@ -71,6 +71,7 @@ struct bvh_type {
 	int *side;		/* the unbounded objects, in file order */
 	int nside;
 	box_t region;		/* bases inside it are traced by the hierarchy */
+	double reach;		/* the reach the boxes were made for */
 };
 
 /* What a build works on: the objects' boxes and centres. */
@@ -191,6 +192,17 @@ node_set_box(bvh_node_t *n, int c, const box_t *b)
 	n->hi[0][c] = round_out(b->hi.x, 1);
 	n->hi[1][c] = round_out(b->hi.y, 1);
 	n->hi[2][c] = round_out(b->hi.z, 1);
+}
+
+/* Round b outwards to floats, as the nodes store boxes. */
+static void
+round_box(box_t *b)
+{
+	bvh_node_t n;
+
+	node_set_box(&n, 0, b);
+	vec_set(&b->lo, n.lo[0][0], n.lo[1][0], n.lo[2][0]);
+	vec_set(&b->hi, n.hi[0][0], n.hi[1][0], n.hi[2][0]);
 }
 
 /* An item and its key, for the median split. */
@@ -441,6 +453,7 @@ bvh_build(model_t *m)
 	    !bvh->balls)
 		goto done;
 	reach = bvh_region(m, &bvh->region);
+	bvh->reach = reach;
 	for (i = 0; i < m->nobj; i++) {
 		object_t *obj = &m->objv[i];
 
@@ -460,6 +473,7 @@ bvh_build(model_t *m)
 		rc = build_node(&b, 0, bvh->nitems, 0, &bvh->root_box,
 		    &bvh->root, &bvh->root_count);
 	bvh->nnodes = b.nnodes;
+	round_box(&bvh->root_box);	/* so that it holds its children's */
 	set_balls(bvh, b.boxes, b.centre);
 done:
 	free(b.boxes);
@@ -487,6 +501,13 @@ bvh_bytes(const struct bvh_type *bvh)
 	return sizeof(*bvh) + (size_t)bvh->nnodes * sizeof(bvh_node_t) +
 	    (size_t)(bvh->nitems + bvh->nside) * sizeof(int) +
 	    (size_t)bvh->nitems * sizeof(*bvh->balls);
+}
+
+/* The reach the boxes were made for (for the unit tests). */
+double
+bvh_reach(const struct bvh_type *bvh)
+{
+	return bvh->reach;
 }
 
 /* Is base inside the region the hierarchy serves? */
@@ -630,6 +651,104 @@ children_hit(const bvh_node_t *n, const struct bray *r, double far,
 	}
 	return mask;
 #endif
+}
+
+/*
+ * Does the ray from base along dir meet the box b between 0 and far, as
+ * the traversal tests a child?  (For the unit tests.)
+ */
+int
+bvh_box_test(const box_t *b, const vec_t *base, const vec_t *dir, double far)
+{
+	bvh_node_t n;
+	struct bray r;
+	double near[2];
+
+	memset(&n, 0, sizeof(n));
+	node_set_box(&n, 0, b);
+	node_set_box(&n, 1, b);
+	bray_init(&r, base, dir);
+	return children_hit(&n, &r, far, near) == 3;
+}
+
+/* Does the box a hold the box b? */
+static int
+box_holds(const box_t *a, const box_t *b)
+{
+	return a->lo.x <= b->lo.x && a->lo.y <= b->lo.y && a->lo.z <= b->lo.z &&
+	    a->hi.x >= b->hi.x && a->hi.y >= b->hi.y && a->hi.z >= b->hi.z;
+}
+
+/*
+ * Check the subtree behind the reference (child, count), which the box
+ * held must hold: every box below inside the one above, and each item
+ * counted in seen[].  -1 when something is wrong.
+ */
+static int
+check_subtree(const model_t *m, const box_t *held, int32_t child,
+    int32_t count, int depth, int *seen)
+{
+	const struct bvh_type *bvh = m->bvh;
+	box_t b;
+	int k;
+
+	if (depth >= BVH_STACK)
+		return -1;
+	if (count == 0) {
+		const bvh_node_t *n;
+
+		if (child < 0 || child >= bvh->nnodes)
+			return -1;
+		n = &bvh->nodes[child];
+		for (k = 0; k < 2; k++) {
+			vec_set(&b.lo, n->lo[0][k], n->lo[1][k], n->lo[2][k]);
+			vec_set(&b.hi, n->hi[0][k], n->hi[1][k], n->hi[2][k]);
+			if (!box_holds(held, &b) || check_subtree(m, &b,
+			    n->child[k], n->count[k], depth + 1, seen) < 0)
+				return -1;
+		}
+		return 0;
+	}
+	for (k = child; k < child + count; k++) {
+		object_t *obj;
+
+		if (k < 0 || k >= bvh->nitems)
+			return -1;
+		obj = &m->objv[bvh->items[k]];
+		if (obj->bounds == NULL)
+			return -1;
+		seen[bvh->items[k]]++;
+		obj->bounds(obj, bvh->reach, &b);
+		if (!box_holds(held, &b))
+			return -1;
+	}
+	return 0;
+}
+
+/*
+ * Check the hierarchy of m: every bounded object in exactly one leaf, each
+ * leaf's box holding its objects' boxes, every unbounded object on the
+ * side, and the depth within the traversal's stack.  0 when all is well.
+ * (For the unit tests.)
+ */
+int
+bvh_check(const model_t *m)
+{
+	const struct bvh_type *bvh = m->bvh;
+	int *seen = calloc((size_t)m->nobj + 1, sizeof(int)), i, rc = 0;
+
+	if (seen == NULL)
+		return -1;
+	if (bvh->nitems > 0 && check_subtree(m, &bvh->root_box, bvh->root,
+	    bvh->root_count, 0, seen) < 0)
+		rc = -1;
+	for (i = 0; i < bvh->nside; i++)
+		seen[bvh->side[i]] += 100;
+	for (i = 0; i < m->nobj; i++)
+		if (seen[i] != (m->objv[i].bounds ? 1 : 100))
+			rc = -1;
+	free(seen);
+	return rc;
 }
 
 /* The nearest hit so far: the file-order tie rule of the linear scan. */

@@ -130,6 +130,10 @@ int bvh_build(model_t *m);
 int bvh_covers(const struct bvh_type *bvh, const vec_t *base);
 void bvh_free(struct bvh_type *bvh);
 size_t bvh_bytes(const struct bvh_type *bvh);
+int bvh_box_test(const box_t *b, const vec_t *base, const vec_t *dir,
+    double far);
+int bvh_check(const model_t *m);
+double bvh_reach(const struct bvh_type *bvh);
 object_t *bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
     double *dist);
 object_t *bvh_any(model_t *m, vec_t *base, vec_t *dir, object_t *skip,

@@ -12,6 +12,7 @@ Sections (all by default; name some to run only those):
   fuzz     the fuzz harness replays scenes/, the malformed cases and tests/fuzz/findings
   logs     the model dump against the instructor's logs (../shared/course-refs)
   tarball  make tar, unpack in an empty folder, build, render, compare
+  modes    the hierarchy and threads against the linear scan (-l): byte-identical
   man      the man pages: groff -ww and mandoc -Tlint clean, every option in them
   install  make install and make uninstall into a temporary DESTDIR
 
@@ -690,10 +691,76 @@ def test_fuzz():
                    'status %d, %r, want %d inputs\n%s' % (p.returncode, out, count, p.stderr.decode()[-2000:]))
 
 
+def render_modes(scene, cwd, args=(), tmp=None):
+    """Render scene in the four modes; return (ok, detail)."""
+    outs = []
+    for mode in ([], ['-t', '1'], ['-t', '2'], ['-l']):
+        out = os.path.join(tmp, 'mode%d.ppm' % len(outs))
+        rc, _, err = ray(['-s'] + list(args) + mode + [scene, out], cwd=cwd)
+        if rc != 0:
+            return False, '%s %s: %s' % (scene, ' '.join(mode), err)
+        with open(out, 'rb') as f:
+            outs.append(f.read())
+    same = all(o == outs[-1] for o in outs)
+    return same, '' if same else 'modes differ: default %s, -t 1 %s, -t 2 %s (against -l)' % tuple(
+        'same' if o == outs[-1] else 'DIFFERENT' for o in outs[:3])
+
+
+def shrink(text, w, h):
+    """A scene's text with its pixeldim replaced (the same objects, fewer rays)."""
+    return re.sub(r'pixeldim\s+\d+\s+\d+', 'pixeldim %d %d' % (w, h), text, count=1)
+
+
+def test_modes():
+    """The hierarchy and the threads (default, -t 1, -t 2) against the course's
+    linear scan (-l): byte-identical pictures on every golden scene, every
+    instructor scene, the anchors' scenes (made smaller) and a few hundred
+    random scenes of tests/gen_scenes.py.  MODES_EVERY=N takes every N-th."""
+    sys.path.insert(0, os.path.join(ROOT, 'tests'))
+    import gen_scenes
+    every = int(os.environ.get('MODES_EVERY', '1'))
+    with tempfile.TemporaryDirectory() as tmp:
+        names = sorted(n for n in os.listdir(os.path.join(ROOT, 'scenes')) if n.endswith('.txt'))
+        for name in names[::every]:
+            scene = os.path.join('scenes', name)
+            ok, detail = render_modes(scene, ROOT, scene_args(scene), tmp)
+            result(ok, 'modes %s' % scene, detail)
+        mp3 = os.path.join(REFS, 'mp3')
+        if os.path.isdir(mp3):
+            jobs = []
+            for dirpath, dirs, files in os.walk(mp3):
+                dirs.sort()
+                jobs += [(dirpath, f) for f in sorted(files)
+                         if f.endswith('.txt') and os.path.exists(os.path.join(dirpath, f[:-4] + '.ppm'))]
+            for dirpath, f in jobs[::every]:
+                ok, detail = render_modes(f, dirpath, ['-I', os.path.join(mp3, 'files', 'images')], tmp)
+                result(ok, 'modes %s' % os.path.relpath(os.path.join(dirpath, f), REFS), detail)
+        else:
+            skip('modes of the instructor scenes: no %s' % mp3)
+        anchors = os.path.join(ROOT, '..', 'shared', 'anchors')
+        if os.path.isdir(anchors):
+            for name, w, h in (('sphfract', 80, 60), ('spheres-100', 64, 48),
+                               ('spheres-1000', 64, 48), ('spheres-10000', 32, 24)):
+                path = os.path.join(tmp, name + '.txt')
+                with open(os.path.join(anchors, name + '.txt')) as f, open(path, 'w') as g:
+                    g.write(shrink(f.read(), w, h))
+                ok, detail = render_modes(path, tmp, (), tmp)
+                result(ok, 'modes anchors/%s at %dx%d' % (name, w, h), detail)
+        else:
+            skip('modes of the anchor scenes: no %s' % anchors)
+        shutil.copy(os.path.join(ROOT, 'scenes', 'textures', 'checker.ppm'), tmp)
+        for seed in range(1, 301, every):
+            path = os.path.join(tmp, 'random.txt')
+            with open(path, 'w') as f:
+                f.write(gen_scenes.scene(seed))
+            ok, detail = render_modes(path, tmp, (), tmp)
+            result(ok, 'modes tests/gen_scenes.py %d' % seed, detail)
+
+
 SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors),
             ('corpus', test_corpus),
             ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('fuzz', test_fuzz), ('logs', test_logs), ('tarball', test_tarball),
-            ('man', test_man), ('install', test_install)]
+            ('man', test_man), ('install', test_install), ('modes', test_modes)]
 
 
 def total(path):

@@ -572,6 +572,155 @@ test_revsurf(void)
 	model_free(m);
 }
 
+/* A number in lo .. hi from a small generator of the tests' own. */
+static double
+uniform(unsigned long *state, double lo, double hi)
+{
+	*state = *state * 6364136223846793005UL + 1442695040888963407UL;
+	return lo + (hi - lo) * (double)((*state >> 11) & 0xFFFFFFFFFFFFUL) /
+	    (double)0xFFFFFFFFFFFFUL;
+}
+
+/*
+ * The hierarchy: its build (every bounded object in exactly one leaf,
+ * every box inside the one above it, the planes on the side), the box test
+ * at edges and with zero direction components, and the boxes conservative:
+ * whenever a hits function returns a hit, the ray meets the object's box.
+ */
+static void
+test_bvh(void)
+{
+	box_t b = {{0, 0, 0}, {1, 1, 1}, 0};
+	vec_t base, dir, aim, to, centre[300];
+	double radius[300];
+	unsigned long seed = 12345;
+	model_t *m;
+	char text[65536];
+	size_t len;
+	int i, k, hits = 0, missed = 0;
+
+	vec_set(&base, -1, 0.5, 0.5);
+	vec_set(&dir, 1, 0, 0);
+	check(bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: along x, two "
+	    "components zero", "miss", "hit");
+	check(!bvh_box_test(&b, &base, &dir, 0.5), "box: beyond far",
+	    "hit", "miss");
+	vec_set(&dir, -0.0, -0.0, -1);
+	vec_set(&base, 0.5, 0.5, 3);
+	check(bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: along -z, -0 "
+	    "components", "miss", "hit");
+	vec_set(&base, 1.5, 0.5, 3);
+	check(!bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: parallel, "
+	    "outside", "hit", "miss");
+	vec_set(&base, 0.5, 0.5, -3);
+	check(!bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: behind the "
+	    "base", "hit", "miss");
+	vec_set(&base, 0.25, 0.75, 0.5);
+	check(bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: base inside",
+	    "miss", "hit");
+	vec_set(&base, -1, -1, -1);
+	vec_set(&dir, 1, 1, 1);
+	vec_unit(&dir, &dir);
+	check(bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: through a corner",
+	    "miss", "hit");
+	vec_set(&base, -1, 0, 2);
+	vec_set(&dir, 1, 0, -1);
+	vec_unit(&dir, &dir);
+	check(bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: through an edge",
+	    "miss", "hit");
+
+	/* A scene of every bounded kind, ties and nests among the spheres. */
+	len = (size_t)snprintf(text, sizeof(text), CAM "material d { ambient 1 "
+	    "1 1 } plane p { material d normal 0 1 0 point 0 0 0 } "
+	    "fplane f { material d normal 0 0.3 1 point 1 1 -6 xdir 1 0 0 "
+	    "dimensions 2 1.5 } triangle t { material d vertex1 0 0 -5 "
+	    "vertex2 3 0 -6 vertex3 1 3 -7 } revsurf r { material d surfer 2 "
+	    "base 6 0 -5 direction 0 1 0.2 height 3 } revsurf c { material d "
+	    "surfer 1 base 2 0 -9 direction 0 1 0 height 6 } ");
+	for (i = 0; i < 300; i++) {
+		vec_set(&centre[i], floor(uniform(&seed, 0, 8) * 1000) / 1000,
+		    floor(uniform(&seed, -1, 6) * 1000) / 1000,
+		    floor(uniform(&seed, -10, -0.5) * 1000) / 1000);
+		radius[i] = floor(uniform(&seed, 0.01, 1.2) * 1000) / 1000 + 0.001;
+		len += (size_t)snprintf(text + len, sizeof(text) - len,
+		    "sphere s%d { material d center %.3f %.3f %.3f radius "
+		    "%.3f } ", i, centre[i].x, centre[i].y, centre[i].z,
+		    radius[i]);
+	}
+	len += (size_t)snprintf(text + len, sizeof(text) - len, "sphere twin "
+	    "{ material d center 4 3 -5 radius 1 } sphere twin2 { material d "
+	    "center 4 3 -5 radius 1 } sphere big { material d center 4 3 -5 "
+	    "radius 9 }");
+	m = load(text);
+	check(bvh_check(m) == 0, "bvh: each bounded object in one leaf, boxes "
+	    "nested, planes on the side", "broken", "sound");
+	/*
+	 * Rays from random bases at random points of each object, and some
+	 * aimed past a sphere's rim (grazing): a hit always meets the box.
+	 */
+	for (k = 0; k < m->nobj; k++) {
+		object_t *obj = &m->objv[k];
+
+		if (obj->bounds == NULL)
+			continue;
+		obj->bounds(obj, bvh_reach(m->bvh), &b);
+		for (i = 0; i < 400; i++) {
+			double t;
+
+			vec_set(&base, uniform(&seed, -3, 11), uniform(&seed,
+			    -3, 9), uniform(&seed, -12, 6));
+			vec_set(&aim, uniform(&seed, b.lo.x, b.hi.x),
+			    uniform(&seed, b.lo.y, b.hi.y), uniform(&seed,
+			    b.lo.z, b.hi.z));
+			if (i % 4 == 0)
+				aim.x = i % 8 ? b.hi.x : b.lo.x;
+			vec_diff(&base, &aim, &to);
+			vec_unit(&to, &dir);
+			t = obj->hits(&base, &dir, obj);
+			if (t > 0) {
+				hits++;
+				if (!bvh_box_test(&b, &base, &dir, HUGE_VAL))
+					missed++;
+			}
+		}
+	}
+	check(hits > 1000 && missed == 0, "bvh: every hit meets its object's "
+	    "box", missed ? "a box missed" : "too few hits", "none missed");
+	/*
+	 * Grazing rays, across each axis just inside the rim of each sphere
+	 * (from the scene's own numbers, not its box): they meet the sphere
+	 * where its box is tightest.
+	 */
+	hits = missed = 0;
+	for (k = 0; k < 300; k++) {
+		object_t *obj = &m->objv[5 + k];
+		double *a;
+
+		obj->bounds(obj, bvh_reach(m->bvh), &b);
+		for (i = 0; i < 36; i++) {
+			int axis = i % 3, across = (axis + 1 + i / 18) % 3;
+			double s = (i / 3 % 2 ? -1 : 1) * (1 - pow(10, -(4 +
+			    2 * (i / 6 % 3))));
+
+			aim = centre[k];
+			a = axis == 0 ? &aim.x : axis == 1 ? &aim.y : &aim.z;
+			*a += s * radius[k];
+			vec_set(&dir, across == 0, across == 1, across == 2);
+			vec_scale(-30, &dir, &to);
+			vec_sum(&aim, &to, &base);
+			if (obj->hits(&base, &dir, obj) > 0) {
+				hits++;
+				if (!bvh_box_test(&b, &base, &dir, HUGE_VAL))
+					missed++;
+			}
+		}
+	}
+	check(hits > 500 && missed == 0, "bvh: every grazing hit meets its "
+	    "object's box", missed ? "a box missed" : "too few hits",
+	    "none missed");
+	model_free(m);
+}
+
 /*
  * The arithmetic of the build (RULES.md, "The arithmetic of the reference
  * machine"), through the project's own code: results that differ between
@@ -761,6 +910,7 @@ main(void)
 	test_texture();
 	test_projector();
 	test_arith();
+	test_bvh();
 	printf("unit: %d passed, %d failed\n", passed, failed);
 	return failed != 0;
 }
