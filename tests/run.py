@@ -11,6 +11,7 @@ Sections (all by default; name some to run only those):
   fuzz     the fuzz harness replays scenes/, the malformed cases and tests/fuzz/findings
   logs     the model dump against the instructor's logs (../shared/course-refs)
   tarball  make tar, unpack in an empty folder, build, render, compare
+  grade    the grader on made-up submissions: exact, broken, hostile, unsafe
 
 Set RAY_WRAP to run every ray command under a wrapper, for example
 RAY_WRAP="valgrind -q --error-exitcode=99 --leak-check=full", RAY_BUILD to
@@ -460,9 +461,166 @@ def test_fuzz():
                    'status %d, %r, want %d inputs\n%s' % (p.returncode, out, count, p.stderr.decode()[-2000:]))
 
 
+def grade_table(out):
+    """{student: [unpack, build, scene..., score]} of grade's table."""
+    rows, lines = {}, out.splitlines()
+    start = next((i for i, l in enumerate(lines) if l.startswith('student ')), None)
+    if start is None:
+        return rows
+    for line in lines[start + 1:]:
+        if not line.strip():
+            break
+        cells = re.split(r' {2,}', line.strip())
+        rows[cells[0]] = cells[1:]
+    return rows
+
+
+def tree_state(path):
+    """{relative path: (size, mtime, mode)} of everything under path."""
+    state = {}
+    for dirpath, dirs, files in os.walk(path):
+        for n in dirs + files:
+            full = os.path.join(dirpath, n)
+            st = os.lstat(full)
+            state[os.path.relpath(full, path)] = (st.st_size, st.st_mtime_ns, st.st_mode)
+    return state
+
+
+def stray_processes(first, count):
+    """Processes (not zombies) still running as user ids first..first+count-1."""
+    found = []
+    for p in os.listdir('/proc'):
+        try:
+            if p.isdigit() and first <= os.stat('/proc/' + p).st_uid < first + count:
+                with open('/proc/%s/stat' % p) as f:
+                    fields = f.read()
+                if fields.rsplit(')', 1)[1].split()[0] != 'Z':
+                    found.append(fields)
+        except (OSError, IndexError):
+            pass
+    return found
+
+
+def test_grade():
+    """grade on submissions made here: the project's tarball, a broken one, one
+    a few pixels off, hostile ones (a loop, a huge file, a full folder, writes
+    outside) and unsafe tarballs, against references made from scenes/."""
+    if WRAP or os.environ.get('RAY_BUILD'):
+        skip('grade: it builds and runs the submissions, not this build: the native run covers it')
+        return
+    sys.path.insert(0, os.path.join(ROOT, 'tests'))
+    import grade_cases
+    grade = os.path.join(ROOT, 'grade')
+    tar = os.path.join(ROOT, 'sphere.tar.gz')
+    p = subprocess.run(['make', '-s', 'tar'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    if p.returncode != 0:
+        result(False, 'grade: make tar', p.stdout.decode())
+        return
+    sandbox = shutil.which('bwrap') is not None
+    with tempfile.TemporaryDirectory() as tmp:
+        os.chmod(tmp, 0o711)        # grade's work folder is in it: its user ids must reach it
+        refs, subs_dir, report, work = (os.path.join(tmp, d) for d in ('refs', 'subs', 'report', 'work'))
+        for d in (refs, subs_dir, work):
+            os.mkdir(d)
+        scenes = ['lab4', 'texplane1']
+        for s in scenes:
+            shutil.copy(os.path.join(ROOT, 'scenes', s + '.txt'), refs)
+            shutil.copy(os.path.join(ROOT, 'tests', 'golden', s + '.ppm'), refs)
+        shutil.copytree(os.path.join(ROOT, 'scenes', 'textures'), os.path.join(refs, 'textures'))
+        spy = [os.path.join(ROOT, 'grade-pwned'), os.path.join(os.path.expanduser('~'), 'grade-pwned'),
+               '/tmp/grade-pwned-%d' % os.getpid(), os.path.join(report, 'pwned'),
+               os.path.join(tmp, 'pwned'), os.path.join(refs, 'pwned')]
+        subs = grade_cases.make(subs_dir, tar, spy, refs)
+        if not sandbox:
+            skip('grade: containment (writes outside): bwrap is not installed (.ci/run installs bubblewrap)')
+            del subs['outside']
+        before = {d: tree_state(d) for d in (refs, subs_dir)}
+        env = dict(os.environ, TMPDIR=work)
+        cmd = [grade, '-r', refs, '-o', report, '-j', '2', '-l', 'scene=1,fsize=8,disk=32']
+        p = subprocess.run(cmd + list(subs.values()), env=env, stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, timeout=600)
+        out = p.stdout.decode('utf-8', 'replace')
+        result(p.returncode == 0, 'grade runs', out + p.stderr.decode('utf-8', 'replace'))
+        rows = grade_table(out)
+        want = {'exact': ['ok', 'ok'] + ['exact'] * 2 + ['2/2'],
+                'nocompile': ['ok', 'failed'] + ['-'] * 2 + ['0/2'],
+                'pixels': ['ok', 'ok'] + ['3 px'] * 2 + ['0/2'],
+                'loop': ['ok', 'ok'] + ['time-out'] * 2 + ['0/2'],
+                'huge': ['ok', 'ok'] + ['too big'] * 2 + ['0/2'],
+                'quota': ['ok', 'disk full'] + ['-'] * 2 + ['0/2'],
+                'outside': ['ok', 'ok'] + ['no image'] * 2 + ['0/2']}
+        why = {'dotdot': "'..' in ../escape.txt", 'absolute': 'absolute path /tmp/grade-abs-escape.txt',
+               'linkout': 'link evil -> ../../../../etc points outside',
+               'linkabs': 'link passwd -> /etc/passwd points outside',
+               'sneaky': 'link q -> p/.. points outside',
+               'hardlink': 'hard link h -> /etc/passwd points outside', 'device': 'device null',
+               'fifo': 'FIFO pipe', 'many': 'more than 1000 members', 'big': 'more than 50 MiB unpacked'}
+        for name in why:
+            want[name] = ['refused'] + ['-'] * 3 + ['0/2']
+        for name in subs:
+            result(rows.get(name) == want[name], 'grade: %s is graded %s' % (name, ' '.join(want[name])),
+                   'got %s\n%s' % (rows.get(name), out))
+            if name in why:
+                result('%s: unpack refused: %s\n' % (name, why[name]) in out,
+                       'grade: %s is refused for %s' % (name, why[name]), out)
+        with open(os.path.join(report, 'grades.csv'), newline='') as f:
+            import csv
+            data = list(csv.reader(f))
+        result(data[0] == ['student', 'unpack', 'build'] + scenes + ['exact', 'scenes', 'notes'] and
+               {r[0]: r[1:5] + ['%s/%s' % (r[5], r[6])] for r in data[1:]} == rows,
+               'grade: grades.csv holds the table', str(data))
+        with open(os.path.join(report, 'index.html')) as f:
+            page = f.read()
+        result(all('>%s</a>' % n in page for n in subs) and
+               ('sandbox: bubblewrap' in page) == sandbox and ('WARNING' in page) != sandbox,
+               'grade: index.html lists every student and the sandbox', page[:2000])
+        pngs = [os.path.join(report, 'pixels', '%s%s.png' % (s, k)) for s in scenes
+                for k in ('', '-diff', '-zoom')]
+        ok = True
+        for png in pngs:
+            head = b''
+            if os.path.exists(png):
+                with open(png, 'rb') as f:
+                    head = f.read(24)
+            ok = ok and head.startswith(b'\x89PNG\r\n\x1a\n') and os.path.basename(png) in page
+        result(ok, 'grade: the differing scenes have PNG pictures in index.html', ' '.join(pngs))
+        # Containment: nothing outside the sandboxes changed.
+        if sandbox:
+            with open(os.path.join(report, 'outside', 'build.log'), errors='replace') as f:
+                log = f.read()
+            escaped = [s for s in spy for s in (s, s + '.ray') if os.path.lexists(s)]
+            result(not escaped, 'grade: the hostile makefile and ray wrote nothing outside', str(escaped))
+            result(log.count('Read-only file system') >= 2 and
+                   "cat: %s/lab4.ppm: No such file or directory" % refs in log,
+                   'grade: the writes failed and the references were hidden', log)
+        result(not os.path.lexists(os.path.join(tmp, 'escape.txt')) and
+               not os.path.lexists('/tmp/grade-abs-escape.txt'), 'grade: unsafe members were not unpacked')
+        result(all(tree_state(d) == before[d] for d in before), 'grade: the references and tarballs are unchanged')
+        result(os.listdir(work) == [], 'grade: its work folder is gone', str(os.listdir(work)))
+        if os.geteuid() == 0:
+            left = stray_processes(2000000000, 2)
+            result(not left, 'grade: no process is left running', '\n'.join(left))
+        # Only the rlimits: said at the top, and the limits still hold.
+        p = subprocess.run([grade, '-S', 'none', '-r', refs, '-s', 'lab4', '-o', report, '-l', 'scene=1,fsize=8',
+                            subs['loop'], subs['huge']], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        out = p.stdout.decode('utf-8', 'replace')
+        rows = grade_table(out)
+        result(p.returncode == 0 and 'WARNING: no sandbox, only the rlimits' in out.splitlines()[1] and
+               rows == {'loop': ['ok', 'ok', 'time-out', '0/1'], 'huge': ['ok', 'ok', 'too big', '0/1']},
+               'grade -S none: says so at the top, and limits time and file size', out)
+        if os.geteuid() == 0:
+            result(not stray_processes(2000000000, 1), 'grade -S none: no process is left running')
+        for args, msg in (([], 'usage: grade'), (['-r', os.path.join(tmp, 'none'), 'x'], 'grade: no references'),
+                          (['-l', 'speed=1', 'x'], 'grade: -l speed=1'), (['-j', '0', 'x'], 'grade: -j 0')):
+            p = subprocess.run([grade] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            result(p.returncode == 1 and p.stderr.decode().startswith(msg), 'grade %s: %s' % (' '.join(args), msg),
+                   p.stderr.decode())
+
+
 SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors),
             ('corpus', test_corpus),
-            ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('fuzz', test_fuzz), ('logs', test_logs), ('tarball', test_tarball)]
+            ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('fuzz', test_fuzz), ('logs', test_logs), ('tarball', test_tarball),
+            ('grade', test_grade)]
 
 
 def total(path):
