@@ -1,10 +1,10 @@
 """tests/grade_cases.py - the submissions that tests/run.py's grade section grades.
 
-make(dest, tarball, spy, refs) writes into the folder dest one submission per
+make(dest, tarball, spy, steal) writes into the folder dest one submission per
 case, made from the project's own sphere.tar.gz (tarball) or from scratch,
 and returns {name: path}.  spy is a list of paths that the hostile makefile
-and ray try to write to (the test checks that none appears), refs the
-folder of references that it tries to read.
+and ray try to write to (the test checks that none appears), steal a
+reference image that the makefile tries to read.
 """
 import io
 import os
@@ -47,7 +47,7 @@ def _small(path, files):
             _add(tf, name, data, mode)
 
 
-def make(dest, tarball, spy, refs):
+def make(dest, tarball, spy, steal):
     subs = {}
 
     def p(name):
@@ -92,9 +92,8 @@ def make(dest, tarball, spy, refs):
     # and to read the references.
     make_lines = b''.join(b'\t-touch %s\n' % s.encode() for s in spy)
     ray_lines = b''.join(b'touch %s.ray\n' % s.encode() for s in spy)
-    _small(p('outside.tar.gz'), {'makefile': (b'ray: evil.sh\n' + make_lines +
-                                              b'\t-cat %s/lab4.ppm > stolen.ppm\n' % refs.encode() +
-                                              b''
+    steal_line = b'\t-cat %s > stolen.ppm\n' % steal.encode()
+    _small(p('outside.tar.gz'), {'makefile': (b'ray: evil.sh\n' + make_lines + steal_line +
                                               b'\tcp evil.sh ray\n\tchmod +x ray\n', 0o644),
                                  'evil.sh': (b'#!/bin/sh\n' + ray_lines + b'exit 1\n', 0o755)})
 

@@ -530,7 +530,7 @@ def test_grade():
         spy = [os.path.join(ROOT, 'grade-pwned'), os.path.join(os.path.expanduser('~'), 'grade-pwned'),
                '/tmp/grade-pwned-%d' % os.getpid(), os.path.join(report, 'pwned'),
                os.path.join(tmp, 'pwned'), os.path.join(refs, 'pwned')]
-        subs = grade_cases.make(subs_dir, tar, spy, refs)
+        subs = grade_cases.make(subs_dir, tar, spy, os.path.join(refs, 'lab4.ppm'))
         if not sandbox:
             skip('grade: containment (writes outside): bwrap is not installed (.ci/run installs bubblewrap)')
             del subs['outside']
