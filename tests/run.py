@@ -600,16 +600,29 @@ def test_grade():
         if os.geteuid() == 0:
             left = stray_processes(2000000000, 2)
             result(not left, 'grade: no process is left running', '\n'.join(left))
-        # Only the rlimits: said at the top, and the limits still hold.
-        p = subprocess.run([grade, '-S', 'none', '-r', refs, '-s', 'lab4', '-o', report, '-l', 'scene=1,fsize=8',
-                            subs['loop'], subs['huge']], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        # Without bwrap: only the rlimits, said at the top, and they still hold.
+        bin_dir = os.path.join(tmp, 'bin')
+        os.mkdir(bin_dir)
+        for tool in ('python3', 'prlimit', 'setpriv', 'make'):
+            if shutil.which(tool):
+                os.symlink(shutil.which(tool), os.path.join(bin_dir, tool))
+        p = subprocess.run([grade, '-r', refs, '-s', 'lab4', '-o', report, '-l', 'scene=1,fsize=8',
+                            subs['loop'], subs['huge']], env=dict(env, PATH=bin_dir),
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         out = p.stdout.decode('utf-8', 'replace')
         rows = grade_table(out)
-        result(p.returncode == 0 and 'WARNING: no sandbox, only the rlimits' in out.splitlines()[1] and
+        result(p.returncode == 0 and out.splitlines()[1].startswith(
+               'WARNING: no sandbox, only the rlimits could be applied (bwrap (Debian package bubblewrap) '
+               'is not installed)') and
                rows == {'loop': ['ok', 'ok', 'time-out', '0/1'], 'huge': ['ok', 'ok', 'too big', '0/1']},
-               'grade -S none: says so at the top, and limits time and file size', out)
+               'grade without bwrap: says so at the top, and limits time and file size', out)
+        p = subprocess.run([grade, '-S', 'none', '-r', refs, '-s', 'texplane1', '-o', report, '-l', 'fsize=8',
+                            subs['huge']], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        out = p.stdout.decode('utf-8', 'replace')
+        result(p.returncode == 0 and out.splitlines()[1].startswith('WARNING: no sandbox') and
+               grade_table(out) == {'huge': ['ok', 'ok', 'too big', '0/1']}, 'grade -S none', out)
         if os.geteuid() == 0:
-            result(not stray_processes(2000000000, 1), 'grade -S none: no process is left running')
+            result(not stray_processes(2000000000, 2), 'grade without bwrap: no process is left running')
         for args, msg in (([], 'usage: grade'), (['-r', os.path.join(tmp, 'none'), 'x'], 'grade: no references'),
                           (['-l', 'speed=1', 'x'], 'grade: -l speed=1'), (['-j', '0', 'x'], 'grade: -j 0')):
             p = subprocess.run([grade] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
