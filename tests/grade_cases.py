@@ -88,6 +88,9 @@ def make(dest, tarball, spy, steal):
                                             b'head -c 6000000 /dev/zero > junk$$i; done\n'
                                             b'\tcp /bin/true ray\n', 0o644)})
 
+    # One whose files are all in a folder (its ray makes no image).
+    _small(p('nested.tar.gz'), {'lab4/makefile': (b'ray:\n\tcp /bin/true ray\n', 0o644)})
+
     # One whose makefile (and then its ray) tries to write outside its folder
     # and to read the references.
     make_lines = b''.join(b'\t-touch %s\n' % s.encode() for s in spy)

@@ -548,7 +548,8 @@ def test_grade():
                 'loop': ['ok', 'ok'] + ['time-out'] * 2 + ['0/2'],
                 'huge': ['ok', 'ok'] + ['too big'] * 2 + ['0/2'],
                 'quota': ['ok', 'disk full'] + ['-'] * 2 + ['0/2'],
-                'outside': ['ok', 'ok'] + ['no image'] * 2 + ['0/2']}
+                'outside': ['ok', 'ok'] + ['no image'] * 2 + ['0/2'],
+                'nested': ['ok', 'ok'] + ['no image'] * 2 + ['0/2']}
         why = {'dotdot': "'..' in ../escape.txt", 'absolute': 'absolute path /tmp/grade-abs-escape.txt',
                'linkout': 'link evil -> ../../../../etc points outside',
                'linkabs': 'link passwd -> /etc/passwd points outside',
@@ -623,6 +624,9 @@ def test_grade():
                grade_table(out) == {'huge': ['ok', 'ok', 'too big', '0/1']}, 'grade -S none', out)
         if os.geteuid() == 0:
             result(not stray_processes(2000000000, 2), 'grade without bwrap: no process is left running')
+        p = subprocess.run([grade, '-h'], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        result(p.returncode == 0 and p.stdout.startswith(b'usage: grade [-r REFS]') and p.stderr == b'',
+               'grade -h prints the usage')
         for args, msg in (([], 'usage: grade'), (['-r', os.path.join(tmp, 'none'), 'x'], 'grade: no references'),
                           (['-l', 'speed=1', 'x'], 'grade: -l speed=1'), (['-j', '0', 'x'], 'grade: -j 0')):
             p = subprocess.run([grade] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
