@@ -48,6 +48,7 @@ def _small(path, files):
 
 
 def make(dest, tarball, spy, steal):
+    """Write the submissions into dest; {name: path}."""
     subs = {}
 
     def p(name):
@@ -73,6 +74,7 @@ def make(dest, tarball, spy, steal):
     rule = b'student: all\n\tmv ray ray.real\n\tcp ray.sh ray\n\tchmod +x ray\n\n'
 
     def pixels(name, data):
+        """The makefile gets a first rule that wraps ./ray; ray.sh is added."""
         if name is None:
             return {'ray.sh': (wrapper, 0o755)}
         return rule + data if name == 'makefile' else None
@@ -102,6 +104,7 @@ def make(dest, tarball, spy, steal):
 
     # Unsafe members.
     def bad(name, members):
+        """A tarball with a makefile and the unsafe members."""
         with tarfile.open(p(name), 'w:gz') as tf:
             _add(tf, 'makefile', b'ray:\n\tcp /bin/true ray\n')
             for m in members:
