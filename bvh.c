@@ -540,8 +540,9 @@ bray_init(struct bray *r, const vec_t *base, const vec_t *dir)
 	r->d[1] = dir->y;
 	r->d[2] = dir->z;
 	for (i = 0; i < 3; i++) {
-		r->inv[i] = 1 / r->d[i];
-		if (!(fabs(r->inv[i]) < 1e300))
+		if (fabs(r->d[i]) > 1e-300)
+			r->inv[i] = 1 / r->d[i];
+		else
 			r->inv[i] = signbit(r->d[i]) ? -1e300 : 1e300;
 	}
 	r->dd = vec_dot(dir, dir);

@@ -1,9 +1,12 @@
 # makefile for ray, the CpSc 102 ray tracer, and ppmdiff.
 #
 #   make            build ./ray and ./ppmdiff
-#   make test       every test: the suite, then again under ASan + UBSan,
-#                   then a subset under valgrind (also: make check)
-#   make test-plain the suite once, natively (the quick one)
+#   make test       the quick tests (about a minute): the suite natively and
+#                   under ASan + UBSan, side by side (also: make check)
+#   make test-full  every test: the whole suite natively, under the
+#                   sanitizers, a subset under valgrind, the double build,
+#                   ThreadSanitizer (CI runs it)
+#   make test-plain the suite once, natively
 #   make refcheck   compare with the reference images in REFS=DIR
 #   make tar        sphere.tar.gz, to hand in with sendlab.102.<section> 4
 #   make bench      print speed figures
@@ -67,7 +70,7 @@ SANITIZE = -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero
 VALGRIND = valgrind -q --error-exitcode=99 --leak-check=full \
            --errors-for-leak-kinds=definite,indirect
 
-.PHONY: FORCE all test check test-plain test-san test-valgrind test-double tar bench clean \
+.PHONY: FORCE all test check test-full test-plain test-san test-valgrind test-double test-tsan tar bench clean \
         refcheck fuzz install uninstall
 
 all: $(P)ray $(P)ppmdiff
@@ -100,42 +103,76 @@ $(P).cflags: FORCE
 	@echo '$(CC) $(ALL_CFLAGS)' | cmp -s - $@ || echo '$(CC) $(ALL_CFLAGS)' > $@
 FORCE:
 
-# Each run adds its counts to .test-results; the last line adds them up.
-test check:
+# make test, the one a student runs often (about a minute): the native
+# suite and the sanitizer suite side by side on two cores, with the
+# generated corpus and the mode comparisons sampled.  make test-full: every
+# case natively and under the sanitizers, valgrind, the double build and
+# ThreadSanitizer (CI runs both).  Each run adds its counts to a results
+# file; the last line adds them up.
+SAN_FLAGS = P=build-san/ CFLAGS="-O1 -g $(SANITIZE)" LDFLAGS="$(SANITIZE)"
+SAN_BUILD = build-san/ray build-san/ppmdiff build-san/tests/unit build-san/tests/fuzz/replay
+TSAN = -fsanitize=thread
+# What the quick sanitizer run needs: the malformed cases go through the
+# fuzz harness (one process for all of them), the messages are checked
+# natively.
+SAN_QUICK = unit golden cli ppmdiff fuzz modes
+
+test check: all tests/unit tests/fuzz/replay
+	@$(MAKE) -s $(SAN_FLAGS) $(SAN_BUILD)
+	@rm -f .test-results
+	@( CORPUS_EVERY=4 MODES_EVERY=6 RESULTS_FILE=$(CURDIR)/.test-results \
+	    python3 tests/run.py > .test-native.log 2>&1 ) & \
+	RAY_BUILD=build-san ASAN_OPTIONS=detect_leaks=1 MODES_EVERY=30 \
+	    RESULTS_FILE=$(CURDIR)/.test-results python3 tests/run.py $(SAN_QUICK) \
+	    > .test-san.log 2>&1; wait; \
+	echo '== native (corpus and modes sampled)'; cat .test-native.log; \
+	echo '== ASan + UBSan'; cat .test-san.log; rm -f .test-*.log
+	@python3 tests/run.py --total .test-results 2
+
+test-full:
 	@rm -f .test-results
 	-@$(MAKE) --no-print-directory test-plain RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-san RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-valgrind RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-double RESULTS_FILE=$(CURDIR)/.test-results
-	@python3 tests/run.py --total .test-results
+	-@$(MAKE) --no-print-directory test-tsan RESULTS_FILE=$(CURDIR)/.test-results
+	@python3 tests/run.py --total .test-results 5
 
 test-plain: all tests/unit tests/fuzz/replay
 	RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
 
-# The whole suite again with ASan and UBSan: any report fails it.
+# The whole suite again with ASan and UBSan: any report fails it (the
+# generated corpus, 100 ms a process under ASan, one case in five).
 test-san:
-	$(MAKE) -s P=build-san/ CFLAGS="-O1 -g $(SANITIZE)" \
-	    LDFLAGS="$(SANITIZE)" build-san/ray build-san/ppmdiff build-san/tests/unit \
-	    build-san/tests/fuzz/replay
-	RAY_BUILD=build-san ASAN_OPTIONS=detect_leaks=1 RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py
+	$(MAKE) -s $(SAN_FLAGS) $(SAN_BUILD)
+	RAY_BUILD=build-san ASAN_OPTIONS=detect_leaks=1 CORPUS_EVERY=5 \
+	    RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
 
 # A subset under valgrind (it is some 50 times slower): any error fails it.
 # valgrind simulates x87 with 64-bit doubles, so the pictures are those of
 # the double arithmetic: RAY_ARITH=double skips the golden images that
 # depend on it (tests/arith-dependent.txt) and the unit test expects it.
+# The modes run the threads under valgrind too.
 test-valgrind: all tests/unit tests/fuzz/replay
-	RAY_WRAP="$(VALGRIND)" RAY_ARITH=double CORPUS_EVERY=25 \
+	RAY_WRAP="$(VALGRIND)" RAY_ARITH=double CORPUS_EVERY=25 MODES_EVERY=50 \
 	    RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors corpus cli fuzz
+	    python3 tests/run.py unit golden errors corpus cli fuzz modes
 
 # The suite against a build in double arithmetic, as on a machine without
 # x87 (make ARITH=double): everything but the arithmetic-dependent pictures.
 test-double:
 	$(MAKE) -s P=build-double/ ARITH=double build-double/ray \
 	    build-double/ppmdiff build-double/tests/unit build-double/tests/fuzz/replay
-	RAY_BUILD=build-double RAY_ARITH=double RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors cli ppmdiff logs
+	RAY_BUILD=build-double RAY_ARITH=double MODES_EVERY=10 \
+	    RESULTS_FILE=$(RESULTS_FILE) \
+	    python3 tests/run.py unit golden errors cli ppmdiff logs modes
+
+# ThreadSanitizer on the threaded renders (-t 2 in the modes section).
+test-tsan:
+	$(MAKE) -s P=build-tsan/ CFLAGS="-O1 -g $(TSAN)" LDFLAGS="$(TSAN)" \
+	    build-tsan/ray build-tsan/ppmdiff
+	RAY_BUILD=build-tsan TSAN_OPTIONS="halt_on_error=1 exitcode=66" \
+	    MODES_EVERY=10 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py modes
 
 # The instructor's scenes against their reference images (tests/refcheck.py).
 REFS = ../shared/course-refs/mp3
@@ -165,7 +202,7 @@ sphere.tar.gz: $(TARFILES)
 clean:
 	rm -rf ray ppmdiff tests/unit *.o *.d tests/*.o tests/*.d sphere.tar.gz .test-results \
 	    tests/fuzz/replay tests/fuzz/*.o tests/fuzz/*.d \
-	    build-san build-double build-fuzz .cflags
+	    build-san build-double build-tsan build-fuzz .cflags .test-*.log
 
 -include $(wildcard $(P)*.d $(P)tests/*.d $(P)tests/fuzz/*.d)
 -include tests/fuzz/fuzz.mk

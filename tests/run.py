@@ -936,22 +936,22 @@ SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors
             ('grade', test_grade)]
 
 
-def total(path):
-    """Add up the counts that the runs of make test left in path, and print them."""
+def total(path, want):
+    """Add up the counts that the want runs of make test left in path, and print them."""
     runs = [tuple(map(int, l.split())) for l in open(path) if l.strip()] if os.path.exists(path) else []
     p = sum(r[0] for r in runs)
     f = sum(r[1] for r in runs)
-    if len(runs) != 3:
+    if len(runs) != want:
         f += 1
-        print('FAIL make test: %d of its 3 runs (native, sanitizers, valgrind) reported' % len(runs))
-    print('make test: the native, ASan+UBSan and valgrind runs together:')
+        print('FAIL make test: %d of its %d runs reported' % (len(runs), want))
+    print('all %d runs together:' % want)
     print('%d passed, %d failed' % (p, f))
     return 1 if f else 0
 
 
 def main():
     if sys.argv[1:2] == ['--total']:
-        return total(sys.argv[2])
+        return total(sys.argv[2], int(sys.argv[3]))
     wanted = sys.argv[1:] or [name for name, _ in SECTIONS]
     for name, fn in SECTIONS:
         if name in wanted:
