@@ -618,7 +618,7 @@ box_hit(const box_t *b, const struct bray *r, double far, double *near)
  * child 0, bit 1 for child 1; near[c] gets where it enters child c.  Both
  * boxes at once, in SSE2 where there is SSE2.
  */
-static int
+static inline int
 children_hit(const bvh_node_t *n, const struct bray *r, double far,
     double near[2])
 {
@@ -830,11 +830,12 @@ scan_leaf(model_t *m, int first, int count, const struct bray *r,
 	int k;
 
 	for (k = first; k < first + count; k++) {
-		object_t *obj = &m->objv[m->bvh->items[k]];
+		int i = m->bvh->items[k];
 
-		if (obj != skip && m->mark[obj->index] != m->scan &&
-		    !ball_misses(m->bvh->balls[k], r))
-			try_object(best, obj, base, dir);
+		/* The ball first: it lies with the leaf, the object does not. */
+		if (!ball_misses(m->bvh->balls[k], r) && m->mark[i] != m->scan &&
+		    &m->objv[i] != skip)
+			try_object(best, &m->objv[i], base, dir);
 	}
 }
 

@@ -1,16 +1,20 @@
 #!/usr/bin/env python3
 """tests/bench.py - speed figures (make bench).
 
-Renders each benchmark scene a few times with ray -s and prints the median
-wall time, user CPU time and pixels per second.  The scenes: the c-ray
-anchor scenes in ../shared/anchors (sphfract, spheres-100 and -1000;
-spheres-10000 with BENCH_ALL=1) when that folder exists, the instructor's
-test set in ../shared/course-refs/mp3 when it exists, and our own
-scenes/showcase.txt.  BENCH_RUNS sets the number of runs (default 3).
+Renders each benchmark scene BENCH_RUNS times (default 3) with ray -s and
+prints the median user CPU seconds, wall seconds and peak memory.  The
+scenes: the c-ray anchor scenes in ../shared/anchors (sphfract 800x600,
+spheres-100, -1000 and -10000 at 320x240) with one thread, sphfract with two
+threads, the instructor's set of make refcheck (../shared/course-refs/mp3)
+as a whole, and our own showcase.  When CRAY_MT and CRAY_FAST name c-ray
+binaries (c-ray-mt 1.1 and c-ray-fast, built outside this project), each of
+them renders the same anchor scene in turn with ray, one thread, and the
+ratios are printed: ray's CPU time over c-ray's.  CRAY_FAST_SCENES names a
+folder of the anchor scenes converted for c-ray-fast (its camera reads the
+fov that c-ray 1.1 ignores), default the anchors' own c-ray files.
 Benchmarks print figures; they pass or fail nothing.
 """
 import os
-import resource
 import statistics
 import subprocess
 import sys
@@ -18,57 +22,107 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RAY = os.path.join(ROOT, 'ray')
+UNIT = os.path.join(ROOT, 'tests', 'unit')
 ANCHORS = os.path.join(ROOT, '..', 'shared', 'anchors')
 MP3 = os.path.join(ROOT, '..', 'shared', 'course-refs', 'mp3')
 RUNS = int(os.environ.get('BENCH_RUNS', '3'))
+CRAY_MT = os.environ.get('CRAY_MT')
+CRAY_FAST = os.environ.get('CRAY_FAST')
+CRAY_FAST_SCENES = os.environ.get('CRAY_FAST_SCENES', os.path.join(ANCHORS, 'c-ray'))
+
+# The anchor scenes: name, c-ray file, size.
+SCENES = [('sphfract', 'sphfract', '800x600'), ('spheres-100', 'spheres-100.scn', '320x240'),
+          ('spheres-1000', 'spheres-1000.scn', '320x240'),
+          ('spheres-10000', 'spheres-10000.scn', '320x240')]
 
 
-def pixels(scene):
-    with open(scene) as f:
-        words = f.read().split()
-    i = words.index('pixeldim')
-    return int(words[i + 1]) * int(words[i + 2])
-
-
-def run(args, cwd):
-    """Wall and user seconds of one ray run."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime
+def run(cmd, cwd=None):
+    """(user seconds, wall seconds, peak KiB) of one run of cmd."""
     start = time.perf_counter()
-    subprocess.run([RAY, '-s'] + args + ['/dev/null'], cwd=cwd, check=True)
+    p = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(p.pid, 0)
     wall = time.perf_counter() - start
-    return wall, resource.getrusage(resource.RUSAGE_CHILDREN).ru_utime - before
+    if status != 0:
+        raise SystemExit('bench: %s failed' % ' '.join(cmd))
+    return usage.ru_utime, wall, usage.ru_maxrss
 
 
-def bench(label, scene, args=()):
-    cwd = os.path.dirname(os.path.abspath(scene))
-    times = [run(list(args) + [os.path.basename(scene)], cwd) for _ in range(RUNS)]
-    wall = statistics.median(t[0] for t in times)
-    user = statistics.median(t[1] for t in times)
-    px = pixels(scene)
-    print('%-28s %9d px %8.3f s wall %8.3f s user %10.0f px/s' % (label, px, wall, user, px / wall))
+def median(runs, i):
+    return statistics.median(r[i] for r in runs)
+
+
+def hierarchy_bytes(scene):
+    """Bytes of the hierarchy per object, as tests/unit --bvh-bytes reports them."""
+    if not os.path.exists(UNIT):
+        return ''
+    p = subprocess.run([UNIT, '--bvh-bytes', scene], stdout=subprocess.PIPE, cwd=os.path.dirname(scene))
+    return p.stdout.decode().strip()
+
+
+def bench_anchors():
+    print('%-26s %9s %9s %8s  %s' % ('scene, -t 1', 'user s', 'wall s', 'peak MiB', 'peers (CPU s, ray / peer)'))
+    users = {}
+    for name, cfile, size in SCENES:
+        scene = os.path.join(ANCHORS, name + '.txt')
+        ours, peers = [], {}
+        for _ in range(RUNS):
+            ours.append(run([RAY, '-s', '-t', '1', scene, '/dev/null']))
+            if CRAY_MT:
+                peers.setdefault('c-ray-mt', []).append(run(
+                    [CRAY_MT, '-t', '1', '-s', size, '-i', os.path.join(ANCHORS, 'c-ray', cfile),
+                     '-o', '/dev/null']))
+            if CRAY_FAST:
+                fscene = os.path.join(CRAY_FAST_SCENES, cfile)
+                if not os.path.exists(fscene):
+                    fscene += '.scn'
+                peers.setdefault('c-ray-fast', []).append(run(
+                    [CRAY_FAST, '-t', '1', '-s', size, '-i', fscene, '-o', '/dev/null']))
+        user = median(ours, 0)
+        users[name] = user
+        text = '  '.join('%s %.3f (%.2f)' % (k, median(v, 0), user / median(v, 0)) for k, v in peers.items())
+        print('%-26s %9.3f %9.3f %8.1f  %s' % (name, user, median(ours, 1), median(ours, 2) / 1024, text))
+        if name == 'spheres-10000':
+            print('%-26s %s' % ('  hierarchy', hierarchy_bytes(scene)))
+    if 'spheres-100' in users:
+        print('growth: spheres-10000 costs %.2f times spheres-100' %
+              (users['spheres-10000'] / users['spheres-100']))
+    scene = os.path.join(ANCHORS, 'sphfract.txt')
+    one, two = [], []
+    for _ in range(RUNS):
+        one.append(run([RAY, '-s', '-t', '1', scene, '/dev/null']))
+        two.append(run([RAY, '-s', '-t', '2', scene, '/dev/null']))
+    print('sphfract -t 2: %.3f s wall, %.2f times faster than -t 1 (%.3f s wall)' %
+          (median(two, 1), median(one, 1) / median(two, 1), median(one, 1)))
+
+
+def bench_mp3():
+    jobs = []
+    for dirpath, dirs, files in os.walk(MP3):
+        dirs.sort()
+        jobs += [(dirpath, f) for f in sorted(files)
+                 if f.endswith('.txt') and os.path.exists(os.path.join(dirpath, f[:-4] + '.ppm'))]
+    images = os.path.join(MP3, 'files', 'images')
+    for label, args in (('default threads', []), ('-t 1', ['-t', '1']), ('-l', ['-l'])):
+        walls = []
+        for _ in range(RUNS):
+            start = time.perf_counter()
+            for dirpath, f in jobs:
+                run([RAY, '-s', '-I', images] + args + [f, '/dev/null'], cwd=dirpath)
+            walls.append(time.perf_counter() - start)
+        print('mp3 reference set, %d scenes, %-15s %8.3f s wall' % (len(jobs), label, statistics.median(walls)))
 
 
 def main():
-    print('ray benchmark: median of %d runs, one thread' % RUNS)
+    print('ray benchmark: medians of %d runs (%s)' % (RUNS, os.uname().machine))
     if os.path.isdir(ANCHORS):
-        names = ['sphfract', 'spheres-100', 'spheres-1000']
-        if os.environ.get('BENCH_ALL'):
-            names.append('spheres-10000')
-        for name in names:
-            bench(name, os.path.join(ANCHORS, name + '.txt'))
+        bench_anchors()
     else:
         print('(no ../shared/anchors: the c-ray anchor scenes are skipped)')
     if os.path.isdir(MP3):
-        start = time.perf_counter()
-        n = 0
-        for dirpath, _, files in sorted(os.walk(MP3)):
-            for name in sorted(files):
-                if name.endswith('.txt') and os.path.exists(os.path.join(dirpath, name[:-4] + '.ppm')):
-                    subprocess.run([RAY, '-s', '-I', os.path.join(MP3, 'files', 'images'), name, '/dev/null'],
-                                   cwd=dirpath, check=True)
-                    n += 1
-        print('%-28s %9d scenes %6.3f s wall' % ('mp3 reference set', n, time.perf_counter() - start))
-    bench('showcase -a 4', os.path.join(ROOT, 'scenes', 'showcase.txt'), ['-a', '4'])
+        bench_mp3()
+    runs = [run([RAY, '-s', '-a', '4', os.path.join(ROOT, 'scenes', 'showcase.txt'), '/dev/null'])
+            for _ in range(RUNS)]
+    print('showcase 400x300 -a 4: %.3f s user, %.3f s wall' % (median(runs, 0), median(runs, 1)))
     return 0
 
 

@@ -718,6 +718,8 @@ test_bvh(void)
 	check(hits > 500 && missed == 0, "bvh: every grazing hit meets its "
 	    "object's box", missed ? "a box missed" : "too few hits",
 	    "none missed");
+	check(bvh_bytes(m->bvh) <= 100 * (size_t)m->nobj, "bvh: at most 100 "
+	    "bytes per object", "more", "at most 100");
 	model_free(m);
 }
 
@@ -891,9 +893,35 @@ test_projector(void)
 	model_free(m);
 }
 
-int
-main(void)
+/*
+ * tests/unit --bvh-bytes scene.txt: the hierarchy's memory per object of
+ * the scene (make bench prints it).
+ */
+static int
+bvh_bytes_of(const char *path)
 {
+	char err[ERR_LEN], *text;
+	const char *dirs[2] = {".", NULL};
+	model_t *m;
+	size_t len;
+
+	if (model_read_file(path, &text, &len, err) < 0 ||
+	    (m = model_load(path, dirs, text, len, err)) == NULL) {
+		fprintf(stderr, "unit: %s\n", err);
+		return 1;
+	}
+	printf("%d objects, %zu bytes of hierarchy, %.1f bytes per object\n",
+	    m->nobj, bvh_bytes(m->bvh), (double)bvh_bytes(m->bvh) / m->nobj);
+	model_free(m);
+	free(text);
+	return 0;
+}
+
+int
+main(int argc, char **argv)
+{
+	if (argc == 3 && strcmp(argv[1], "--bvh-bytes") == 0)
+		return bvh_bytes_of(argv[2]);
 	test_vectors();
 	test_camera();
 	test_sphere();
