@@ -97,16 +97,30 @@ box_empty(box_t *b)
 	b->ball = 0;
 }
 
+/* The smaller of a and b. */
+static double
+min2(double a, double b)
+{
+	return b < a ? b : a;
+}
+
+/* The larger of a and b. */
+static double
+max2(double a, double b)
+{
+	return b > a ? b : a;
+}
+
 /* Grow b to hold the point p. */
 void
 box_add(box_t *b, const vec_t *p)
 {
-	b->lo.x = fmin(b->lo.x, p->x);
-	b->lo.y = fmin(b->lo.y, p->y);
-	b->lo.z = fmin(b->lo.z, p->z);
-	b->hi.x = fmax(b->hi.x, p->x);
-	b->hi.y = fmax(b->hi.y, p->y);
-	b->hi.z = fmax(b->hi.z, p->z);
+	b->lo.x = min2(b->lo.x, p->x);
+	b->lo.y = min2(b->lo.y, p->y);
+	b->lo.z = min2(b->lo.z, p->z);
+	b->hi.x = max2(b->hi.x, p->x);
+	b->hi.y = max2(b->hi.y, p->y);
+	b->hi.z = max2(b->hi.z, p->z);
 }
 
 /* Widen b by "by" on every side. */

@@ -70,7 +70,7 @@ SANITIZE = -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero
 VALGRIND = valgrind -q --error-exitcode=99 --leak-check=full \
            --errors-for-leak-kinds=definite,indirect
 
-.PHONY: FORCE all test check test-full test-plain test-san test-valgrind test-double test-tsan tar bench clean \
+.PHONY: FORCE all test check test-full test-plain test-san test-valgrind test-double test-tsan test-o0 tar bench clean \
         refcheck fuzz install uninstall
 
 all: $(P)ray $(P)ppmdiff
@@ -136,7 +136,8 @@ test-full:
 	-@$(MAKE) --no-print-directory test-valgrind RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-double RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-tsan RESULTS_FILE=$(CURDIR)/.test-results
-	@python3 tests/run.py --total .test-results 5
+	-@$(MAKE) --no-print-directory test-o0 RESULTS_FILE=$(CURDIR)/.test-results
+	@python3 tests/run.py --total .test-results 6
 
 test-plain: all tests/unit tests/fuzz/replay
 	RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
@@ -166,6 +167,12 @@ test-double:
 	RAY_BUILD=build-double RAY_ARITH=double MODES_EVERY=10 \
 	    RESULTS_FILE=$(RESULTS_FILE) \
 	    python3 tests/run.py unit golden errors cli ppmdiff logs modes
+
+# The pictures do not depend on the optimisation level (-fexcess-precision=
+# standard rounds at every store): the golden images at -O0.
+test-o0:
+	$(MAKE) -s P=build-o0/ CFLAGS="-O0 -g" build-o0/ray build-o0/ppmdiff
+	RAY_BUILD=build-o0 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py golden
 
 # ThreadSanitizer on the threaded renders (-t 2 in the modes section).
 test-tsan:
@@ -202,7 +209,7 @@ sphere.tar.gz: $(TARFILES)
 clean:
 	rm -rf ray ppmdiff tests/unit *.o *.d tests/*.o tests/*.d sphere.tar.gz .test-results \
 	    tests/fuzz/replay tests/fuzz/*.o tests/fuzz/*.d \
-	    build-san build-double build-tsan build-fuzz .cflags .test-*.log
+	    build-san build-double build-tsan build-o0 build-fuzz .cflags .test-*.log
 
 -include $(wildcard $(P)*.d $(P)tests/*.d $(P)tests/fuzz/*.d)
 -include tests/fuzz/fuzz.mk

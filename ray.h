@@ -153,13 +153,20 @@ typedef struct box_type {
 	double ball;
 } box_t;
 
-/* An object of the scene: a sphere, a plane, ... */
+/*
+ * An object of the scene: a sphere, a plane, ...  What a test of the
+ * object touches comes first, so that it shares a cache line or two.
+ */
 typedef struct object_type {
-	char name[NAME_LEN + 1];
-	const char *type;	/* "sphere", "plane", ... as the log prints it */
 	/* Distance along the unit ray dir from base to the hit, or -1. */
 	double (*hits)(vec_t *base, vec_t *dir, struct object_type *obj);
-	void (*dumper)(FILE *out, struct object_type *obj);
+	void *priv;		/* the kind's own data, freed with free() */
+	vec_t hitloc;		/* the last hit point */
+	vec_t normal;		/* the unit normal there */
+	material_t *mat;
+	int index;		/* its place in the file, from 0 */
+	int planar;		/* priv begins with a plane_t that hits go through */
+	long cost;		/* the work of one hits call, in sphere tests */
 	void (*getamb)(struct object_type *obj, drgb_t *value);
 	void (*getdiff)(struct object_type *obj, drgb_t *value);
 	/*
@@ -168,13 +175,9 @@ typedef struct object_type {
 	 * NULL for an unbounded object (bvh.c).
 	 */
 	void (*bounds)(struct object_type *obj, double reach, box_t *box);
-	int planar;		/* priv begins with a plane_t that hits go through */
-	material_t *mat;
-	void *priv;		/* the kind's own data, freed with free() */
-	vec_t hitloc;		/* the last hit point */
-	vec_t normal;		/* the unit normal there */
-	long cost;		/* the work of one hits call, in sphere tests */
-	int index;		/* its place in the file, from 0 */
+	void (*dumper)(FILE *out, struct object_type *obj);
+	const char *type;	/* "sphere", "plane", ... as the log prints it */
+	char name[NAME_LEN + 1];
 } object_t;
 
 /* The geometry of a plane; plane-like kinds keep it first in their data. */

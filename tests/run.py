@@ -741,7 +741,7 @@ def test_modes():
         anchors = os.path.join(ROOT, '..', 'shared', 'anchors')
         if os.path.isdir(anchors):
             for name, w, h in (('sphfract', 80, 60), ('spheres-100', 64, 48),
-                               ('spheres-1000', 64, 48), ('spheres-10000', 32, 24)):
+                               ('spheres-1000', 64, 48), ('spheres-10000', 32, 24))[::every]:
                 path = os.path.join(tmp, name + '.txt')
                 with open(os.path.join(anchors, name + '.txt')) as f, open(path, 'w') as g:
                     g.write(shrink(f.read(), w, h))
