@@ -2,9 +2,10 @@
 
 make(dest, tarball, spy, steal) writes into the folder dest one submission per
 case, made from the project's own sphere.tar.gz (tarball) or from scratch,
-and returns {name: path}.  spy is a list of paths that the hostile makefile
-and ray try to write to (the test checks that none appears), steal a
-reference image that the makefile tries to read.
+and returns {name: path}; outside(path, spy, steal) writes the hostile one
+alone.  spy is a list of paths that the hostile makefile and ray try to
+write to (the test checks that none appears), steal a reference image that
+the makefile tries to read.
 """
 import io
 import os
@@ -45,6 +46,17 @@ def _small(path, files):
     with tarfile.open(path, 'w:gz') as tf:
         for name, (data, mode) in files.items():
             _add(tf, name, data, mode)
+
+
+def outside(path, spy, steal):
+    """A tarball whose makefile touches every path of spy and reads steal,
+    and whose ray touches every path of spy with .ray appended."""
+    make_lines = b''.join(b'\t-touch %s\n' % s.encode() for s in spy)
+    ray_lines = b''.join(b'touch %s.ray\n' % s.encode() for s in spy)
+    steal_line = b'\t-cat %s > stolen.ppm\n' % steal.encode()
+    _small(path, {'makefile': (b'ray: evil.sh\n' + make_lines + steal_line +
+                               b'\tcp evil.sh ray\n\tchmod +x ray\n', 0o644),
+                  'evil.sh': (b'#!/bin/sh\n' + ray_lines + b'exit 1\n', 0o755)})
 
 
 def make(dest, tarball, spy, steal):
@@ -95,12 +107,7 @@ def make(dest, tarball, spy, steal):
 
     # One whose makefile (and then its ray) tries to write outside its folder
     # and to read the references.
-    make_lines = b''.join(b'\t-touch %s\n' % s.encode() for s in spy)
-    ray_lines = b''.join(b'touch %s.ray\n' % s.encode() for s in spy)
-    steal_line = b'\t-cat %s > stolen.ppm\n' % steal.encode()
-    _small(p('outside.tar.gz'), {'makefile': (b'ray: evil.sh\n' + make_lines + steal_line +
-                                              b'\tcp evil.sh ray\n\tchmod +x ray\n', 0o644),
-                                 'evil.sh': (b'#!/bin/sh\n' + ray_lines + b'exit 1\n', 0o755)})
+    outside(p('outside.tar.gz'), spy, steal)
 
     # Unsafe members.
     def bad(name, members):

@@ -796,6 +796,70 @@ def stray_processes(first, count):
     return found
 
 
+def spy_paths(tmp, refs, subs, report, work):
+    """The paths the hostile submission tries to write to: the grader's
+    folder, the home folder, /tmp, the test's folder and each of the
+    references, submissions, report and grade's TMPDIR in it."""
+    return ([os.path.join(ROOT, 'grade-pwned'), os.path.join(os.path.expanduser('~'), 'grade-pwned'),
+             '/tmp/grade-pwned-%d' % os.getpid()] +
+            [os.path.join(d, 'pwned') for d in (tmp, refs, subs, report, work)])
+
+
+def check_contained(where, report, spy, steal, scenes):
+    """The hostile submission graded into report: none of its writes to the
+    paths of spy (by its makefile, then its ray on each scene) appeared, each
+    failed in the sandbox (its logs say so: a write that succeeds, even into
+    a private folder thrown away afterwards, is outside its folder), and
+    reading the reference steal failed."""
+    logs = {}
+    for name in ['build'] + scenes:
+        try:
+            with open(os.path.join(report, 'outside', name + '.log'), errors='replace') as f:
+                logs[name] = f.read()
+        except OSError as e:
+            logs[name] = str(e)
+    escaped = [s for s in spy for s in (s, s + '.ray') if os.path.lexists(s)]
+    result(not escaped, 'grade (%s): the hostile makefile and ray wrote nothing outside' % where, str(escaped))
+    wrote = [s for s in spy if "touch: cannot touch '%s'" % s not in logs['build']]
+    wrote += [s + '.ray' for n in scenes for s in spy if "touch: cannot touch '%s.ray'" % s not in logs[n]]
+    result(not wrote and 'cat: %s: No such file or directory' % steal in logs['build'],
+           'grade (%s): every write outside failed in the sandbox and the references were hidden' % where,
+           'not refused: %s\n%s' % (' '.join(wrote), '\n'.join(logs.values())))
+
+
+def check_elsewhere(grade, tmp):
+    """The hostile submission graded with the test's folders, grade's TMPDIR
+    and its report in the other place: outside /tmp when tmp is in it (the
+    sandbox's /tmp is a fresh one, the folders are then visible but
+    read-only or hidden), else in /tmp."""
+    real = os.path.realpath(tmp)
+    other = '/var/tmp' if real == '/tmp' or real.startswith('/tmp/') else '/tmp'
+    if not os.path.isdir(other) or not os.access(other, os.W_OK | os.X_OK):
+        skip('grade: containment with the folders in %s: it is not writable' % other)
+        return
+    with tempfile.TemporaryDirectory(dir=other) as there:
+        os.chmod(there, 0o711)
+        refs, subs, report, work = (os.path.join(there, d) for d in ('refs', 'subs', 'report', 'work'))
+        for d in (refs, subs, work):
+            os.mkdir(d)
+        for f in ('scenes/lab4.txt', 'tests/golden/lab4.ppm'):
+            shutil.copy(os.path.join(ROOT, f), refs)
+        spy = spy_paths(there, refs, subs, report, work)
+        steal = os.path.join(refs, 'lab4.ppm')
+        sys.path.insert(0, os.path.join(ROOT, 'tests'))
+        import grade_cases
+        grade_cases.outside(os.path.join(subs, 'outside.tar.gz'), spy, steal)
+        p = subprocess.run([grade, '-r', refs, '-o', report, '-l', 'scene=1',
+                            os.path.join(subs, 'outside.tar.gz')], env=dict(os.environ, TMPDIR=work),
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=300)
+        out = p.stdout.decode('utf-8', 'replace')
+        result(p.returncode == 0 and grade_table(out) == {'outside': ['ok', 'ok', 'no image', '0/1']},
+               'grade (folders in %s): the hostile submission is graded ok ok no image' % other, out)
+        check_contained('folders in %s' % other, report, spy, steal, ['lab4'])
+        result(os.listdir(work) == [], 'grade (folders in %s): its work folder is gone' % other,
+               str(os.listdir(work)))
+
+
 def test_grade():
     """grade on submissions made here: the project's tarball, a broken one, one
     a few pixels off, hostile ones (a loop, a huge file, a full folder, writes
@@ -822,9 +886,7 @@ def test_grade():
             shutil.copy(os.path.join(ROOT, 'scenes', s + '.txt'), refs)
             shutil.copy(os.path.join(ROOT, 'tests', 'golden', s + '.ppm'), refs)
         shutil.copytree(os.path.join(ROOT, 'scenes', 'textures'), os.path.join(refs, 'textures'))
-        spy = [os.path.join(ROOT, 'grade-pwned'), os.path.join(os.path.expanduser('~'), 'grade-pwned'),
-               '/tmp/grade-pwned-%d' % os.getpid(), os.path.join(report, 'pwned'),
-               os.path.join(tmp, 'pwned'), os.path.join(refs, 'pwned')]
+        spy = spy_paths(tmp, refs, subs_dir, report, work)
         subs = grade_cases.make(subs_dir, tar, spy, os.path.join(refs, 'lab4.ppm'))
         if not sandbox:
             skip('grade: containment (writes outside): bwrap is not installed (.ci/run installs bubblewrap)')
@@ -882,13 +944,9 @@ def test_grade():
         result(ok, 'grade: the differing scenes have PNG pictures in index.html', ' '.join(pngs))
         # Containment: nothing outside the sandboxes changed.
         if sandbox:
-            with open(os.path.join(report, 'outside', 'build.log'), errors='replace') as f:
-                log = f.read()
-            escaped = [s for s in spy for s in (s, s + '.ray') if os.path.lexists(s)]
-            result(not escaped, 'grade: the hostile makefile and ray wrote nothing outside', str(escaped))
-            result(log.count('Read-only file system') >= 2 and
-                   "cat: %s/lab4.ppm: No such file or directory" % refs in log,
-                   'grade: the writes failed and the references were hidden', log)
+            check_contained('folders in %s' % os.path.dirname(tmp), report, spy,
+                            os.path.join(refs, 'lab4.ppm'), scenes)
+            check_elsewhere(grade, tmp)
         result(not os.path.lexists(os.path.join(tmp, 'escape.txt')) and
                not os.path.lexists('/tmp/grade-abs-escape.txt'), 'grade: unsafe members were not unpacked')
         result(all(tree_state(d) == before[d] for d in before), 'grade: the references and tarballs are unchanged')
@@ -924,9 +982,11 @@ def test_grade():
                'grade -h prints the usage')
         for args, msg in (([], 'usage: grade'), (['-r', os.path.join(tmp, 'none'), 'x'], 'grade: no references'),
                           (['-l', 'speed=1', 'x'], 'grade: -l speed=1'), (['-j', '0', 'x'], 'grade: -j 0')):
-            p = subprocess.run([grade] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            p = subprocess.run([grade] + args, cwd=tmp, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
             result(p.returncode == 1 and p.stderr.decode().startswith(msg), 'grade %s: %s' % (' '.join(args), msg),
                    p.stderr.decode())
+        left = os.listdir(work) + [d for d in ('grade-report',) if os.path.lexists(os.path.join(tmp, d))]
+        result(not left, 'grade: the runs without bwrap and those that fail leave nothing behind', str(left))
 
 
 SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors),
