@@ -798,11 +798,16 @@ def stray_processes(first, count):
 
 def spy_paths(tmp, refs, subs, report, work):
     """The paths the hostile submission tries to write to: the grader's
-    folder, the home folder, /tmp, the test's folder and each of the
+    folder, the home folder, /tmp, /var/tmp, /dev/shm, the test's folder,
+    a folder in it that everyone may write to (made here: the user ids
+    alone do not stop that one, only the sandbox) and each of the
     references, submissions, report and grade's TMPDIR in it."""
-    return ([os.path.join(ROOT, 'grade-pwned'), os.path.join(os.path.expanduser('~'), 'grade-pwned'),
-             '/tmp/grade-pwned-%d' % os.getpid()] +
-            [os.path.join(d, 'pwned') for d in (tmp, refs, subs, report, work)])
+    anyone = os.path.join(tmp, 'anyone')
+    os.mkdir(anyone)
+    os.chmod(anyone, 0o1777)
+    return ([os.path.join(ROOT, 'grade-pwned'), os.path.join(os.path.expanduser('~'), 'grade-pwned')] +
+            ['%s/grade-pwned-%d' % (d, os.getpid()) for d in ('/tmp', '/var/tmp', '/dev/shm')] +
+            [os.path.join(d, 'pwned') for d in (tmp, anyone, refs, subs, report, work)])
 
 
 def check_contained(where, report, spy, steal, scenes):
@@ -820,6 +825,8 @@ def check_contained(where, report, spy, steal, scenes):
             logs[name] = str(e)
     escaped = [s for s in spy for s in (s, s + '.ray') if os.path.lexists(s)]
     result(not escaped, 'grade (%s): the hostile makefile and ray wrote nothing outside' % where, str(escaped))
+    for s in escaped:           # leave nothing behind, also when it failed
+        os.unlink(s)
     wrote = [s for s in spy if "touch: cannot touch '%s'" % s not in logs['build']]
     wrote += [s + '.ray' for n in scenes for s in spy if "touch: cannot touch '%s.ray'" % s not in logs[n]]
     result(not wrote and 'cat: %s: No such file or directory' % steal in logs['build'],
