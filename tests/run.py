@@ -989,7 +989,8 @@ def test_grade():
                'grade -h prints the usage')
         for args, msg in (([], 'usage: grade'), (['-r', os.path.join(tmp, 'none'), 'x'], 'grade: no references'),
                           (['-l', 'speed=1', 'x'], 'grade: -l speed=1'), (['-j', '0', 'x'], 'grade: -j 0')):
-            p = subprocess.run([grade] + args, cwd=tmp, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            p = subprocess.run([grade] + args, cwd=tmp, env=env, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE)
             result(p.returncode == 1 and p.stderr.decode().startswith(msg), 'grade %s: %s' % (' '.join(args), msg),
                    p.stderr.decode())
         left = os.listdir(work) + [d for d in ('grade-report',) if os.path.lexists(os.path.join(tmp, d))]
