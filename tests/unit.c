@@ -734,7 +734,9 @@ test_arith(void)
 {
 	const char *want = getenv("RAY_ARITH");
 	int x87;
-	vec_t a = {1e16, 1, -1e16}, ones = {1, 1, 1}, r = {2.0, 0, 0};
+	/* volatile: the compiler must not fold the sum in its own arithmetic. */
+	volatile double big = 1e16;
+	vec_t a = {0, 1, 0}, ones = {1, 1, 1}, r = {2.0, 0, 0};
 	irgb_t texels[200];
 	texture_t tex;
 	camera_t cam;
@@ -747,6 +749,8 @@ test_arith(void)
 	x87 = want != NULL && strcmp(want, "x87") == 0;
 #endif
 	/* 1e16 + 1 is exact in a 64-bit mantissa, not in a 53-bit one. */
+	a.x = big;
+	a.z = -big;
 	check_exact(x87 ? "x87 arithmetic: vec_dot keeps 1e16 + 1 extended" :
 	    "double arithmetic: vec_dot rounds 1e16 + 1", vec_dot(&a, &ones),
 	    x87 ? 1 : 0);

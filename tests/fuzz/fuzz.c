@@ -74,6 +74,8 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 			model_dump(out, m);
 		opts.quant = (quant_t)(size % 3);
 		opts.samples = (size & 1) ? 2 : 1;
+		opts.threads = (size & 2) ? 2 : 1;
+		m->linear = (size & 4) != 0;
 		make_image(m, &opts);
 	}
 	model_free(m);
