@@ -61,11 +61,17 @@ make_image(model_t *m, const render_opts_t *opts)
 	return 0;
 }
 
-/* Write the picture to out, named name in messages; -1 with a message in err. */
+/*
+ * Write the picture to out, as a PNG if png is set, else as a PPM; name
+ * names it in messages.  -1 with a message in err.
+ */
 static int
-write_stream(camera_t *cam, FILE *out, const char *name, char *err)
+write_stream(camera_t *cam, FILE *out, int png, const char *name, char *err)
 {
-	if (camera_write_image(cam, out) < 0) {
+	int rc = png ? png_write(out, cam->pixmap, cam->pixel_dim[0],
+	    cam->pixel_dim[1]) : camera_write_image(cam, out);
+
+	if (rc < 0) {
 		snprintf(err, ERR_LEN, "cannot write the image to %.300s: %s",
 		    name, strerror(errno));
 		return -1;
@@ -94,7 +100,7 @@ write_direct(camera_t *cam, const char *path, char *err)
 		    strerror(errno));
 		return -1;
 	}
-	rc = write_stream(cam, out, quoted(path, name), err);
+	rc = write_stream(cam, out, png_name(path), quoted(path, name), err);
 	if (fclose(out) != 0 && rc == 0) {
 		snprintf(err, ERR_LEN, "cannot write the image to '%s': %s",
 		    path, strerror(errno));
@@ -106,7 +112,8 @@ write_direct(camera_t *cam, const char *path, char *err)
 /*
  * Write the picture to path atomically: into a temporary file in the same
  * folder, renamed over path only once complete, so that an existing image
- * is never left half-written.  A NULL path is standard output.
+ * is never left half-written.  A NULL path is standard output.  A name
+ * ending in .png gets a PNG, any other a PPM.
  */
 int
 image_write(camera_t *cam, const char *path, char *err)
@@ -119,7 +126,7 @@ image_write(camera_t *cam, const char *path, char *err)
 	FILE *out;
 
 	if (path == NULL)
-		return write_stream(cam, stdout, "standard output", err);
+		return write_stream(cam, stdout, 0, "standard output", err);
 	if (strlen(path) > PATH_LEN) {
 		snprintf(err, ERR_LEN, "the output name is longer than %d "
 		    "characters", PATH_LEN);
@@ -150,7 +157,8 @@ image_write(camera_t *cam, const char *path, char *err)
 		close(fd);
 		goto fail;
 	}
-	if (write_stream(cam, out, quoted(path, name), err) < 0) {
+	if (write_stream(cam, out, png_name(path), quoted(path, name),
+	    err) < 0) {
 		fclose(out);
 		goto fail;
 	}

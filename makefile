@@ -27,7 +27,7 @@ P =
 LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          spotlight.c projector.c sphere.c plane.c tplane.c frame.c \
          fplane.c texplane.c triangle.c revsurf.c texture.c ppmread.c \
-         raytrace.c random.c image.c
+         raytrace.c random.c image.c png.c
 LIBOBJ = $(LIBSRC:%.c=$(P)%.o)
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h
 
@@ -44,8 +44,8 @@ all: $(P)ray $(P)ppmdiff
 $(P)ray: $(P)main.o $(LIBOBJ)
 	$(CC) $(LDFLAGS) -o $@ $(P)main.o $(LIBOBJ) $(LDLIBS)
 
-$(P)ppmdiff: $(P)ppmdiff.o $(P)ppmread.o
-	$(CC) $(LDFLAGS) -o $@ $(P)ppmdiff.o $(P)ppmread.o $(LDLIBS)
+$(P)ppmdiff: $(P)ppmdiff.o $(P)ppmread.o $(P)png.o
+	$(CC) $(LDFLAGS) -o $@ $(P)ppmdiff.o $(P)ppmread.o $(P)png.o $(LDLIBS)
 
 $(P)tests/unit: $(P)tests/unit.o $(LIBOBJ)
 	$(CC) $(LDFLAGS) -o $@ $(P)tests/unit.o $(LIBOBJ) $(LDLIBS)

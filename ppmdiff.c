@@ -1,13 +1,14 @@
 /*
  * ppmdiff.c - are two PPM pictures the same, and where do they differ?
  *
- *   ppmdiff [-q] [-o diff.ppm] a.ppm b.ppm
+ *   ppmdiff [-q] [-o diff.ppm|diff.png] a.ppm b.ppm
  *
  * Reads P6 and P3 with any valid header and compares pixels, not header
  * bytes.  Exits 0 when the pixels are equal, 1 when they differ (or the
  * sizes do), 2 when a file cannot be read.  y is counted as the course
  * counts it, 0 at the bottom; the file row is given too.  -o writes a
- * picture of the differences: the first image dimmed, differing pixels red.
+ * picture of the differences: the first image dimmed, differing pixels red,
+ * as a PNG when its name ends in .png, else as a PPM.
  */
 #include <errno.h>
 #include <stdio.h>
@@ -71,36 +72,72 @@ pixel_diff(const struct image *a, const struct image *b, size_t i)
 	return max;
 }
 
-/* Write the picture of the differences to name; -1 on an error. */
-static int
-write_diff(const char *name, const struct image *a, const struct image *b)
+/*
+ * The picture of the differences into a new array: the first image
+ * dimmed, differing pixels red, the redder the larger the difference.
+ * NULL when out of memory.
+ */
+static irgb_t *
+diff_picture(const struct image *a, const struct image *b)
 {
 	size_t i, n = (size_t)a->w * (size_t)a->h;
-	FILE *out = fopen(name, "wb");
-	int ok;
+	irgb_t *px = malloc(n * sizeof(*px));
+	int d;
 
-	if (out == NULL) {
-		fprintf(stderr, "ppmdiff: cannot open '%s': %s\n", name,
-		    strerror(errno));
-		return -1;
-	}
-	ok = fprintf(out, "P6 %d %d 255\n", a->w, a->h) > 0;
-	for (i = 0; ok && i < n; i++) {
-		int d = pixel_diff(a, b, i);
-		unsigned char px[3];
-
+	if (px == NULL)
+		return NULL;
+	for (i = 0; i < n; i++) {
+		d = pixel_diff(a, b, i);
 		if (d) {
-			px[0] = 255;
-			px[1] = px[2] = (unsigned char)(d > 127 ? 0 : 127 - d);
+			px[i].r = 255;
+			px[i].g = px[i].b = (unsigned char)(d > 127 ? 0 :
+			    127 - d);
 		} else {
-			px[0] = px[1] = px[2] = (unsigned char)((level(a,
+			px[i].r = px[i].g = px[i].b = (unsigned char)((level(a,
 			    a->px[i].r) + level(a, a->px[i].g) +
 			    level(a, a->px[i].b)) / 12);
 		}
-		ok = fwrite(px, 1, 3, out) == 3;
 	}
-	if (fclose(out) != 0 || !ok) {
-		fprintf(stderr, "ppmdiff: cannot write '%s'\n", name);
+	return px;
+}
+
+/*
+ * Write the picture of the differences to name, a PNG if the name ends in
+ * .png, else a binary PPM; -1 on an error.
+ */
+static int
+write_diff(const char *name, const struct image *a, const struct image *b)
+{
+	size_t n = (size_t)a->w * (size_t)a->h;
+	irgb_t *px = diff_picture(a, b);
+	FILE *out;
+	int ok, saved;
+
+	if (px == NULL) {
+		fprintf(stderr, "ppmdiff: out of memory for '%s'\n", name);
+		return -1;
+	}
+	out = fopen(name, "wb");
+	if (out == NULL) {
+		fprintf(stderr, "ppmdiff: cannot open '%s': %s\n", name,
+		    strerror(errno));
+		free(px);
+		return -1;
+	}
+	if (png_name(name))
+		ok = png_write(out, px, a->w, a->h) == 0;
+	else
+		ok = fprintf(out, "P6 %d %d 255\n", a->w, a->h) > 0 &&
+		    fwrite(px, sizeof(*px), n, out) == n;
+	saved = errno;
+	if (fclose(out) != 0 && ok) {
+		ok = 0;
+		saved = errno;
+	}
+	free(px);
+	if (!ok) {
+		fprintf(stderr, "ppmdiff: cannot write '%s': %s\n", name,
+		    strerror(saved));
 		return -1;
 	}
 	return 0;
@@ -166,8 +203,8 @@ main(int argc, char **argv)
 			nfiles = 3;
 	}
 	if (nfiles != 2) {
-		fprintf(stderr, "usage: ppmdiff [-q] [-o diff.ppm] a.ppm "
-		    "b.ppm\n");
+		fprintf(stderr, "usage: ppmdiff [-q] [-o diff.ppm|diff.png] "
+		    "a.ppm b.ppm\n");
 		return 2;
 	}
 	if (load(&a, names[0]) < 0)

@@ -100,6 +100,14 @@ void texture_free(void *item);
 int ppm_read(FILE *in, int *w, int *h, int *maxval, irgb_t **pixels,
     char *err, size_t errsize);
 
+/* png.c */
+unsigned long png_crc32(unsigned long crc, const unsigned char *buf,
+    size_t len);
+unsigned long png_adler32(unsigned long adler, const unsigned char *buf,
+    size_t len);
+int png_name(const char *path);
+int png_write(FILE *out, const irgb_t *pixels, int w, int h);
+
 /* light.c */
 extern const entity_t light_entity;
 light_t *light_add(model_t *m, const char *name, attrs_t *a, void *priv,

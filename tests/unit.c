@@ -1,7 +1,8 @@
 /*
  * tests/unit.c - unit tests of the vector functions, the camera, the hits
  * functions and quantisation, against the test vectors of SPEC.md (printed
- * to the digits the course prints) and hand-computed values.
+ * to the digits the course prints) and hand-computed values; CRC-32 and
+ * Adler-32 of png.c against their published check values.
  *
  * Prints one line per failure and "unit: N passed, M failed".
  */
@@ -651,6 +652,58 @@ test_projector(void)
 	model_free(m);
 }
 
+/* Check an unsigned 32-bit value. */
+static void
+check_hex(const char *what, unsigned long got, unsigned long want)
+{
+	char g[32], w[32];
+
+	snprintf(g, sizeof(g), "0x%08lx", got);
+	snprintf(w, sizeof(w), "0x%08lx", want);
+	check(got == want, what, g, w);
+}
+
+static void
+test_png(void)
+{
+	static unsigned char ff[100000];
+	const unsigned char *digits = (const unsigned char *)"123456789";
+	const unsigned char *wiki = (const unsigned char *)"Wikipedia";
+	char name[64];
+	static const char *const names[] = {"a.png", "A.PNG", "x/b.Png"};
+	static const char *const others[] = {"a.ppm", "png", "a.png.ppm",
+	    "apng", ""};
+	size_t i;
+
+	/* The check values of CRC-32 (ISO-HDLC) and Adler-32. */
+	check_hex("crc32 of \"123456789\"", png_crc32(0, digits, 9),
+	    0xcbf43926UL);
+	check_hex("crc32 in two calls", png_crc32(png_crc32(0, digits, 4),
+	    digits + 4, 5), 0xcbf43926UL);
+	check_hex("crc32 of nothing", png_crc32(0, digits, 0), 0);
+	check_hex("crc32 of the IEND chunk type", png_crc32(0,
+	    (const unsigned char *)"IEND", 4), 0xae426082UL);
+	check_hex("adler32 of \"Wikipedia\"", png_adler32(1, wiki, 9),
+	    0x11e60398UL);
+	check_hex("adler32 in two calls", png_adler32(png_adler32(1, wiki, 3),
+	    wiki + 3, 6), 0x11e60398UL);
+	check_hex("adler32 of nothing", png_adler32(1, wiki, 0), 1);
+	/* 100000 bytes of 0xff: the sums wrap many times (values of zlib). */
+	memset(ff, 0xff, sizeof(ff));
+	check_hex("adler32 of 100000 bytes 0xff", png_adler32(1, ff,
+	    sizeof(ff)), 0x149a302cUL);
+	check_hex("crc32 of 100000 bytes 0xff", png_crc32(0, ff, sizeof(ff)),
+	    0x68c6cec4UL);
+	for (i = 0; i < sizeof(names) / sizeof(names[0]); i++) {
+		snprintf(name, sizeof(name), "png_name(\"%s\")", names[i]);
+		check(png_name(names[i]) == 1, name, "0", "1");
+	}
+	for (i = 0; i < sizeof(others) / sizeof(others[0]); i++) {
+		snprintf(name, sizeof(name), "png_name(\"%s\")", others[i]);
+		check(png_name(others[i]) == 0, name, "1", "0");
+	}
+}
+
 int
 main(void)
 {
@@ -669,6 +722,7 @@ main(void)
 	test_trace();
 	test_texture();
 	test_projector();
+	test_png();
 	printf("unit: %d passed, %d failed\n", passed, failed);
 	return failed != 0;
 }
