@@ -6,7 +6,8 @@
  *       [scene.txt [image.ppm]]
  *
  * Without file names it reads the scene from standard input and writes the
- * image to standard output, as the 2009 labs did.
+ * image to standard output, as the 2009 labs did.  An image name ending in
+ * .png gives a PNG (png.c), any other a PPM.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,6 +21,7 @@ static const char usage[] =
     "[scene.txt [image.ppm]]\n"
     "  Renders scene.txt (or standard input) into image.ppm (or standard\n"
     "  output) and prints the scene's model on standard error.\n"
+    "  An image name ending in .png gives a PNG, any other a binary PPM.\n"
     "  -s      silent: do not print the model\n"
     "  -q RULE quantisation: floor255 (default), round255 or trunc256\n"
     "  -a N    anti-aliasing: N jittered samples per pixel (1 to 1024)\n"

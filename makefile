@@ -4,7 +4,8 @@
 #   make test       every test: the suite, then again under ASan + UBSan,
 #                   then a subset under valgrind (also: make check)
 #   make test-plain the suite once, natively (the quick one)
-#   make refcheck   compare with the reference images in REFS=DIR
+#   make refcheck   compare with the reference images in REFS=DIR (and
+#                   write the report refcheck/index.html)
 #   make tar        sphere.tar.gz, to hand in with sendlab.102.<section> 4
 #   make bench      print speed figures
 #   make fuzz       build the libFuzzer harness (see README)
@@ -84,7 +85,7 @@ test-san:
 # A subset under valgrind (it is some 50 times slower): any error fails it.
 test-valgrind: all tests/unit tests/fuzz/replay
 	RAY_WRAP="$(VALGRIND)" CORPUS_EVERY=25 RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors corpus cli fuzz
+	    python3 tests/run.py unit golden errors corpus cli png fuzz
 
 # The instructor's scenes against their reference images (tests/refcheck.py).
 REFS = ../shared/course-refs/mp3
@@ -104,7 +105,7 @@ sphere.tar.gz: $(TARFILES)
 clean:
 	rm -rf ray ppmdiff tests/unit *.o *.d tests/*.o tests/*.d sphere.tar.gz .test-results \
 	    tests/fuzz/replay tests/fuzz/*.o tests/fuzz/*.d \
-	    build-san build-fuzz
+	    build-san build-fuzz refcheck
 
 -include $(wildcard $(P)*.d $(P)tests/*.d $(P)tests/fuzz/*.d)
 -include tests/fuzz/fuzz.mk

@@ -8,6 +8,8 @@ Sections (all by default; name some to run only those):
   corpus   the generated malformed scenes of tests/gen_bad.py, checked likewise
   cli      the command line: usage, stdin/stdout, missing files, write errors
   ppmdiff  ppmdiff's reading, report and exit codes
+  png      PNG output of ray and ppmdiff -o, decoded by the test's own decoder
+  refcheck tests/refcheck.py and its report on a small REFS folder made of scenes/
   fuzz     the fuzz harness replays scenes/, the malformed cases and tests/fuzz/findings
   logs     the model dump against the instructor's logs (../shared/course-refs)
   tarball  make tar, unpack in an empty folder, build, render, compare
@@ -18,13 +20,16 @@ test the programs of another build folder (build-san), CORPUS_EVERY=N to
 run only every N-th case of the generated corpus.
 Ends with the line "N passed, M failed"; exits 1 when anything failed.
 """
+import html.parser
 import os
 import re
 import shlex
 import shutil
+import struct
 import subprocess
 import sys
 import tempfile
+import zlib
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # RAY_BUILD names the folder of another build of the programs (build-san).
@@ -357,6 +362,495 @@ def test_ppmdiff():
         result(p.returncode == 2 and p.stderr.startswith(b'usage: ppmdiff'), 'ppmdiff usage')
 
 
+def png_chunks(data):
+    """The chunks of a PNG file as (type, body), checking the signature and every CRC (zlib.crc32)."""
+    if data[:8] != b'\x89PNG\r\n\x1a\n':
+        raise ValueError('no PNG signature')
+    chunks, pos = [], 8
+    while pos < len(data):
+        if pos + 12 > len(data):
+            raise ValueError('a chunk cut short at byte %d' % pos)
+        n, kind = struct.unpack('>I4s', data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if len(body) != n or pos + 12 + n > len(data):
+            raise ValueError('chunk %r cut short' % kind)
+        crc, = struct.unpack('>I', data[pos + 8 + n:pos + 12 + n])
+        if zlib.crc32(kind + body) != crc:
+            raise ValueError('chunk %r at byte %d: bad CRC %08x' % (kind, pos, crc))
+        chunks.append((kind, body))
+        pos += 12 + n
+    return chunks
+
+
+def png_decode(data):
+    """Decode an 8-bit RGB PNG independently of png.c, with Python's zlib.
+
+    Checks the signature, every chunk's CRC, the IHDR fields, that the IDATs
+    follow each other, that IEND ends the file, the zlib stream and the
+    filter types, and undoes the five filters.  Returns (w, h, RGB bytes top
+    row first, the set of filter types used, the zlib stream); raises
+    ValueError on anything wrong."""
+    chunks = png_chunks(data)
+    kinds = [k for k, _ in chunks]
+    if not chunks or kinds[0] != b'IHDR' or len(chunks[0][1]) != 13:
+        raise ValueError('IHDR is not the first chunk')
+    w, h, depth, colour, method, filt, interlace = struct.unpack('>IIBBBBB', chunks[0][1])
+    if w < 1 or h < 1 or (depth, colour, method, filt, interlace) != (8, 2, 0, 0, 0):
+        raise ValueError('IHDR %r is not an 8-bit RGB picture' % ((w, h, depth, colour, method, filt, interlace),))
+    if kinds[-1] != b'IEND' or chunks[-1][1] != b'' or kinds.count(b'IEND') != 1:
+        raise ValueError('IEND does not end the file: %r' % kinds)
+    idat = [i for i, k in enumerate(kinds) if k == b'IDAT']
+    if not idat or idat != list(range(idat[0], idat[0] + len(idat))):
+        raise ValueError('the IDAT chunks are missing or not consecutive: %r' % kinds)
+    stream = b''.join(chunks[i][1] for i in idat)
+    z = zlib.decompressobj()
+    try:
+        raw = z.decompress(stream)
+    except zlib.error as e:
+        raise ValueError('zlib: %s' % e)
+    if not z.eof or z.unused_data:
+        raise ValueError('the zlib stream is incomplete or has trailing bytes')
+    n = 3 * w
+    if len(raw) != h * (n + 1):
+        raise ValueError('%d bytes of image data, want %d' % (len(raw), h * (n + 1)))
+    out, prev, types = bytearray(), bytearray(n), set()
+    for y in range(h):
+        f = raw[y * (n + 1)]
+        row = bytearray(raw[y * (n + 1) + 1:(y + 1) * (n + 1)])
+        types.add(f)
+        if f == 1:
+            for i in range(3, n):
+                row[i] = (row[i] + row[i - 3]) & 255
+        elif f == 2:
+            row = bytearray((r + p) & 255 for r, p in zip(row, prev))
+        elif f == 3:
+            for i in range(n):
+                row[i] = (row[i] + ((row[i - 3] if i >= 3 else 0) + prev[i]) // 2) & 255
+        elif f == 4:
+            for i in range(n):
+                a, b = (row[i - 3] if i >= 3 else 0), prev[i]
+                c = prev[i - 3] if i >= 3 else 0
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                row[i] = (row[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
+        elif f != 0:
+            raise ValueError('row %d: filter type %d' % (y, f))
+        out += row
+        prev = row
+    return w, h, bytes(out), types, stream
+
+
+def ppm_pixels(path):
+    """(w, h, RGB bytes) of a PPM file (refcheck.py's reader)."""
+    sys.path.insert(0, os.path.join(ROOT, 'tests'))
+    import refcheck
+    return refcheck.read_ppm(path)
+
+
+def make_png(w, h, raw_rows, bad_crc=False, drop_iend=False):
+    """A PNG made here with Python's zlib from rows already filtered (bytes with their filter type byte)."""
+    def chunk(kind, body):
+        crc = zlib.crc32(kind + body) ^ (1 if bad_crc and kind == b'IDAT' else 0)
+        return struct.pack('>I', len(body)) + kind + body + struct.pack('>I', crc)
+    png = (b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', w, h, 8, 2, 0, 0, 0)) +
+           chunk(b'IDAT', zlib.compress(b''.join(raw_rows))))
+    return png if drop_iend else png + chunk(b'IEND', b'')
+
+
+def png_fails(data):
+    """The decoder's complaint about data, or None when it decodes."""
+    try:
+        png_decode(data)
+    except ValueError as e:
+        return str(e)
+    return None
+
+
+def test_png_decoder():
+    """The test's own decoder: all five filters against rows filtered by hand, and bad files refused."""
+    # A 2 x 5 picture, one filter type per row, filtered by hand (RFC 2083, 6).
+    pixels = bytes([10, 20, 30, 40, 50, 60,  11, 22, 33, 44, 55, 66,  12, 20, 40, 50, 50, 70,
+                    100, 0, 7, 200, 3, 9,  90, 5, 250, 180, 10, 20])
+    rows = [bytes([0, 10, 20, 30, 40, 50, 60]),         # None
+            bytes([1, 11, 22, 33, 33, 33, 33]),         # Sub: minus the pixel to the left
+            bytes([2, 1, 254, 7, 6, 251, 4]),           # Up: minus the pixel above
+            bytes([3, 94, 246, 243, 125, 234, 227]),    # Average of left and above, rounded down
+            bytes([4, 246, 5, 243, 236, 5, 26])]        # Paeth
+    good = make_png(2, 5, rows)
+    try:
+        w, h, px, types, _ = png_decode(good)
+        ok = (w, h, px, types) == (2, 5, pixels, {0, 1, 2, 3, 4})
+        detail = 'got %r' % ((w, h, list(px), types),)
+    except ValueError as e:
+        ok, detail = False, str(e)
+    result(ok, 'png decoder: the five filter types undone as filtered by hand', detail)
+    for what, data in (('a bad CRC', make_png(2, 5, rows, bad_crc=True)),
+                       ('no IEND', make_png(2, 5, rows, drop_iend=True)),
+                       ('a cut file', good[:-20]),
+                       ('a filter type 5', make_png(2, 5, rows[:4] + [b'\x05' + rows[4][1:]])),
+                       ('no signature', b'\x89PNG\r\n\x1a\x00' + good[8:])):
+        why = png_fails(data)
+        result(why is not None, 'png decoder refuses %s' % what, 'it decoded')
+
+
+def pngcheck(path):
+    """pngcheck's verdict on path: (ok, its output), or None when pngcheck is absent."""
+    if not shutil.which('pngcheck'):
+        return None
+    p = subprocess.run(['pngcheck', path], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    out = p.stdout.decode('utf-8', 'replace')
+    return p.returncode == 0 and out.startswith('OK: '), out
+
+
+def check_png_file(what, png_path, want_w, want_h, want_px):
+    """Decode png_path and compare it with the picture; pngcheck it when there is pngcheck."""
+    with open(png_path, 'rb') as f:
+        data = f.read()
+    try:
+        w, h, px, types, stream = png_decode(data)
+    except ValueError as e:
+        result(False, '%s decodes' % what, str(e))
+        return None
+    same = (w, h) == (want_w, want_h) and px == want_px
+    detail = ''
+    if not same:
+        if (w, h) != (want_w, want_h):
+            detail = 'size %d x %d, want %d x %d' % (w, h, want_w, want_h)
+        else:
+            i = next(i for i in range(len(px)) if px[i] != want_px[i]) // 3
+            detail = 'first differing pixel: file row %d, x %d' % (i // w, i % w)
+    result(same, '%s decodes to the same pixels' % what, detail)
+    checked = pngcheck(png_path)
+    if checked is not None:
+        result(checked[0], '%s passes pngcheck' % what, checked[1])
+    return data, types, stream
+
+
+def test_png_scenes(tmp):
+    """Every scene rendered as PNG and as PPM: the same pixels, at most half the size, real compression."""
+    names = sorted(n[:-4] for n in os.listdir(os.path.join(ROOT, 'scenes')) if n.endswith('.txt'))
+    if WRAP:
+        names = [n for n in names if n in ('texplane1', 'aa1')]   # valgrind: two small ones
+    if shutil.which('pngcheck') is None:
+        skip('pngcheck is not installed: the PNGs are checked by the test\'s own decoder only')
+    all_types, btypes = set(), set()
+    for name in names:
+        scene = os.path.join('scenes', name + '.txt')
+        ppm, png = os.path.join(tmp, name + '.ppm'), os.path.join(tmp, name + '.png')
+        if WRAP:
+            # valgrind: the golden image stands for the PPM render (the golden section compares them).
+            shutil.copy(os.path.join(ROOT, 'tests', 'golden', name + '.ppm'), ppm)
+            rc1, err1 = 0, ''
+        else:
+            rc1, _, err1 = ray(['-s'] + scene_args(scene) + [scene, ppm])
+        rc2, _, err2 = ray(['-s'] + scene_args(scene) + [scene, png])
+        if rc1 != 0 or rc2 != 0:
+            result(False, 'png: render %s as PPM and PNG' % scene, err1 + err2)
+            continue
+        w, h, px = ppm_pixels(ppm)
+        got = check_png_file('png of %s' % scene, png, w, h, px)
+        if got is None:
+            continue
+        data, types, stream = got
+        all_types |= types
+        ppm_size = os.path.getsize(ppm)
+        result(len(data) <= ppm_size / 2, 'png of %s is at most half its PPM' % scene,
+               '%d bytes, the PPM %d' % (len(data), ppm_size))
+        # The first deflate block's type (bits 1-2 after the 2-byte zlib header): 1 fixed, 2 dynamic.
+        btype = (stream[2] >> 1) & 3 if len(stream) > 2 else 0
+        btypes.add(btype)
+        result(btype in (1, 2), 'png of %s is compressed with Huffman codes, not stored' % scene,
+               'block type %d' % btype)
+        os.unlink(ppm)
+        os.unlink(png)
+    if not WRAP:
+        result(all_types == {0, 1, 2, 3, 4}, 'png rows are filtered by all five filter types across the scenes',
+               'used %s' % sorted(all_types))
+        result(2 in btypes, 'png: some pictures are coded with dynamic Huffman codes',
+               'first block types %s' % sorted(btypes))
+
+
+def test_png_ppmdiff(tmp):
+    """ppmdiff -o x.png: the same picture as -o x.ppm, for real renders and random pictures of odd sizes."""
+    import random
+    rng = random.Random(9)
+    cases = [('lab4 against lab4-round', os.path.join(ROOT, 'tests', 'golden', 'lab4.ppm'),
+              os.path.join(ROOT, 'tests', 'golden', 'lab4-round.ppm'))]
+    for w, h in ((1, 1), (3, 2), (700, 1), (1, 300), (300, 300)):
+        a = bytes(rng.randrange(256) for _ in range(3 * w * h))
+        b = bytes(v if rng.random() < 0.9 else rng.randrange(256) for v in a)
+        pa, pb = os.path.join(tmp, 'r%dx%d-a.ppm' % (w, h)), os.path.join(tmp, 'r%dx%d-b.ppm' % (w, h))
+        for path, px in ((pa, a), (pb, b)):
+            with open(path, 'wb') as f:
+                f.write(b'P6 %d %d 255\n' % (w, h) + px)
+        cases.append(('random %d x %d pictures' % (w, h), pa, pb))
+    for what, a, b in cases:
+        dppm, dpng = os.path.join(tmp, 'd.ppm'), os.path.join(tmp, 'd.png')
+        p1 = subprocess.run([PPMDIFF, '-q', '-o', dppm, a, b])
+        p2 = subprocess.run([PPMDIFF, '-q', '-o', dpng, a, b])
+        if p1.returncode not in (0, 1) or p2.returncode != p1.returncode or not os.path.exists(dpng):
+            result(False, 'ppmdiff -o d.png, %s' % what, 'status %d and %d' % (p1.returncode, p2.returncode))
+            continue
+        w, h, px = ppm_pixels(dppm)
+        got = check_png_file('ppmdiff -o d.png, %s,' % what, dpng, w, h, px)
+        if got and what.startswith('random 300'):
+            n = sum(1 for k, _ in png_chunks(got[0]) if k == b'IDAT')
+            result(n > 1, 'ppmdiff -o d.png: a large picture spans several IDAT chunks', '%d IDAT' % n)
+        os.unlink(dppm)
+        os.unlink(dpng)
+
+
+def test_png_errors(tmp):
+    """Writing a PNG fails as writing a PPM does: a message, exit 1, nothing lost, nothing left."""
+    lab4 = os.path.join('scenes', 'lab4.txt')
+    old = b'an existing picture'
+    out = os.path.join(tmp, 'nodir', 'x.png')
+    rc, so, err = ray(['-s', lab4, out])
+    result(rc == 1 and err == "ray: cannot write '%s': No such file or directory\n" % out and
+           not os.path.exists(os.path.dirname(out)), 'png into a missing folder', err)
+    full = os.path.join(tmp, 'full.png')
+    if os.path.exists('/dev/full'):
+        os.symlink('/dev/full', full)
+        rc, _, err = ray(['-s', lab4, full])
+        result(rc == 1 and err == "ray: cannot write the image to '%s': No space left on device\n" % full,
+               'png onto /dev/full (a link named full.png)', err)
+        p = subprocess.run([PPMDIFF, '-q', '-o', full, 'tests/golden/lab4.ppm', 'tests/golden/lab4-round.ppm'],
+                           cwd=ROOT, stderr=subprocess.PIPE)
+        result(p.returncode == 2 and p.stderr.decode() == "ppmdiff: cannot write '%s': No space left on device\n"
+               % full, 'ppmdiff -o onto /dev/full (a link named full.png) exits 2', p.stderr.decode())
+        os.unlink(full)
+    if WRAP:
+        return      # valgrind: the rest runs the same code of png.c again
+    p = subprocess.run([PPMDIFF, '-o', out, 'tests/golden/lab4.ppm', 'tests/golden/lab4.ppm'], cwd=ROOT,
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    result(p.returncode == 2 and p.stderr.decode().startswith("ppmdiff: cannot open '%s'" % out),
+           'ppmdiff -o x.png into a missing folder exits 2', p.stderr.decode())
+    keep = os.path.join(tmp, 'keep.png')
+    with open(keep, 'wb') as f:
+        f.write(old)
+    rc, _, err = ray(['-s', os.path.join('tests', 'bad', 'empty.txt'), keep])
+    with open(keep, 'rb') as f:
+        same = f.read() == old
+    result(rc == 1 and same and sorted(os.listdir(tmp)) == ['keep.png'],
+           'a bad scene leaves an existing .png untouched', '%s %s %s' % (err, same, os.listdir(tmp)))
+    rc, _, err = ray(['-s', lab4, keep])
+    with open(keep, 'rb') as f:
+        head = f.read(8)
+    result(rc == 0 and head == b'\x89PNG\r\n\x1a\n' and sorted(os.listdir(tmp)) == ['keep.png'],
+           'a good render replaces the .png, leaving no temporary file', err)
+    os.unlink(keep)
+    for name in ('x.png.ppm', 'x.pngs', 'x'):
+        path = os.path.join(tmp, name)
+        rc, _, err = ray(['-s', lab4, path])
+        with open(path, 'rb') as f:
+            head = f.read(3)
+        result(rc == 0 and head == b'P6 ', 'a name not ending in .png (%s) gets a PPM' % name, err)
+        os.unlink(path)
+    path = os.path.join(tmp, 'X.PNG')
+    rc, _, err = ray(['-s', lab4, path])
+    with open(path, 'rb') as f:
+        head = f.read(8)
+    result(rc == 0 and head == b'\x89PNG\r\n\x1a\n', 'a name ending in .PNG gets a PNG', err)
+    os.unlink(path)
+    test_png_full_disk(tmp)
+
+
+def test_png_full_disk(tmp):
+    """A full filesystem and a read-only one, for a PNG (root only: tmpfs mounts)."""
+    lab4 = os.path.join('scenes', 'lab4.txt')
+    full = os.path.join(tmp, 'fullfs')
+    if not mount_tmpfs(full, 'size=64k'):
+        skip('png on a full filesystem: cannot mount a tmpfs here (needs root)')
+        os.rmdir(full)
+    else:
+        try:
+            out = os.path.join(full, 'x.png')
+            with open(out, 'wb') as f:
+                f.write(b'an existing picture')
+            try:
+                with open(os.path.join(full, 'filler'), 'wb') as f:
+                    while True:
+                        f.write(b'\0' * 4096)
+                        f.flush()
+            except OSError:
+                pass
+            rc, _, err = ray(['-s', lab4, out])
+            with open(out, 'rb') as f:
+                same = f.read() == b'an existing picture'
+            result(rc == 1 and err == "ray: cannot write the image to '%s': No space left on device\n" % out
+                   and same and sorted(os.listdir(full)) == ['filler', 'x.png'],
+                   'png on a full filesystem keeps the existing file', '%s %s %s' % (err, same, os.listdir(full)))
+            os.unlink(out)
+            rc, _, err = ray(['-s', lab4, out])
+            result(rc == 1 and 'No space left on device' in err and os.listdir(full) == ['filler'],
+                   'png on a full filesystem leaves nothing', '%s %s' % (err, os.listdir(full)))
+        finally:
+            subprocess.run(['umount', full])
+            os.rmdir(full)
+    ro = os.path.join(tmp, 'rofs')
+    if not mount_tmpfs(ro, 'ro,size=64k'):
+        skip('png into a read-only folder: cannot mount a tmpfs here (needs root)')
+        os.rmdir(ro)
+        return
+    try:
+        out = os.path.join(ro, 'x.png')
+        rc, _, err = ray(['-s', lab4, out])
+        result(rc == 1 and err == "ray: cannot write '%s': Read-only file system\n" % out,
+               'png into a read-only folder', err)
+    finally:
+        subprocess.run(['umount', ro])
+        os.rmdir(ro)
+
+
+def test_png():
+    """PNG output (png.c): decoded here and compared with the PPM, its size, its errors."""
+    if not WRAP:    # valgrind: ray's PNGs only (ppmdiff and the decoder do not run under it)
+        test_png_decoder()
+        with tempfile.TemporaryDirectory() as tmp:
+            test_png_ppmdiff(tmp)
+    with tempfile.TemporaryDirectory() as tmp:
+        test_png_scenes(tmp)
+    with tempfile.TemporaryDirectory() as tmp:
+        test_png_errors(tmp)
+
+
+class PageImages(html.parser.HTMLParser):
+    """A refcheck report: its rows (their cells' text, [img NAME] for a picture, and the
+    verdict, in bold) and every picture it names (img src and a href)."""
+    def __init__(self):
+        super().__init__()
+        self.rows, self.names, self.imgs, self.tags = [], [], [], set()
+        self.in_row = self.bold = False
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        self.tags.add(tag)
+        if tag == 'tr':
+            self.rows.append({'cells': [], 'verdict': ''})
+            self.in_row = True
+        elif tag == 'td' and self.in_row:
+            self.rows[-1]['cells'].append('')
+        elif tag == 'b' and self.in_row:
+            self.bold = True
+        elif tag == 'img':
+            self.imgs.append(a)
+            self.names.append(a.get('src'))
+            if self.in_row and self.rows[-1]['cells']:
+                self.rows[-1]['cells'][-1] += '[img %s]' % a.get('src')
+        elif tag == 'a':
+            self.names.append(a.get('href'))
+
+    def handle_endtag(self, tag):
+        if tag == 'tr':
+            self.in_row = False
+        elif tag == 'b':
+            self.bold = False
+
+    def handle_data(self, data):
+        if self.in_row and self.rows[-1]['cells']:
+            self.rows[-1]['cells'][-1] += data
+            if self.bold:
+                self.rows[-1]['verdict'] += data
+
+
+def test_refcheck():
+    """tests/refcheck.py on a small REFS folder made of our scenes: its report, refcheck/index.html."""
+    golden = os.path.join(ROOT, 'tests', 'golden')
+    scenes = os.path.join(ROOT, 'scenes')
+    with tempfile.TemporaryDirectory() as tmp:
+        refs, out = os.path.join(tmp, 'refs'), os.path.join(tmp, 'report')
+        os.makedirs(os.path.join(refs, 'sub'))
+        os.makedirs(os.path.join(refs, 'files', 'spec'))
+        shutil.copytree(os.path.join(scenes, 'textures'), os.path.join(refs, 'sub', 'textures'))
+        copies = {'lab4': '', 'texplane1': 'sub', 'walls': ''}
+        for name, sub in copies.items():
+            shutil.copy(os.path.join(scenes, name + '.txt'), os.path.join(refs, sub))
+            shutil.copy(os.path.join(golden, name + '.ppm'), os.path.join(refs, sub))
+        # walls.ppm with one pixel changed (file row 2, x 5): a difference not listed, FAILED.
+        w, h, px = ppm_pixels(os.path.join(golden, 'walls.ppm'))
+        px = bytearray(px)
+        i = 3 * (2 * w + 5)
+        px[i:i + 3] = bytes([px[i] ^ 0x80, px[i + 1], px[i + 2]])
+        with open(os.path.join(refs, 'walls.ppm'), 'wb') as f:
+            f.write(b'P6 %d %d 255\n' % (w, h) + bytes(px))
+        # files/spec/spec1 (a name of tests/known-differences.txt): lab4 with 3 pixels of column 0 changed.
+        lw, lh, lpx = ppm_pixels(os.path.join(golden, 'lab4.ppm'))
+        lpx = bytearray(lpx)
+        for row in (0, 7, 100):
+            lpx[3 * row * lw] ^= 0x10
+        shutil.copy(os.path.join(scenes, 'lab4.txt'), os.path.join(refs, 'files', 'spec', 'spec1.txt'))
+        with open(os.path.join(refs, 'files', 'spec', 'spec1.ppm'), 'wb') as f:
+            f.write(b'P3\n# as text\n%d %d\n255\n' % (lw, lh) + b' '.join(b'%d' % v for v in lpx) + b'\n')
+        # A scene that does not render.
+        with open(os.path.join(refs, 'broken.txt'), 'w') as f:
+            f.write('camera c { pixeldim 20 10 }\n')
+        shutil.copy(os.path.join(golden, 'lab4.ppm'), os.path.join(refs, 'broken.ppm'))
+        p = subprocess.run([sys.executable, os.path.join(ROOT, 'tests', 'refcheck.py'), '-o', out, refs],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        text = p.stdout.decode()
+        result(p.returncode == 1 and text.endswith('refcheck: 5 scenes, 2 exact, 1 known differences, 2 failed\n'),
+               'refcheck on a small REFS folder: its verdicts and exit status', text)
+        index = os.path.join(out, 'index.html')
+        if not os.path.exists(index):
+            result(False, 'refcheck writes index.html', os.listdir(out) if os.path.isdir(out) else out)
+            return
+        page = PageImages()
+        with open(index) as f:
+            source = f.read()
+        page.feed(source)
+        rows = {r['cells'][0]: r['cells'] for r in page.rows if r['cells']}
+        verdicts = {r['cells'][0]: r['verdict'] for r in page.rows if r['cells']}
+        want = {'broken.ppm': 'FAILED to render', 'files/spec/spec1.ppm': 'known difference',
+                'lab4.ppm': 'exact', 'sub/texplane1.ppm': 'exact', 'walls.ppm': 'FAILED'}
+        result(verdicts == want and all(len(r) == 5 for r in rows.values()),
+               'refcheck report: one row per scene with its verdict', '%r\nwant %r' % (verdicts, want))
+        result('1 of %d pixels' % (w * h) in ''.join(rows.get('walls.ppm', [])) and
+               '3 of %d pixels' % (lw * lh) in ''.join(rows.get('files/spec/spec1.ppm', [])),
+               'refcheck report: the numbers of the differences', repr(rows.get('walls.ppm')))
+        shown = [sum('[img' in c for c in r[1:4]) for k, r in sorted(rows.items())]
+        result(shown == [1, 3, 3, 3, 3], 'refcheck report: three pictures a row, the reference only when ray fails',
+               '%r' % shown)
+        result('script' not in page.tags and not re.search(r'(src|href)="(https?:|/)', source),
+               'refcheck report opens from disk: no script, no server, relative names only')
+        bad, sizes = [], {}
+        for name in sorted(set(page.names)):
+            path = os.path.join(out, name)
+            try:
+                with open(path, 'rb') as f:
+                    sizes[name] = png_decode(f.read())[:2]
+            except (OSError, ValueError) as e:
+                bad.append('%s: %s' % (name, e))
+        result(len(page.names) == 2 * 13 and not bad, 'refcheck report: every picture it names exists and decodes',
+               '%d names\n%s' % (len(page.names), '\n'.join(bad)))
+        wrong = []
+        for i in page.imgs:
+            pw, ph = sizes.get(i.get('src'), (0, 0))
+            tw, th = i.get('width', ''), i.get('height', '')
+            if not (tw.isdigit() and th.isdigit() and 0 < int(tw) <= pw and 0 < int(th) <= ph and
+                    abs(int(tw) * ph - int(th) * pw) <= pw):
+                wrong.append('%s %sx%s of %dx%d' % (i.get('src'), tw, th, pw, ph))
+        result(not wrong, 'refcheck report: every thumbnail has the width and height of its picture, scaled',
+               '\n'.join(wrong))
+        # The pictures hold what they say: ours and the reference of lab4, the red pixel of walls.
+        img = os.path.join(out, 'img')
+        names = sorted(os.listdir(img))
+
+        def decoded(suffix, scene):
+            n = [x for x in names if x.endswith('-%s-%s.png' % (scene, suffix))]
+            if len(n) != 1:
+                return None
+            with open(os.path.join(img, n[0]), 'rb') as f:
+                return png_decode(f.read())[2]
+        lab4 = ppm_pixels(os.path.join(golden, 'lab4.ppm'))[2]
+        result(decoded('ours', 'lab4') == lab4 and decoded('ref', 'lab4') == lab4,
+               'refcheck report: our lab4 and its reference are the picture')
+        diff = decoded('diff', 'walls') or b''
+        red = [k for k in range(len(diff) // 3) if diff[3 * k] == 255 and diff[3 * k + 1] < 128]
+        result(red == [2 * w + 5], 'refcheck report: the differences picture marks the changed pixel',
+               'red pixels %r' % red[:10])
+        result(decoded('ref', 'files_spec_spec1') == bytes(lpx), 'refcheck report: a P3 reference is shown as it is')
+
+
 def test_logs():
     mp3 = os.path.join(REFS, 'mp3')
     if not os.path.isdir(mp3):
@@ -462,7 +956,8 @@ def test_fuzz():
 
 SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors),
             ('corpus', test_corpus),
-            ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('fuzz', test_fuzz), ('logs', test_logs), ('tarball', test_tarball)]
+            ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('png', test_png), ('refcheck', test_refcheck),
+            ('fuzz', test_fuzz), ('logs', test_logs), ('tarball', test_tarball)]
 
 
 def total(path):
