@@ -43,14 +43,29 @@ dump_head(FILE *out, const char *kind, const char *name)
 /*
  * The (int) cast of the course's tile and texel arithmetic, made safe: C
  * truncates toward zero, and a value out of int range (or NaN) would be
- * undefined behaviour, so those give 0.
+ * undefined behaviour, so those give 0.  It takes a long double so that an
+ * expression passed to it is truncated as computed: in the x87 arithmetic
+ * that is extended precision, not rounded to a double first (RULES.md,
+ * texplane: 2.0 / 0.0125000000000000007 truncates to 159, not 160).
  */
 static inline int
-trunc_int(double v)
+trunc_int(long double v)
 {
+	long n;
+
 	if (!(v > -1e9 && v < 1e9))
 		return 0;
-	return (int)v;
+	/*
+	 * (int)v, without the two control-word loads that the x87 needs
+	 * for a truncating conversion (they stall it): the nearest integer,
+	 * moved one towards zero when it lies beyond v.  Exact.
+	 */
+	n = lrintl(v);
+	if (v >= 0 && (long double)n > v)
+		n--;
+	else if (v < 0 && (long double)n < v)
+		n++;
+	return (int)n;
 }
 
 /* a mod n, in 0 .. n-1 also for a negative a. */

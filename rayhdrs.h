@@ -76,6 +76,7 @@ void frame_dump(FILE *out, const frame_t *f, int matrix);
 /* fplane.c */
 extern const entity_t fplane_entity;
 double fplane_hits(vec_t *base, vec_t *dir, object_t *obj);
+void fplane_bounds(object_t *obj, double reach, box_t *box);
 frame_t *fplane_frame(attrs_t *a, size_t size, scan_t *s);
 
 /* texplane.c */
@@ -95,6 +96,10 @@ texture_t *texture_find(model_t *m, const char *name);
 void texture_texel(texture_t *tex, int mode, const frame_t *f,
     const camera_t *cam, const vec_t *r, drgb_t *texel);
 void texture_free(void *item);
+
+/* fileid.c */
+int file_id_get(const char *path, int fd, file_id_t *id);
+int file_id_same(const file_id_t *a, const file_id_t *b);
 
 /* ppmread.c */
 int ppm_read(FILE *in, int *w, int *h, int *maxval, irgb_t **pixels,
@@ -124,6 +129,24 @@ extern const entity_t spotlight_entity;
 /* projector.c */
 extern const entity_t projector_entity;
 
+/* bvh.c */
+void box_empty(box_t *b);
+void box_add(box_t *b, const vec_t *p);
+void box_grow(box_t *b, double by);
+double bvh_slack(double reach, const box_t *b);
+int bvh_build(model_t *m);
+int bvh_covers(const struct bvh_type *bvh, const vec_t *base);
+void bvh_free(struct bvh_type *bvh);
+size_t bvh_bytes(const struct bvh_type *bvh);
+int bvh_box_test(const box_t *b, const vec_t *base, const vec_t *dir,
+    double far);
+int bvh_check(const model_t *m);
+double bvh_reach(const struct bvh_type *bvh);
+object_t *bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
+    double *dist);
+object_t *bvh_any(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
+    double maxdist, double *dist);
+
 /* raytrace.c */
 object_t *find_closest_object(model_t *m, vec_t *base, vec_t *dir,
     object_t *last_hit, double *dist);
@@ -139,5 +162,8 @@ void make_pixel(model_t *m, int x, int y, const render_opts_t *opts,
     rng_t *g);
 int make_image(model_t *m, const render_opts_t *opts);
 int image_write(camera_t *cam, const char *path, char *err);
+int image_check_terminal(const char *path, char *err);
+int image_check_inputs(const char *path, const char *scene, model_t *m,
+    char *err);
 
 #endif /* RAYHDRS_H */

@@ -26,7 +26,8 @@ file_name(const char *path)
 /*
  * Open the texture file name: relative to the scene's folder (dirs[0]),
  * else by its file name in the folders of -I (dirs[1], ...).  *path gets
- * the first place tried, for the message when none works.
+ * the place it was opened at, or the first place tried, for the message
+ * when none works.
  */
 static FILE *
 open_texture(const char *name, const char *const *dirs, char *path,
@@ -48,8 +49,10 @@ open_texture(const char *name, const char *const *dirs, char *path,
 	for (i = 1; dirs[i]; i++) {
 		snprintf(other, sizeof(other), "%s/%s", dirs[i], file_name(name));
 		in = fopen(other, "rb");
-		if (in)
+		if (in) {
+			snprintf(path, size, "%s", other);
 			return in;
+		}
 	}
 	errno = err;
 	return NULL;
@@ -90,6 +93,9 @@ texture_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 	}
 	snprintf(tex->name, sizeof(tex->name), "%s", name);
 	snprintf(tex->filename, sizeof(tex->filename), "%s", a->filename);
+	snprintf(tex->path, sizeof(tex->path), "%s", path);
+	tex->id.dev = (uintmax_t)st.st_dev;
+	tex->id.ino = (uintmax_t)st.st_ino;
 	rc = ppm_read(in, &tex->size[0], &tex->size[1], &maxval,
 	    &tex->texels, msg, sizeof(msg));
 	fclose(in);
@@ -141,6 +147,7 @@ texture_texel(texture_t *tex, int mode, const frame_t *f, const camera_t *cam,
     const vec_t *r, drgb_t *texel)
 {
 	int xdim = tex->size[0], ydim = tex->size[1], i, j;
+	double pw, ph;		/* stored, so rounded to double (RULES.md) */
 	irgb_t *p;
 
 	if (mode == 0) {
@@ -149,10 +156,10 @@ texture_texel(texture_t *tex, int mode, const frame_t *f, const camera_t *cam,
 		i = i < 0 ? 0 : i >= xdim ? xdim - 1 : i;
 		j = j < 0 ? 0 : j >= ydim ? ydim - 1 : j;
 	} else {
-		i = pos_mod(trunc_int(r->x / (cam->world_dim[0] /
-		    cam->pixel_dim[0])), xdim);
-		j = pos_mod(trunc_int(r->y / (cam->world_dim[1] /
-		    cam->pixel_dim[1])), ydim);
+		pw = cam->world_dim[0] / cam->pixel_dim[0];
+		ph = cam->world_dim[1] / cam->pixel_dim[1];
+		i = pos_mod(trunc_int(r->x / pw), xdim);
+		j = pos_mod(trunc_int(r->y / ph), ydim);
 	}
 	p = tex->texels + (size_t)(ydim - 1 - j) * (size_t)xdim + (size_t)i;
 	texel->x = p->r / 256.0;

@@ -6,13 +6,18 @@ Sections (all by default; name some to run only those):
   golden   every scenes/NAME.txt rendered and compared with tests/golden/NAME.ppm
   errors   every malformed scene in tests/bad: exact message, exit 1, no image
   corpus   the generated malformed scenes of tests/gen_bad.py, checked likewise
-  cli      the command line: usage, stdin/stdout, missing files, write errors
+  cli      the command line: usage, stdin/stdout, missing files, write errors,
+           outputs that are inputs, standard output on a terminal
   ppmdiff  ppmdiff's reading, report and exit codes
   png      PNG output of ray and ppmdiff -o, decoded by the test's own decoder
   refcheck tests/refcheck.py and its report on a small REFS folder made of scenes/
   fuzz     the fuzz harness replays scenes/, the malformed cases and tests/fuzz/findings
   logs     the model dump against the instructor's logs (../shared/course-refs)
   tarball  make tar, unpack in an empty folder, build, render, compare
+  modes    the hierarchy and threads against the linear scan (-l): byte-identical
+  man      the man pages: groff -ww and mandoc -Tlint clean, every option in them
+  install  make install and make uninstall into a temporary DESTDIR
+  grade    the grader on made-up submissions: exact, broken, hostile, unsafe
 
 Set RAY_WRAP to run every ray command under a wrapper, for example
 RAY_WRAP="valgrind -q --error-exitcode=99 --leak-check=full", RAY_BUILD to
@@ -22,6 +27,7 @@ Ends with the line "N passed, M failed"; exits 1 when anything failed.
 """
 import html.parser
 import os
+import platform
 import re
 import shlex
 import shutil
@@ -39,6 +45,10 @@ PPMDIFF = os.path.join(BUILD, 'ppmdiff')
 UNIT = os.path.join(BUILD, 'tests', 'unit')
 REFS = os.path.join(ROOT, '..', 'shared', 'course-refs')
 WRAP = shlex.split(os.environ.get('RAY_WRAP', ''))
+# The arithmetic the programs compute in (the makefile exports it): x87, or
+# double for a double build and under valgrind, which simulates x87 in double.
+ARITH = os.environ.get('RAY_ARITH') or (
+    'x87' if platform.machine() in ('x86_64', 'i386', 'i686') else 'double')
 
 passed = failed = skipped = 0
 
@@ -103,6 +113,12 @@ def test_unit():
     result(p.returncode == (1 if n_fail else 0), 'unit exit status')
 
 
+def arith_dependent():
+    """The golden scenes whose pictures depend on the arithmetic."""
+    with open(os.path.join(ROOT, 'tests', 'arith-dependent.txt')) as f:
+        return {line.split()[0] for line in f if line.strip() and not line.startswith('#')}
+
+
 def test_golden():
     golden = os.path.join(ROOT, 'tests', 'golden')
     with tempfile.TemporaryDirectory() as tmp:
@@ -119,6 +135,10 @@ def test_golden():
             rc, _, err = ray(['-s'] + scene_args(scene) + [scene, out])
             if rc != 0:
                 result(False, 'render %s' % scene, err)
+                continue
+            if ARITH == 'double' and base in arith_dependent():
+                skip('golden %s: its pixels depend on the arithmetic '
+                     '(tests/arith-dependent.txt), and this build computes in double' % scene)
                 continue
             rc, diff = ppmdiff(out, ref)
             result(rc == 0, 'golden %s' % scene, diff)
@@ -164,6 +184,15 @@ def test_errors():
             result(False, 'error case %s has an "# expect:" line' % name)
             continue
         check_bad_scene(case_dir, name, want)
+    # The end of a file is on the line of its last token (gcc's rule), not
+    # on the line after the last newline: a one-line file reports line 1.
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, text in (('eof-no-newline.txt', b'camera'), ('eof-newline.txt', b'camera\n'),
+                           ('eof-blank-lines.txt', b'camera\n\n \n'), ('eof-comment.txt', b'camera\n# the end\n'),
+                           ('eof-cr-lf.txt', b'camera\r\n\r\n')):
+            with open(os.path.join(tmp, name), 'wb') as f:
+                f.write(text)
+            check_bad_scene(tmp, name, "ray: %s:1: expected a name after 'camera', found end of file" % name)
 
 
 def test_cli():
@@ -171,6 +200,12 @@ def test_cli():
     with tempfile.TemporaryDirectory() as tmp:
         rc, so, err = ray(['-h'])
         result(rc == 0 and so.startswith(b'usage: ray') and err == '', 'ray -h prints usage')
+        # -V names the arithmetic the build was compiled for (valgrind
+        # runs an x87 build in double, so there only the line is checked).
+        rc, so, err = ray(['-V'])
+        want = b'arithmetic: ' + (b'' if WRAP else b'x87' if ARITH == 'x87' else b'double')
+        result(rc == 0 and so.startswith(b'ray ') and want in so and err == '',
+               'ray -V names the arithmetic (%s)' % ARITH, so.decode(errors='replace'))
         rc, so, err = ray(['-x'])
         result(rc == 1 and "unknown option '-x'" in err and so == b'', 'unknown option')
         rc, so, err = ray(['-I'])
@@ -210,6 +245,8 @@ def test_cli():
             result(rc == 1 and "cannot write the image to '/dev/full'" in err and
                    os.path.exists('/dev/full'), 'output file /dev/full', err)
         test_texture_maxval(tmp)
+        test_output_is_input(tmp)
+        test_terminal()
         test_full_disk(tmp)
         test_out_of_memory(tmp)
         rc, _, err = ray(['-s', lab4, '/dev/null'])
@@ -243,6 +280,120 @@ def test_texture_maxval(tmp):
         for f in (name, name + '.txt', name + '.out.ppm'):
             if os.path.exists(os.path.join(tmp, f)):
                 os.unlink(os.path.join(tmp, f))
+
+
+def snapshot(folder):
+    """Every file under folder: whether it is a symbolic link, its inode and its bytes."""
+    files = {}
+    for dirpath, _, names in os.walk(folder):
+        for name in names:
+            path = os.path.join(dirpath, name)
+            with open(path, 'rb') as f:
+                files[os.path.relpath(path, folder)] = (os.path.islink(path), os.lstat(path).st_ino, f.read())
+    return files
+
+
+def test_output_is_input(tmp):
+    """An output that is the scene or a texture, however it is named: refused, every file left as it was."""
+    d = os.path.join(tmp, 'inputs')
+    os.makedirs(os.path.join(d, 'textures'))
+    shutil.copy(os.path.join(ROOT, 'scenes', 'texplane1.txt'), os.path.join(d, 'scene.txt'))
+    shutil.copy(os.path.join(ROOT, 'scenes', 'textures', 'checker.ppm'), os.path.join(d, 'textures'))
+    os.symlink('scene.txt', os.path.join(d, 'link.txt'))
+    os.link(os.path.join(d, 'scene.txt'), os.path.join(d, 'hard.txt'))
+    os.symlink(os.path.join('textures', 'checker.ppm'), os.path.join(d, 'tex-link.ppm'))
+    texture = os.path.join(d, 'textures', 'checker.ppm')
+    scene_msg = "ray: the output '%s' is the scene '%s' itself\n"
+    tex_msg = "ray: the output '%s' is the texture 'checker' (%s)\n"
+    cases = [('the scene by its name', d, ['scene.txt', 'scene.txt'],
+              "ray: the output 'scene.txt' is the scene itself\n"),
+             ('the scene by ./', d, ['scene.txt', './scene.txt'], scene_msg % ('./scene.txt', 'scene.txt')),
+             ('the scene by a symbolic link', d, ['scene.txt', 'link.txt'], scene_msg % ('link.txt', 'scene.txt')),
+             ('the scene by a hard link', d, ['scene.txt', 'hard.txt'], scene_msg % ('hard.txt', 'scene.txt')),
+             ('the scene read by a symbolic link', d, ['link.txt', 'scene.txt'], scene_msg % ('scene.txt', 'link.txt')),
+             ('the scene by its full path', tmp, ['inputs/scene.txt', os.path.join(d, 'scene.txt')],
+              scene_msg % (os.path.join(d, 'scene.txt'), 'inputs/scene.txt')),
+             ('a texture', d, ['scene.txt', 'textures/checker.ppm'],
+              tex_msg % ('textures/checker.ppm', 'textures/checker.ppm')),
+             ('a texture by a symbolic link', d, ['scene.txt', 'tex-link.ppm'],
+              tex_msg % ('tex-link.ppm', 'textures/checker.ppm')),
+             ('a texture by its full path', tmp, ['inputs/scene.txt', texture],
+              tex_msg % (texture, 'inputs/textures/checker.ppm'))]
+    before = snapshot(d)
+    for what, cwd, args, want in cases:
+        rc, so, err = ray(args, cwd=cwd)
+        after = snapshot(d)
+        result(rc == 1 and err == want and so == b'' and after == before, 'output is %s: refused' % what,
+               'status %d, stderr %r, want %r, files changed: %s'
+               % (rc, err, want, sorted(k for k in set(before) | set(after) if before.get(k) != after.get(k))))
+    # Standard output appended to the scene, and the scene on standard input written over.
+    scene = os.path.join(d, 'scene.txt')
+    for what, args, stdin, stdout, want in (
+            ('standard output appended to the scene', ['scene.txt'], None, scene,
+             "ray: standard output is the scene 'scene.txt' itself\n"),
+            ('the scene read from standard input', ['-', 'hard.txt'], scene, None,
+             "ray: the output 'hard.txt' is the scene itself (read from standard input)\n")):
+        with open(stdin or os.devnull, 'rb') as fin, open(stdout or os.devnull, 'ab') as fout:
+            p = subprocess.run(WRAP + [RAY] + args, cwd=d, stdin=fin, stdout=fout, stderr=subprocess.PIPE)
+        err = p.stderr.decode('utf-8', 'replace')
+        after = snapshot(d)
+        result(p.returncode == 1 and err == want and after == before, 'output is %s: refused' % what,
+               'status %d, stderr %r, want %r' % (p.returncode, err, want))
+    # An existing file that is no input is written as before.
+    with open(os.path.join(d, 'old.ppm'), 'wb') as f:
+        f.write(b'P6 1 1 255\n\x01\x02\x03')
+    rc, _, err = ray(['-s', 'scene.txt', 'old.ppm'], cwd=d)
+    with open(os.path.join(d, 'old.ppm'), 'rb') as f:
+        result(rc == 0 and f.read(16).startswith(b'P6 200 150 255\n'), 'an existing image that is no input is replaced',
+               err)
+    shutil.rmtree(d)
+
+
+def on_terminal(args, stdin=None, seconds=60):
+    """Run ray with standard output on a pseudo-terminal; (status, stderr text, the bytes the terminal got)."""
+    import pty
+    import select
+    import time
+    master, slave = pty.openpty()
+    got = b''
+    try:
+        with open(stdin or os.devnull, 'rb') as fin, tempfile.TemporaryFile() as ferr:
+            p = subprocess.Popen(WRAP + [RAY] + args, cwd=ROOT, stdin=fin, stdout=slave, stderr=ferr)
+            deadline = time.time() + seconds
+            # Read the terminal while ray runs, so that a program that does write there cannot block on it.
+            while True:
+                done = p.poll() is not None
+                while select.select([master], [], [], 0 if done else 0.05)[0]:
+                    chunk = os.read(master, 65536)
+                    if not chunk:
+                        break
+                    got += chunk
+                if done:
+                    break
+                if time.time() > deadline:
+                    p.kill()
+            ferr.seek(0)
+            return p.returncode, ferr.read().decode('utf-8', 'replace'), got
+    finally:
+        os.close(master)
+        os.close(slave)
+
+
+def test_terminal():
+    """Standard output on a terminal: no image, a message saying what to do, before the scene is read."""
+    want = ('ray: standard output is a terminal: name an image file (ray scene.txt image.ppm) '
+            'or redirect it (ray scene.txt > image.ppm)\n')
+    lab4 = os.path.join(ROOT, 'scenes', 'lab4.txt')
+    bad = os.path.join(ROOT, 'tests', 'bad', 'unclosed-entity.txt')
+    for what, args, stdin in (('a scene file', ['scenes/lab4.txt'], None),
+                              ('a scene on standard input', [], lab4),
+                              ('a malformed scene (refused before it is read)', [bad], None),
+                              ('a missing scene (refused before it is read)', ['no-such.txt'], None)):
+        rc, err, got = on_terminal(args, stdin)
+        result(rc == 1 and err == want and got == b'', 'standard output on a terminal, %s' % what,
+               'status %d, stderr %r, %d bytes on the terminal' % (rc, err, len(got)))
+    rc, err, got = on_terminal(['-h'])
+    result(rc == 0 and got.startswith(b'usage: ray'), 'ray -h still prints on a terminal', repr(got[:80]))
 
 
 def mount_tmpfs(path, options):
@@ -356,6 +507,22 @@ def test_ppmdiff():
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         result(p.returncode == 2 and p.stderr.startswith(b"ppmdiff: cannot open '"),
                'ppmdiff -o into a missing folder exits 2', p.stderr.decode())
+        # -o onto one of the inputs, however it is named: refused, exit 2, both files left as they were.
+        os.symlink('d.ppm', os.path.join(tmp, 'd-link.ppm'))
+        os.link(a, os.path.join(tmp, 'a-hard.ppm'))
+        before = snapshot(tmp)
+        for what, out, want in (('the first input', a, "the output '%s' is an input itself" % a),
+                                ('the second input', d, "the output '%s' is an input itself" % d),
+                                ('the first input by a hard link', os.path.join(tmp, 'a-hard.ppm'),
+                                 "the output '%s' is the input '%s' itself" % (os.path.join(tmp, 'a-hard.ppm'), a)),
+                                ('the second input by a symbolic link', os.path.join(tmp, 'd-link.ppm'),
+                                 "the output '%s' is the input '%s' itself" % (os.path.join(tmp, 'd-link.ppm'), d)),
+                                ('the second input by ./', './d.ppm', "the output './d.ppm' is the input '%s' itself"
+                                 % d)):
+            p = subprocess.run([PPMDIFF, '-o', out, a, d], cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            err = p.stderr.decode()
+            result(p.returncode == 2 and err == 'ppmdiff: %s\n' % want and p.stdout == b'' and snapshot(tmp) == before,
+                   'ppmdiff -o onto %s is refused' % what, 'status %d, stderr %r, want %r' % (p.returncode, err, want))
         p = subprocess.run([PPMDIFF, '-q', a, d], stdout=subprocess.PIPE)
         result(p.returncode == 1 and p.stdout == b'', 'ppmdiff -q prints nothing')
         p = subprocess.run([PPMDIFF, a], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
@@ -537,12 +704,7 @@ def test_png_scenes(tmp):
     for name in names:
         scene = os.path.join('scenes', name + '.txt')
         ppm, png = os.path.join(tmp, name + '.ppm'), os.path.join(tmp, name + '.png')
-        if WRAP:
-            # valgrind: the golden image stands for the PPM render (the golden section compares them).
-            shutil.copy(os.path.join(ROOT, 'tests', 'golden', name + '.ppm'), ppm)
-            rc1, err1 = 0, ''
-        else:
-            rc1, _, err1 = ray(['-s'] + scene_args(scene) + [scene, ppm])
+        rc1, _, err1 = ray(['-s'] + scene_args(scene) + [scene, ppm])
         rc2, _, err2 = ray(['-s'] + scene_args(scene) + [scene, png])
         if rc1 != 0 or rc2 != 0:
             result(False, 'png: render %s as PPM and PNG' % scene, err1 + err2)
@@ -760,7 +922,6 @@ def test_refcheck():
     with tempfile.TemporaryDirectory() as tmp:
         refs, out = os.path.join(tmp, 'refs'), os.path.join(tmp, 'report')
         os.makedirs(os.path.join(refs, 'sub'))
-        os.makedirs(os.path.join(refs, 'files', 'spec'))
         shutil.copytree(os.path.join(scenes, 'textures'), os.path.join(refs, 'sub', 'textures'))
         copies = {'lab4': '', 'texplane1': 'sub', 'walls': ''}
         for name, sub in copies.items():
@@ -773,14 +934,32 @@ def test_refcheck():
         px[i:i + 3] = bytes([px[i] ^ 0x80, px[i + 1], px[i + 2]])
         with open(os.path.join(refs, 'walls.ppm'), 'wb') as f:
             f.write(b'P6 %d %d 255\n' % (w, h) + bytes(px))
-        # files/spec/spec1 (a name of tests/known-differences.txt): lab4 with 3 pixels of column 0 changed.
-        lw, lh, lpx = ppm_pixels(os.path.join(golden, 'lab4.ppm'))
-        lpx = bytearray(lpx)
-        for row in (0, 7, 100):
-            lpx[3 * row * lw] ^= 0x10
-        shutil.copy(os.path.join(scenes, 'lab4.txt'), os.path.join(refs, 'files', 'spec', 'spec1.txt'))
-        with open(os.path.join(refs, 'files', 'spec', 'spec1.ppm'), 'wb') as f:
-            f.write(b'P3\n# as text\n%d %d\n255\n' % (lw, lh) + b' '.join(b'%d' % v for v in lpx) + b'\n')
+        # The first image of tests/known-differences.txt, made of glint1 (rendered here with the
+        # image's sample count) with 3 pixels changed inside the listed columns and difference: a
+        # known difference.  Written as P3 with a comment.
+        sys.path.insert(0, os.path.join(ROOT, 'tests'))
+        import refcheck
+        known = sorted(refcheck.load_known().items())
+        if known:
+            krel, (kpixels, kmax, kcols, _, _) = known[0]
+            kdir, kbase = os.path.join(refs, os.path.dirname(krel)), os.path.basename(krel)
+            kscene, samples = refcheck.AA.get(kbase, (kbase[:-4] + '.txt', 1))
+            os.makedirs(kdir, exist_ok=True)
+            shutil.copy(os.path.join(scenes, 'glint1.txt'), os.path.join(kdir, kscene))
+            kppm = os.path.join(tmp, 'known.ppm')
+            rc, _, err = ray(['-s', '-a', str(samples), os.path.join(kdir, kscene), kppm])
+            result(rc == 0, 'refcheck: render the known difference\'s reference', err)
+            lw, lh, lpx = ppm_pixels(kppm)
+            col = int(kcols[2:].split('..')[0]) if kcols != 'any' else 7
+            nchanged = min(3, kpixels)
+            lpx = bytearray(lpx)
+            for row in (0, 7, 100)[:nchanged]:
+                k = 3 * (row * lw + col)
+                lpx[k] = lpx[k] + min(kmax, 16) if lpx[k] < 128 else lpx[k] - min(kmax, 16)
+            with open(os.path.join(refs, krel), 'wb') as f:
+                f.write(b'P3\n# as text\n%d %d\n255\n' % (lw, lh) + b' '.join(b'%d' % v for v in lpx) + b'\n')
+        else:
+            skip('refcheck: tests/known-differences.txt lists nothing: no known difference is tried')
         # A scene that does not render.
         with open(os.path.join(refs, 'broken.txt'), 'w') as f:
             f.write('camera c { pixeldim 20 10 }\n')
@@ -788,7 +967,8 @@ def test_refcheck():
         p = subprocess.run([sys.executable, os.path.join(ROOT, 'tests', 'refcheck.py'), '-o', out, refs],
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
         text = p.stdout.decode()
-        result(p.returncode == 1 and text.endswith('refcheck: 5 scenes, 2 exact, 1 known differences, 2 failed\n'),
+        summary = 'refcheck: %d scenes, 2 exact, %d known differences, 2 failed\n' % (4 + len(known[:1]), len(known[:1]))
+        result(p.returncode == 1 and text.endswith(summary),
                'refcheck on a small REFS folder: its verdicts and exit status', text)
         index = os.path.join(out, 'index.html')
         if not os.path.exists(index):
@@ -800,16 +980,18 @@ def test_refcheck():
         page.feed(source)
         rows = {r['cells'][0]: r['cells'] for r in page.rows if r['cells']}
         verdicts = {r['cells'][0]: r['verdict'] for r in page.rows if r['cells']}
-        want = {'broken.ppm': 'FAILED to render', 'files/spec/spec1.ppm': 'known difference',
-                'lab4.ppm': 'exact', 'sub/texplane1.ppm': 'exact', 'walls.ppm': 'FAILED'}
+        want = {'broken.ppm': 'FAILED to render', 'lab4.ppm': 'exact', 'sub/texplane1.ppm': 'exact',
+                'walls.ppm': 'FAILED'}
+        if known:
+            want[krel] = 'known difference'
         result(verdicts == want and all(len(r) == 5 for r in rows.values()),
                'refcheck report: one row per scene with its verdict', '%r\nwant %r' % (verdicts, want))
         result('1 of %d pixels' % (w * h) in ''.join(rows.get('walls.ppm', [])) and
-               '3 of %d pixels' % (lw * lh) in ''.join(rows.get('files/spec/spec1.ppm', [])),
+               (not known or '%d of %d pixels' % (nchanged, lw * lh) in ''.join(rows.get(krel, []))),
                'refcheck report: the numbers of the differences', repr(rows.get('walls.ppm')))
-        shown = [sum('[img' in c for c in r[1:4]) for k, r in sorted(rows.items())]
-        result(shown == [1, 3, 3, 3, 3], 'refcheck report: three pictures a row, the reference only when ray fails',
-               '%r' % shown)
+        shown = {k: sum('[img' in c for c in r[1:4]) for k, r in rows.items()}
+        result(shown == {k: 1 if k == 'broken.ppm' else 3 for k in want},
+               'refcheck report: three pictures a row, the reference only when ray fails', '%r' % shown)
         result('script' not in page.tags and not re.search(r'(src|href)="(https?:|/)', source),
                'refcheck report opens from disk: no script, no server, relative names only')
         bad, sizes = [], {}
@@ -820,7 +1002,7 @@ def test_refcheck():
                     sizes[name] = png_decode(f.read())[:2]
             except (OSError, ValueError) as e:
                 bad.append('%s: %s' % (name, e))
-        result(len(page.names) == 2 * 13 and not bad, 'refcheck report: every picture it names exists and decodes',
+        result(len(page.names) == 2 * (3 * len(want) - 2) and not bad, 'refcheck report: every picture it names exists and decodes',
                '%d names\n%s' % (len(page.names), '\n'.join(bad)))
         wrong = []
         for i in page.imgs:
@@ -848,7 +1030,9 @@ def test_refcheck():
         red = [k for k in range(len(diff) // 3) if diff[3 * k] == 255 and diff[3 * k + 1] < 128]
         result(red == [2 * w + 5], 'refcheck report: the differences picture marks the changed pixel',
                'red pixels %r' % red[:10])
-        result(decoded('ref', 'files_spec_spec1') == bytes(lpx), 'refcheck report: a P3 reference is shown as it is')
+        if known:
+            result(decoded('ref', re.sub(r'[^A-Za-z0-9.-]+', '_', krel[:-4])) == bytes(lpx),
+                   'refcheck report: a P3 reference is shown as it is')
 
 
 def test_logs():
@@ -907,6 +1091,71 @@ def test_tarball():
         result(a.returncode == 0 and b[0] == 0 and rc == 0, 'the tarball renders lab4 as the tree does', diff)
 
 
+def usage_options(text):
+    """The options a usage message names: -x and --word; [-lsV] names -l, -s and -V."""
+    opts = set()
+    for o in re.findall(r'(?<![\w-])(--?[A-Za-z][\w-]*)', text):
+        if re.match(r'-[A-Za-z]{2,}$', o) and re.search(r'\[%s\]' % re.escape(o), text):
+            opts.update('-' + c for c in o[1:])
+        else:
+            opts.add(o)
+    return sorted(opts)
+
+
+def test_man():
+    """The man pages: lint clean (groff -ww, mandoc -Tlint), and every option of the usage in them."""
+    pages = ['ray.1', 'ppmdiff.1']
+    linters = [(name, cmd) for name, cmd in (('groff -man -ww -z', ['groff', '-man', '-ww', '-z']),
+                                              ('mandoc -Tlint', ['mandoc', '-Tlint']))
+               if shutil.which(cmd[0])]
+    if not linters:
+        skip('man pages: neither groff nor mandoc is installed (apt-get install groff-base)')
+    for name, cmd in linters:
+        for page in pages:
+            p = subprocess.run(cmd + [page], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            out = p.stdout.decode('utf-8', 'replace')
+            result(p.returncode == 0 and out == '', '%s %s: no warnings' % (name, page), out)
+    rc, so, _ = ray(['-h'])
+    p = subprocess.run([PPMDIFF], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    for page, usage in (('ray.1', so.decode()), ('ppmdiff.1', p.stderr.decode())):
+        with open(os.path.join(ROOT, page)) as f:
+            text = f.read()
+        options = text[text.find('.SH OPTIONS'):text.find('\n.SH', text.find('.SH OPTIONS') + 1)]
+        opts = usage_options(usage)
+        missing = [o for o in opts if not re.search(r'^\.B[IR]? (.* )?"?%s(?![\w-])' % re.escape(o.replace('-', '\\-')),
+                                                     options, re.M)]
+        result(opts and not missing, '%s documents every option of the usage (%s)' % (page, ' '.join(opts)),
+               'missing: %s' % ' '.join(missing))
+
+
+def test_install():
+    """make install and make uninstall into a temporary DESTDIR, with the default PREFIX and another."""
+    want = {'bin/ray': ('ray', 0o755), 'bin/ppmdiff': ('ppmdiff', 0o755),
+            'share/man/man1/ray.1': ('ray.1', 0o644), 'share/man/man1/ppmdiff.1': ('ppmdiff.1', 0o644)}
+    with tempfile.TemporaryDirectory() as dest:
+        for prefix in (None, '/opt/ray'):
+            make = ['make', '-s', 'DESTDIR=' + dest] + (['PREFIX=' + prefix] if prefix else [])
+            root = dest + (prefix or '/usr/local')
+            where = 'PREFIX=%s' % (prefix or '/usr/local (the default)')
+            p = subprocess.run(make + ['install'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            result(p.returncode == 0, 'make install, %s' % where, p.stdout.decode())
+            for rel, (src, mode) in sorted(want.items()):
+                path = os.path.join(root, rel)
+                ok = os.path.isfile(path)
+                if ok:
+                    with open(path, 'rb') as a, open(os.path.join(ROOT, src), 'rb') as b:
+                        ok = a.read() == b.read()
+                got = os.stat(path).st_mode & 0o7777 if os.path.exists(path) else None
+                result(ok and got == mode, 'make install, %s: %s, mode %o' % (where, rel, mode),
+                       'present and equal %s, mode %s' % (ok, oct(got) if got is not None else 'none'))
+            p = subprocess.run([os.path.join(root, 'bin', 'ray'), '-h'], stdout=subprocess.PIPE)
+            result(p.returncode == 0 and p.stdout.startswith(b'usage: ray'), 'the installed ray runs, %s' % where)
+            p = subprocess.run(make + ['uninstall'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            left = [os.path.relpath(os.path.join(d, f), dest) for d, _, files in os.walk(dest) for f in files]
+            result(p.returncode == 0 and left == [], 'make uninstall, %s, removes every file' % where,
+                   p.stdout.decode() + ' left: %s' % left)
+
+
 def test_corpus():
     """The generated corpus (tests/gen_bad.py): every case as the hand-written ones."""
     sys.path.insert(0, os.path.join(ROOT, 'tests'))
@@ -954,10 +1203,249 @@ def test_fuzz():
                    'status %d, %r, want %d inputs\n%s' % (p.returncode, out, count, p.stderr.decode()[-2000:]))
 
 
+def render_modes(scene, cwd, args=(), tmp=None):
+    """Render scene in the four modes; return (ok, detail)."""
+    outs = []
+    for mode in ([], ['-t', '1'], ['-t', '2'], ['-l']):
+        out = os.path.join(tmp, 'mode%d.ppm' % len(outs))
+        rc, _, err = ray(['-s'] + list(args) + mode + [scene, out], cwd=cwd)
+        if rc != 0:
+            return False, '%s %s: %s' % (scene, ' '.join(mode), err)
+        with open(out, 'rb') as f:
+            outs.append(f.read())
+    same = all(o == outs[-1] for o in outs)
+    return same, '' if same else 'modes differ: default %s, -t 1 %s, -t 2 %s (against -l)' % tuple(
+        'same' if o == outs[-1] else 'DIFFERENT' for o in outs[:3])
+
+
+def shrink(text, w, h):
+    """A scene's text with its pixeldim replaced (the same objects, fewer rays)."""
+    return re.sub(r'pixeldim\s+\d+\s+\d+', 'pixeldim %d %d' % (w, h), text, count=1)
+
+
+def test_modes():
+    """The hierarchy and the threads (default, -t 1, -t 2) against the course's
+    linear scan (-l): byte-identical pictures on every golden scene, every
+    instructor scene, the anchors' scenes (made smaller) and a few hundred
+    random scenes of tests/gen_scenes.py.  MODES_EVERY=N takes every N-th."""
+    sys.path.insert(0, os.path.join(ROOT, 'tests'))
+    import gen_scenes
+    every = int(os.environ.get('MODES_EVERY', '1'))
+    with tempfile.TemporaryDirectory() as tmp:
+        names = sorted(n for n in os.listdir(os.path.join(ROOT, 'scenes')) if n.endswith('.txt'))
+        for name in names[::every]:
+            scene = os.path.join('scenes', name)
+            ok, detail = render_modes(scene, ROOT, scene_args(scene), tmp)
+            result(ok, 'modes %s' % scene, detail)
+        mp3 = os.path.join(REFS, 'mp3')
+        if os.path.isdir(mp3):
+            jobs = []
+            for dirpath, dirs, files in os.walk(mp3):
+                dirs.sort()
+                jobs += [(dirpath, f) for f in sorted(files)
+                         if f.endswith('.txt') and os.path.exists(os.path.join(dirpath, f[:-4] + '.ppm'))]
+            for dirpath, f in jobs[::every]:
+                ok, detail = render_modes(f, dirpath, ['-I', os.path.join(mp3, 'files', 'images')], tmp)
+                result(ok, 'modes %s' % os.path.relpath(os.path.join(dirpath, f), REFS), detail)
+        else:
+            skip('modes of the instructor scenes: no %s' % mp3)
+        anchors = os.path.join(ROOT, '..', 'shared', 'anchors')
+        if os.path.isdir(anchors):
+            for name, w, h in (('sphfract', 80, 60), ('spheres-100', 64, 48),
+                               ('spheres-1000', 64, 48), ('spheres-10000', 32, 24)):
+                path = os.path.join(tmp, name + '.txt')
+                with open(os.path.join(anchors, name + '.txt')) as f, open(path, 'w') as g:
+                    g.write(shrink(f.read(), w, h))
+                ok, detail = render_modes(path, tmp, (), tmp)
+                result(ok, 'modes anchors/%s at %dx%d' % (name, w, h), detail)
+        else:
+            skip('modes of the anchor scenes: no %s' % anchors)
+        shutil.copy(os.path.join(ROOT, 'scenes', 'textures', 'checker.ppm'), tmp)
+        for seed in range(1, 301, every):
+            path = os.path.join(tmp, 'random.txt')
+            with open(path, 'w') as f:
+                f.write(gen_scenes.scene(seed))
+            ok, detail = render_modes(path, tmp, (), tmp)
+            result(ok, 'modes tests/gen_scenes.py %d' % seed, detail)
+def grade_table(out):
+    """{student: [unpack, build, scene..., score]} of grade's table."""
+    rows, lines = {}, out.splitlines()
+    start = next((i for i, l in enumerate(lines) if l.startswith('student ')), None)
+    if start is None:
+        return rows
+    for line in lines[start + 1:]:
+        if not line.strip():
+            break
+        cells = re.split(r' {2,}', line.strip())
+        rows[cells[0]] = cells[1:]
+    return rows
+
+
+def tree_state(path):
+    """{relative path: (size, mtime, mode)} of everything under path."""
+    state = {}
+    for dirpath, dirs, files in os.walk(path):
+        for n in dirs + files:
+            full = os.path.join(dirpath, n)
+            st = os.lstat(full)
+            state[os.path.relpath(full, path)] = (st.st_size, st.st_mtime_ns, st.st_mode)
+    return state
+
+
+def stray_processes(first, count):
+    """Processes (not zombies) still running as user ids first..first+count-1."""
+    found = []
+    for p in os.listdir('/proc'):
+        try:
+            if p.isdigit() and first <= os.stat('/proc/' + p).st_uid < first + count:
+                with open('/proc/%s/stat' % p) as f:
+                    fields = f.read()
+                if fields.rsplit(')', 1)[1].split()[0] != 'Z':
+                    found.append(fields)
+        except (OSError, IndexError):
+            pass
+    return found
+
+
+def test_grade():
+    """grade on submissions made here: the project's tarball, a broken one, one
+    a few pixels off, hostile ones (a loop, a huge file, a full folder, writes
+    outside) and unsafe tarballs, against references made from scenes/."""
+    if WRAP or os.environ.get('RAY_BUILD'):
+        skip('grade: it builds and runs the submissions, not this build: the native run covers it')
+        return
+    sys.path.insert(0, os.path.join(ROOT, 'tests'))
+    import grade_cases
+    grade = os.path.join(ROOT, 'grade')
+    tar = os.path.join(ROOT, 'sphere.tar.gz')
+    p = subprocess.run(['make', '-s', 'tar'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    if p.returncode != 0:
+        result(False, 'grade: make tar', p.stdout.decode())
+        return
+    sandbox = shutil.which('bwrap') is not None
+    with tempfile.TemporaryDirectory() as tmp:
+        os.chmod(tmp, 0o711)        # grade's work folder is in it: its user ids must reach it
+        refs, subs_dir, report, work = (os.path.join(tmp, d) for d in ('refs', 'subs', 'report', 'work'))
+        for d in (refs, subs_dir, work):
+            os.mkdir(d)
+        scenes = ['lab4', 'texplane1']
+        for s in scenes:
+            shutil.copy(os.path.join(ROOT, 'scenes', s + '.txt'), refs)
+            shutil.copy(os.path.join(ROOT, 'tests', 'golden', s + '.ppm'), refs)
+        shutil.copytree(os.path.join(ROOT, 'scenes', 'textures'), os.path.join(refs, 'textures'))
+        spy = [os.path.join(ROOT, 'grade-pwned'), os.path.join(os.path.expanduser('~'), 'grade-pwned'),
+               '/tmp/grade-pwned-%d' % os.getpid(), os.path.join(report, 'pwned'),
+               os.path.join(tmp, 'pwned'), os.path.join(refs, 'pwned')]
+        subs = grade_cases.make(subs_dir, tar, spy, os.path.join(refs, 'lab4.ppm'))
+        if not sandbox:
+            skip('grade: containment (writes outside): bwrap is not installed (.ci/run installs bubblewrap)')
+            del subs['outside']
+        before = {d: tree_state(d) for d in (refs, subs_dir)}
+        env = dict(os.environ, TMPDIR=work)
+        cmd = [grade, '-r', refs, '-o', report, '-j', '2', '-l', 'scene=1,fsize=8,disk=32']
+        p = subprocess.run(cmd + list(subs.values()), env=env, stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, timeout=600)
+        out = p.stdout.decode('utf-8', 'replace')
+        result(p.returncode == 0, 'grade runs', out + p.stderr.decode('utf-8', 'replace'))
+        rows = grade_table(out)
+        want = {'exact': ['ok', 'ok'] + ['exact'] * 2 + ['2/2'],
+                'nocompile': ['ok', 'failed'] + ['-'] * 2 + ['0/2'],
+                'pixels': ['ok', 'ok'] + ['3 px'] * 2 + ['0/2'],
+                'loop': ['ok', 'ok'] + ['time-out'] * 2 + ['0/2'],
+                'huge': ['ok', 'ok'] + ['too big'] * 2 + ['0/2'],
+                'quota': ['ok', 'disk full'] + ['-'] * 2 + ['0/2'],
+                'outside': ['ok', 'ok'] + ['no image'] * 2 + ['0/2'],
+                'nested': ['ok', 'ok'] + ['no image'] * 2 + ['0/2']}
+        why = {'dotdot': "'..' in ../escape.txt", 'absolute': 'absolute path /tmp/grade-abs-escape.txt',
+               'linkout': 'link evil -> ../../../../etc points outside',
+               'linkabs': 'link passwd -> /etc/passwd points outside',
+               'sneaky': 'link q -> p/.. points outside',
+               'hardlink': 'hard link h -> /etc/passwd points outside', 'device': 'device null',
+               'fifo': 'FIFO pipe', 'many': 'more than 1000 members', 'big': 'more than 50 MiB unpacked'}
+        for name in why:
+            want[name] = ['refused'] + ['-'] * 3 + ['0/2']
+        for name in subs:
+            result(rows.get(name) == want[name], 'grade: %s is graded %s' % (name, ' '.join(want[name])),
+                   'got %s\n%s' % (rows.get(name), out))
+            if name in why:
+                result('%s: unpack refused: %s\n' % (name, why[name]) in out,
+                       'grade: %s is refused for %s' % (name, why[name]), out)
+        with open(os.path.join(report, 'grades.csv'), newline='') as f:
+            import csv
+            data = list(csv.reader(f))
+        result(data[0] == ['student', 'unpack', 'build'] + scenes + ['exact', 'scenes', 'notes'] and
+               {r[0]: r[1:5] + ['%s/%s' % (r[5], r[6])] for r in data[1:]} == rows,
+               'grade: grades.csv holds the table', str(data))
+        with open(os.path.join(report, 'index.html')) as f:
+            page = f.read()
+        result(all('>%s</a>' % n in page for n in subs) and
+               ('sandbox: bubblewrap' in page) == sandbox and ('WARNING' in page) != sandbox,
+               'grade: index.html lists every student and the sandbox', page[:2000])
+        pngs = [os.path.join(report, 'pixels', '%s%s.png' % (s, k)) for s in scenes
+                for k in ('', '-diff', '-zoom')]
+        ok = True
+        for png in pngs:
+            head = b''
+            if os.path.exists(png):
+                with open(png, 'rb') as f:
+                    head = f.read(24)
+            ok = ok and head.startswith(b'\x89PNG\r\n\x1a\n') and os.path.basename(png) in page
+        result(ok, 'grade: the differing scenes have PNG pictures in index.html', ' '.join(pngs))
+        # Containment: nothing outside the sandboxes changed.
+        if sandbox:
+            with open(os.path.join(report, 'outside', 'build.log'), errors='replace') as f:
+                log = f.read()
+            escaped = [s for s in spy for s in (s, s + '.ray') if os.path.lexists(s)]
+            result(not escaped, 'grade: the hostile makefile and ray wrote nothing outside', str(escaped))
+            result(log.count('Read-only file system') >= 2 and
+                   "cat: %s/lab4.ppm: No such file or directory" % refs in log,
+                   'grade: the writes failed and the references were hidden', log)
+        result(not os.path.lexists(os.path.join(tmp, 'escape.txt')) and
+               not os.path.lexists('/tmp/grade-abs-escape.txt'), 'grade: unsafe members were not unpacked')
+        result(all(tree_state(d) == before[d] for d in before), 'grade: the references and tarballs are unchanged')
+        result(os.listdir(work) == [], 'grade: its work folder is gone', str(os.listdir(work)))
+        if os.geteuid() == 0:
+            left = stray_processes(2000000000, 2)
+            result(not left, 'grade: no process is left running', '\n'.join(left))
+        # Without bwrap: only the rlimits, said at the top, and they still hold.
+        bin_dir = os.path.join(tmp, 'bin')
+        os.mkdir(bin_dir)
+        for tool in ('python3', 'prlimit', 'setpriv', 'make'):
+            if shutil.which(tool):
+                os.symlink(shutil.which(tool), os.path.join(bin_dir, tool))
+        p = subprocess.run([grade, '-r', refs, '-s', 'lab4', '-o', report, '-l', 'scene=1,fsize=8',
+                            subs['loop'], subs['huge']], env=dict(env, PATH=bin_dir),
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        out = p.stdout.decode('utf-8', 'replace')
+        rows = grade_table(out)
+        result(p.returncode == 0 and out.splitlines()[1].startswith(
+               'WARNING: no sandbox, only the rlimits could be applied (bwrap (Debian package bubblewrap) '
+               'is not installed)') and
+               rows == {'loop': ['ok', 'ok', 'time-out', '0/1'], 'huge': ['ok', 'ok', 'too big', '0/1']},
+               'grade without bwrap: says so at the top, and limits time and file size', out)
+        p = subprocess.run([grade, '-S', 'none', '-r', refs, '-s', 'texplane1', '-o', report, '-l', 'fsize=8',
+                            subs['huge']], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        out = p.stdout.decode('utf-8', 'replace')
+        result(p.returncode == 0 and out.splitlines()[1].startswith('WARNING: no sandbox') and
+               grade_table(out) == {'huge': ['ok', 'ok', 'too big', '0/1']}, 'grade -S none', out)
+        if os.geteuid() == 0:
+            result(not stray_processes(2000000000, 2), 'grade without bwrap: no process is left running')
+        p = subprocess.run([grade, '-h'], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        result(p.returncode == 0 and p.stdout.startswith(b'usage: grade [-r REFS]') and p.stderr == b'',
+               'grade -h prints the usage')
+        for args, msg in (([], 'usage: grade'), (['-r', os.path.join(tmp, 'none'), 'x'], 'grade: no references'),
+                          (['-l', 'speed=1', 'x'], 'grade: -l speed=1'), (['-j', '0', 'x'], 'grade: -j 0')):
+            p = subprocess.run([grade] + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            result(p.returncode == 1 and p.stderr.decode().startswith(msg), 'grade %s: %s' % (' '.join(args), msg),
+                   p.stderr.decode())
+
+
 SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors),
             ('corpus', test_corpus),
             ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('png', test_png), ('refcheck', test_refcheck),
-            ('fuzz', test_fuzz), ('logs', test_logs), ('tarball', test_tarball)]
+            ('fuzz', test_fuzz), ('logs', test_logs), ('tarball', test_tarball),
+            ('man', test_man), ('install', test_install), ('modes', test_modes),
+            ('grade', test_grade)]
 
 
 def total(path):

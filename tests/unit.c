@@ -501,35 +501,275 @@ test_revsurf(void)
 	model_t *m;
 	object_t *obj;
 
-	/* surfer 2 about the y axis through (0, 0, -5): r(0) = 1.5. */
+	/*
+	 * surfer 2 about the y axis through (0, 0, -5): r(0) = 1.5.  The rule
+	 * (RULES.md) bisects [0, t_c] = [0, 10] to a bracket of at most 1e-4:
+	 * 17 halvings, u = 10 / 2^17.  The root 8.5 = 111411.2 u lies in
+	 * [111411 u, 111412 u], so t = 111411.5 u = 8.50002288818359375.
+	 */
 	m = load(CAM "material d { ambient 1 1 1 } revsurf r { material d "
 	    "surfer 2 base 0 0 -5 direction 0 1 0 height 3 }");
 	obj = nth_object(m, 0);
-	check_num("revsurf surfer 2 at h 0", obj->hits(&base, &down, obj),
-	    "%.6f", "8.500000");
+	check_exact("revsurf surfer 2 at h 0", obj->hits(&base, &down, obj),
+	    8.50002288818359375);
 	check_vec("revsurf surfer 2 normal at h 0", &obj->normal, "%.6f",
 	    "0.000000 0.000000 1.000000");
-	/* At h = pi/2: r = 1, r' = -0.5, normal unit((0,0,1) + 0.5 (0,1,0)). */
+	/*
+	 * At h = pi/2: r = 1, r' = -0.5.  The root 9 = 117964.8 u, so
+	 * t = 117964.5 u = 8.99997711181640625; the radial part there is
+	 * (0, 0, 10 - t) and the normal unit((0, 0.5, 1.0000228881835938)).
+	 */
 	vec_set(&base, 0, 1.5707963267948966, 5);
-	check_num("revsurf surfer 2 at h pi/2", obj->hits(&base, &down, obj),
-	    "%.6f", "9.000000");
+	check_exact("revsurf surfer 2 at h pi/2", obj->hits(&base, &down, obj),
+	    8.99997711181640625);
 	check_vec("revsurf surfer 2 normal at h pi/2", &obj->normal, "%.6f",
-	    "0.000000 0.447214 0.894427");
+	    "0.000000 0.447205 0.894431");
 	vec_set(&base, 0, 3.5, 5);
 	check_num("revsurf above its height", obj->hits(&base, &down, obj),
 	    "%.6f", "-1.000000");
 	model_free(m);
-	/* surfer 1, the cone r = 4 - 2h/3: at h 3, r = 2; its normal uses r' = -4/3. */
+	/*
+	 * surfer 1, the cone r = 4 - 2h/3: at h 3, r = 2; its normal uses
+	 * r' = -4/3.  The root 8 = 104857.6 u, so t = 104857.5 u =
+	 * 7.99999237060546875.
+	 */
 	m = load(CAM "material d { ambient 1 1 1 } revsurf r { material d "
 	    "surfer 1 base 0 0 -5 direction 0 2 0 height 6 }");
 	obj = nth_object(m, 0);
 	vec_set(&base, 0, 3, 5);
-	check_num("revsurf cone at h 3", obj->hits(&base, &down, obj), "%.6f",
-	    "8.000000");
-	/* radial (0, 0, 2) - 2 (-4/3) (0, 1, 0) = (0, 8/3, 2): unit (0, 0.8, 0.6). */
+	check_exact("revsurf cone at h 3", obj->hits(&base, &down, obj),
+	    7.99999237060546875);
+	/*
+	 * radial (0, 0, 10 - t) - 2 (-4/3) (0, 1, 0) = (0, 8/3, 2.0000076294):
+	 * unit (0, 0.799999, 0.600001), not quite (0, 0.8, 0.6).
+	 */
 	check_vec("revsurf cone normal", &obj->normal, "%.6f",
-	    "0.000000 0.800000 0.600000");
+	    "0.000000 0.799999 0.600001");
+	/* Outside the cone's largest radius 4 at the closest approach: a miss. */
+	vec_set(&base, 4.5, 3, 5);
+	check_num("revsurf outside at the closest approach",
+	    obj->hits(&base, &down, obj), "%.6f", "-1.000000");
+	/*
+	 * Going away from the axis, t_c = -10 < 0: the loop does not run and
+	 * t = t_c / 2 = -5, whose point is stored before t <= 0 rejects it.
+	 */
+	vec_set(&base, 0, 3, 5);
+	vec_set(&down, 0, 0, 1);
+	check_num("revsurf behind the base", obj->hits(&base, &down, obj),
+	    "%.6f", "-1.000000");
+	check_vec("revsurf behind the base: point stored", &obj->hitloc,
+	    "%.3f", "0.000 3.000 0.000");
 	model_free(m);
+	/* Above its height 3: the point at h 3.5 is stored, then rejected. */
+	m = load(CAM "material d { ambient 1 1 1 } revsurf r { material d "
+	    "surfer 2 base 0 0 -5 direction 0 1 0 height 3 }");
+	obj = nth_object(m, 0);
+	vec_set(&base, 0, 3.5, 5);
+	vec_set(&down, 0, 0, -1);
+	check_num("revsurf above its height: rejected",
+	    obj->hits(&base, &down, obj), "%.6f", "-1.000000");
+	check_num("revsurf above its height: point stored", obj->hitloc.y,
+	    "%.3f", "3.500");
+	model_free(m);
+}
+
+/* A number in lo .. hi from a small generator of the tests' own. */
+static double
+uniform(unsigned long *state, double lo, double hi)
+{
+	*state = *state * 6364136223846793005UL + 1442695040888963407UL;
+	return lo + (hi - lo) * (double)((*state >> 11) & 0xFFFFFFFFFFFFUL) /
+	    (double)0xFFFFFFFFFFFFUL;
+}
+
+/*
+ * The hierarchy: its build (every bounded object in exactly one leaf,
+ * every box inside the one above it, the planes on the side), the box test
+ * at edges and with zero direction components, and the boxes conservative:
+ * whenever a hits function returns a hit, the ray meets the object's box.
+ */
+static void
+test_bvh(void)
+{
+	box_t b = {{0, 0, 0}, {1, 1, 1}, 0};
+	vec_t base, dir, aim, to, centre[300];
+	double radius[300];
+	unsigned long seed = 12345;
+	model_t *m;
+	char text[65536];
+	size_t len;
+	int i, k, hits = 0, missed = 0;
+
+	vec_set(&base, -1, 0.5, 0.5);
+	vec_set(&dir, 1, 0, 0);
+	check(bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: along x, two "
+	    "components zero", "miss", "hit");
+	check(!bvh_box_test(&b, &base, &dir, 0.5), "box: beyond far",
+	    "hit", "miss");
+	vec_set(&dir, -0.0, -0.0, -1);
+	vec_set(&base, 0.5, 0.5, 3);
+	check(bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: along -z, -0 "
+	    "components", "miss", "hit");
+	vec_set(&base, 1.5, 0.5, 3);
+	check(!bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: parallel, "
+	    "outside", "hit", "miss");
+	vec_set(&base, 0.5, 0.5, -3);
+	check(!bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: behind the "
+	    "base", "hit", "miss");
+	vec_set(&base, 0.25, 0.75, 0.5);
+	check(bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: base inside",
+	    "miss", "hit");
+	vec_set(&base, -1, -1, -1);
+	vec_set(&dir, 1, 1, 1);
+	vec_unit(&dir, &dir);
+	check(bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: through a corner",
+	    "miss", "hit");
+	vec_set(&base, -1, 0, 2);
+	vec_set(&dir, 1, 0, -1);
+	vec_unit(&dir, &dir);
+	check(bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: through an edge",
+	    "miss", "hit");
+
+	/* A scene of every bounded kind, ties and nests among the spheres. */
+	len = (size_t)snprintf(text, sizeof(text), CAM "material d { ambient 1 "
+	    "1 1 } plane p { material d normal 0 1 0 point 0 0 0 } "
+	    "fplane f { material d normal 0 0.3 1 point 1 1 -6 xdir 1 0 0 "
+	    "dimensions 2 1.5 } triangle t { material d vertex1 0 0 -5 "
+	    "vertex2 3 0 -6 vertex3 1 3 -7 } revsurf r { material d surfer 2 "
+	    "base 6 0 -5 direction 0 1 0.2 height 3 } revsurf c { material d "
+	    "surfer 1 base 2 0 -9 direction 0 1 0 height 6 } ");
+	for (i = 0; i < 300; i++) {
+		vec_set(&centre[i], floor(uniform(&seed, 0, 8) * 1000) / 1000,
+		    floor(uniform(&seed, -1, 6) * 1000) / 1000,
+		    floor(uniform(&seed, -10, -0.5) * 1000) / 1000);
+		radius[i] = floor(uniform(&seed, 0.01, 1.2) * 1000) / 1000 + 0.001;
+		len += (size_t)snprintf(text + len, sizeof(text) - len,
+		    "sphere s%d { material d center %.3f %.3f %.3f radius "
+		    "%.3f } ", i, centre[i].x, centre[i].y, centre[i].z,
+		    radius[i]);
+	}
+	len += (size_t)snprintf(text + len, sizeof(text) - len, "sphere twin "
+	    "{ material d center 4 3 -5 radius 1 } sphere twin2 { material d "
+	    "center 4 3 -5 radius 1 } sphere big { material d center 4 3 -5 "
+	    "radius 9 }");
+	m = load(text);
+	check(bvh_check(m) == 0, "bvh: each bounded object in one leaf, boxes "
+	    "nested, planes on the side", "broken", "sound");
+	/*
+	 * Rays from random bases at random points of each object, and some
+	 * aimed past a sphere's rim (grazing): a hit always meets the box.
+	 */
+	for (k = 0; k < m->nobj; k++) {
+		object_t *obj = &m->objv[k];
+
+		if (obj->bounds == NULL)
+			continue;
+		obj->bounds(obj, bvh_reach(m->bvh), &b);
+		for (i = 0; i < 400; i++) {
+			double t;
+
+			vec_set(&base, uniform(&seed, -3, 11), uniform(&seed,
+			    -3, 9), uniform(&seed, -12, 6));
+			vec_set(&aim, uniform(&seed, b.lo.x, b.hi.x),
+			    uniform(&seed, b.lo.y, b.hi.y), uniform(&seed,
+			    b.lo.z, b.hi.z));
+			if (i % 4 == 0)
+				aim.x = i % 8 ? b.hi.x : b.lo.x;
+			vec_diff(&base, &aim, &to);
+			vec_unit(&to, &dir);
+			t = obj->hits(&base, &dir, obj);
+			if (t > 0) {
+				hits++;
+				if (!bvh_box_test(&b, &base, &dir, HUGE_VAL))
+					missed++;
+			}
+		}
+	}
+	check(hits > 1000 && missed == 0, "bvh: every hit meets its object's "
+	    "box", missed ? "a box missed" : "too few hits", "none missed");
+	/*
+	 * Grazing rays, across each axis just inside the rim of each sphere
+	 * (from the scene's own numbers, not its box): they meet the sphere
+	 * where its box is tightest.
+	 */
+	hits = missed = 0;
+	for (k = 0; k < 300; k++) {
+		object_t *obj = &m->objv[5 + k];
+		double *a;
+
+		obj->bounds(obj, bvh_reach(m->bvh), &b);
+		for (i = 0; i < 36; i++) {
+			int axis = i % 3, across = (axis + 1 + i / 18) % 3;
+			double s = (i / 3 % 2 ? -1 : 1) * (1 - pow(10, -(4 +
+			    2 * (i / 6 % 3))));
+
+			aim = centre[k];
+			a = axis == 0 ? &aim.x : axis == 1 ? &aim.y : &aim.z;
+			*a += s * radius[k];
+			vec_set(&dir, across == 0, across == 1, across == 2);
+			vec_scale(-30, &dir, &to);
+			vec_sum(&aim, &to, &base);
+			if (obj->hits(&base, &dir, obj) > 0) {
+				hits++;
+				if (!bvh_box_test(&b, &base, &dir, HUGE_VAL))
+					missed++;
+			}
+		}
+	}
+	check(hits > 500 && missed == 0, "bvh: every grazing hit meets its "
+	    "object's box", missed ? "a box missed" : "too few hits",
+	    "none missed");
+	model_free(m);
+}
+
+/*
+ * The arithmetic of the build (RULES.md, "The arithmetic of the reference
+ * machine"), through the project's own code: results that differ between
+ * x87 extended evaluation, rounded where stored, and double evaluation.
+ * RAY_ARITH (set by the makefile) says which the build must have.
+ */
+static void
+test_arith(void)
+{
+	const char *want = getenv("RAY_ARITH");
+	int x87;
+	vec_t a = {1e16, 1, -1e16}, ones = {1, 1, 1}, r = {2.0, 0, 0};
+	irgb_t texels[200];
+	texture_t tex;
+	camera_t cam;
+	frame_t f;
+	drgb_t texel;
+
+#if defined(__i386__) || defined(__x86_64__)
+	x87 = want == NULL || strcmp(want, "double") != 0;
+#else
+	x87 = want != NULL && strcmp(want, "x87") == 0;
+#endif
+	/* 1e16 + 1 is exact in a 64-bit mantissa, not in a 53-bit one. */
+	check_exact(x87 ? "x87 arithmetic: vec_dot keeps 1e16 + 1 extended" :
+	    "double arithmetic: vec_dot rounds 1e16 + 1", vec_dot(&a, &ones),
+	    x87 ? 1 : 0);
+	/*
+	 * texplane2's knife edge: r.x = 2.0 over the stored pixel size
+	 * 8 / 640 = 0.01250000000000000069 is 159.99999999999999112 extended
+	 * (texel 159) and 160 when rounded to a double.
+	 */
+	memset(&tex, 0, sizeof(tex));
+	memset(&cam, 0, sizeof(cam));
+	memset(&f, 0, sizeof(f));
+	memset(texels, 0, sizeof(texels));
+	texels[159].r = 255;
+	tex.size[0] = 200;
+	tex.size[1] = 1;
+	tex.texels = texels;
+	cam.pixel_dim[0] = 640;
+	cam.pixel_dim[1] = 480;
+	cam.world_dim[0] = 8;
+	cam.world_dim[1] = 6;
+	texture_texel(&tex, 1, &f, &cam, &r, &texel);
+	check_num(x87 ? "x87 arithmetic: tile texel of r.x = 2.0 is 159" :
+	    "double arithmetic: tile texel of r.x = 2.0 is 160", texel.x,
+	    "%.6f", x87 ? "0.996094" : "0.000000");
 }
 
 static void
@@ -722,6 +962,8 @@ main(void)
 	test_trace();
 	test_texture();
 	test_projector();
+	test_arith();
+	test_bvh();
 	test_png();
 	printf("unit: %d passed, %d failed\n", passed, failed);
 	return failed != 0;
