@@ -7,7 +7,8 @@
 #                   sanitizers, a subset under valgrind, the double build,
 #                   ThreadSanitizer (CI runs it)
 #   make test-plain the suite once, natively
-#   make refcheck   compare with the reference images in REFS=DIR
+#   make refcheck   compare with the reference images in REFS=DIR (and
+#                   write the report refcheck/index.html)
 #   make tar        sphere.tar.gz, to hand in with sendlab.102.<section> 4
 #   make bench      print speed figures
 #   make install    ray, ppmdiff and their man pages into $(DESTDIR)$(PREFIX)
@@ -61,7 +62,7 @@ MANPAGES = ray.1 ppmdiff.1
 LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          spotlight.c projector.c sphere.c plane.c tplane.c frame.c \
          fplane.c texplane.c triangle.c revsurf.c texture.c ppmread.c \
-         raytrace.c bvh.c random.c image.c fileid.c
+         raytrace.c bvh.c random.c image.c fileid.c png.c
 LIBOBJ = $(LIBSRC:%.c=$(P)%.o)
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h
 
@@ -78,8 +79,9 @@ all: $(P)ray $(P)ppmdiff
 $(P)ray: $(P)main.o $(LIBOBJ)
 	$(CC) $(LDFLAGS) -o $@ $(P)main.o $(LIBOBJ) $(LDLIBS)
 
-$(P)ppmdiff: $(P)ppmdiff.o $(P)ppmread.o $(P)fileid.o
-	$(CC) $(LDFLAGS) -o $@ $(P)ppmdiff.o $(P)ppmread.o $(P)fileid.o $(LDLIBS)
+$(P)ppmdiff: $(P)ppmdiff.o $(P)ppmread.o $(P)fileid.o $(P)png.o
+	$(CC) $(LDFLAGS) -o $@ $(P)ppmdiff.o $(P)ppmread.o $(P)fileid.o $(P)png.o \
+	    $(LDLIBS)
 
 $(P)tests/unit: $(P)tests/unit.o $(LIBOBJ)
 	$(CC) $(LDFLAGS) -o $@ $(P)tests/unit.o $(LIBOBJ) $(LDLIBS)
@@ -157,7 +159,7 @@ test-san:
 test-valgrind: all tests/unit tests/fuzz/replay
 	RAY_WRAP="$(VALGRIND)" RAY_ARITH=double CORPUS_EVERY=25 MODES_EVERY=50 \
 	    RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors corpus cli fuzz modes
+	    python3 tests/run.py unit golden errors corpus cli png fuzz modes
 
 # The suite against a build in double arithmetic, as on a machine without
 # x87 (make ARITH=double): everything but the arithmetic-dependent pictures.
@@ -209,7 +211,7 @@ sphere.tar.gz: $(TARFILES)
 clean:
 	rm -rf ray ppmdiff tests/unit *.o *.d tests/*.o tests/*.d sphere.tar.gz .test-results \
 	    tests/fuzz/replay tests/fuzz/*.o tests/fuzz/*.d \
-	    build-san build-double build-tsan build-o0 build-fuzz .cflags .test-*.log
+	    build-san build-double build-tsan build-o0 build-fuzz .cflags .test-*.log refcheck
 
 -include $(wildcard $(P)*.d $(P)tests/*.d $(P)tests/fuzz/*.d)
 -include tests/fuzz/fuzz.mk
