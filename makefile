@@ -117,7 +117,7 @@ TSAN = -fsanitize=thread
 # What the quick sanitizer run needs: the malformed cases go through the
 # fuzz harness (one process for all of them), the messages are checked
 # natively.
-SAN_QUICK = unit golden cli ppmdiff fuzz modes
+SAN_QUICK = unit golden cli ppmdiff png fuzz modes
 
 test check: all tests/unit tests/fuzz/replay
 	@$(MAKE) -s $(SAN_FLAGS) $(SAN_BUILD)
