@@ -404,6 +404,22 @@ def mount_tmpfs(path, options):
     return p.returncode == 0
 
 
+def read_only_output(tmp, scene, name, what):
+    """Render scene into name in a read-only folder: a clear message, nothing written."""
+    ro = os.path.join(tmp, 'ro-' + name)
+    if not mount_tmpfs(ro, 'ro,size=64k'):
+        skip('%s: cannot mount a tmpfs here (needs root)' % what)
+        os.rmdir(ro)
+        return
+    try:
+        out = os.path.join(ro, name)
+        rc, _, err = ray(['-s', scene, out])
+        result(rc == 1 and err == "ray: cannot write '%s': Read-only file system\n" % out, what, err)
+    finally:
+        subprocess.run(['umount', ro])
+        os.rmdir(ro)
+
+
 def test_full_disk(tmp):
     """A full filesystem and a read-only one: a clear message, nothing lost, nothing left."""
     lab4 = os.path.join('scenes', 'lab4.txt')
@@ -427,19 +443,7 @@ def test_full_disk(tmp):
         finally:
             subprocess.run(['umount', full])
             os.rmdir(full)
-    ro = os.path.join(tmp, 'ro')
-    if not mount_tmpfs(ro, 'ro,size=64k'):
-        skip('read-only folder: cannot mount a tmpfs here (needs root)')
-        os.rmdir(ro)
-        return
-    try:
-        out = os.path.join(ro, 'x.ppm')
-        rc, so, err = ray(['-s', lab4, out])
-        result(rc == 1 and err == "ray: cannot write '%s': Read-only file system\n" % out,
-               'unwritable folder', err)
-    finally:
-        subprocess.run(['umount', ro])
-        os.rmdir(ro)
+    read_only_output(tmp, lab4, 'x.ppm', 'unwritable folder')
 
 
 def test_out_of_memory(tmp):
@@ -849,19 +853,7 @@ def test_png_full_disk(tmp):
         finally:
             subprocess.run(['umount', full])
             os.rmdir(full)
-    ro = os.path.join(tmp, 'rofs')
-    if not mount_tmpfs(ro, 'ro,size=64k'):
-        skip('png into a read-only folder: cannot mount a tmpfs here (needs root)')
-        os.rmdir(ro)
-        return
-    try:
-        out = os.path.join(ro, 'x.png')
-        rc, _, err = ray(['-s', lab4, out])
-        result(rc == 1 and err == "ray: cannot write '%s': Read-only file system\n" % out,
-               'png into a read-only folder', err)
-    finally:
-        subprocess.run(['umount', ro])
-        os.rmdir(ro)
+    read_only_output(tmp, lab4, 'x.png', 'png into a read-only folder')
 
 
 def test_png():
