@@ -18,68 +18,102 @@
 #include "vector.h"
 
 /*
- * Compute pixel (x, y) and store it.  With samples > 1 the samples lie at
- * (x + u - 0.5, y + v - 0.5), u and v drawn from g in that order for each
- * sample, and the pixel is their sum times 1 / samples (RULES.md).
+ * The colour of pixel (x, y) into *pix.  With samples > 1 the samples lie
+ * at (x + u - 0.5, y + v - 0.5), u and v drawn from g in that order for
+ * each sample, and the pixel is their sum times 1 / samples (RULES.md).
  */
 void
-make_pixel(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g)
+pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
+    drgb_t *pix)
 {
 	camera_t *cam = m->cam;
-	drgb_t pix = {0, 0, 0};
+	drgb_t sample;
 	vec_t dir;
 	int i;
 
+	vec_set(pix, 0, 0, 0);
 	if (opts->samples <= 1) {
 		camera_getdir(cam, x, y, &dir);
-		ray_trace(m, &cam->view_point, &dir, &pix, 0, NULL);
-	} else {
-		for (i = 0; i < opts->samples; i++) {
-			double u = rng_next(g) / 2147483647.0;
-			double v = rng_next(g) / 2147483647.0;
-
-			camera_getdir(cam, x + u - 0.5, y + v - 0.5, &dir);
-			ray_trace(m, &cam->view_point, &dir, &pix, 0, NULL);
-		}
-		vec_scale(1.0 / opts->samples, &pix, &pix);
+		ray_trace(m, &cam->view_point, &dir, pix, 0, NULL);
+		return;
 	}
-	camera_store_pixel(cam, x, y, &pix, opts->quant);
+	for (i = 0; i < opts->samples; i++) {
+		double u = rng_next(g) / 2147483647.0;
+		double v = rng_next(g) / 2147483647.0;
+
+		if (m->log)
+			pixtrace_sample(m, i, opts->samples, x + u - 0.5,
+			    y + v - 0.5);
+		camera_getdir(cam, x + u - 0.5, y + v - 0.5, &dir);
+		/* 0 + c is c exactly: the sum is the one of adding in place. */
+		vec_set(&sample, 0, 0, 0);
+		ray_trace(m, &cam->view_point, &dir, &sample, 0, NULL);
+		vec_sum(pix, &sample, pix);
+		if (m->log)
+			pixtrace_sampled(m, i, &sample, pix);
+	}
+	vec_scale(1.0 / opts->samples, pix, pix);
 }
 
-/* The state of one render: rows are handed out to the threads in turn. */
+/* Compute pixel (x, y) and store it. */
+void
+make_pixel(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g)
+{
+	drgb_t pix;
+
+	pixel_colour(m, x, y, opts, g, &pix);
+	camera_store_pixel(m->cam, x, y, &pix, opts->quant);
+}
+
+/*
+ * The state of one render: rows are handed out to the threads in turn, and
+ * the threads count the rows they finish in one counter.
+ */
 struct render {
 	model_t *m;
 	const render_opts_t *opts;
 	rng_t *rows;		/* the generator at the start of each row, or NULL */
 	pthread_mutex_t lock;
 	int next;		/* the next row to hand out */
+	int done;		/* rows finished */
 };
 
-/* Hand out the next row, or -1 when all are taken. */
+/*
+ * Count finished (0 or 1) more rows done and hand out the next row, or -1
+ * when all are taken; *done is the number of rows finished so far.
+ */
 static int
-next_row(struct render *r)
+next_row(struct render *r, int finished, int *done)
 {
 	int y;
 
 	pthread_mutex_lock(&r->lock);
+	r->done += finished;
+	*done = r->done;
 	y = r->next < r->m->cam->pixel_dim[1] ? r->next++ : -1;
 	pthread_mutex_unlock(&r->lock);
 	return y;
 }
 
-/* Render rows until none is left, with the tracer m (the model or a copy). */
+/*
+ * Render rows until none is left, with the tracer m (the model or a copy);
+ * the calling thread reports the progress (prog), the others pass NULL.
+ */
 static void
-render_rows(struct render *r, model_t *m)
+render_rows(struct render *r, model_t *m, progress_t *prog)
 {
 	rng_t g;
-	int x, y;
+	int x, y, finished = 0, done;
 
 	memset(&g, 0, sizeof(g));
-	while ((y = next_row(r)) >= 0) {
+	while ((y = next_row(r, finished, &done)) >= 0) {
+		if (prog)
+			progress_update(prog, done);
 		if (r->rows)
 			g = r->rows[y];
 		for (x = 0; x < m->cam->pixel_dim[0]; x++)
 			make_pixel(m, x, y, r->opts, &g);
+		finished = 1;
 	}
 }
 
@@ -106,6 +140,7 @@ tracer_copy(const model_t *m)
 	memcpy(t->objv, m->objv, (size_t)m->nobj * sizeof(object_t));
 	t->scan = 0;
 	t->nlive = 0;
+	t->log = NULL;
 	return t;
 }
 
@@ -116,7 +151,7 @@ render_thread(void *arg)
 	struct render *r = ((void **)arg)[0];
 	model_t *t = ((void **)arg)[1];
 
-	render_rows(r, t);
+	render_rows(r, t, NULL);
 	return NULL;
 }
 
@@ -153,10 +188,12 @@ int
 make_image(model_t *m, const render_opts_t *opts)
 {
 	struct render r;
+	progress_t prog;
 	pthread_t tid[MAX_THREADS];
 	void *args[MAX_THREADS][2];
 	model_t *copy[MAX_THREADS];
 	int i, n = opts->threads < 1 ? 1 : opts->threads, started = 0, rc = 0;
+	int done;
 
 	if (n > MAX_THREADS)
 		n = MAX_THREADS;
@@ -165,6 +202,7 @@ make_image(model_t *m, const render_opts_t *opts)
 	r.m = m;
 	r.opts = opts;
 	r.next = 0;
+	r.done = 0;
 	r.rows = NULL;
 	if (opts->samples > 1 && (r.rows = row_states(m->cam, opts->samples)) == NULL)
 		return -1;
@@ -188,10 +226,11 @@ make_image(model_t *m, const render_opts_t *opts)
 		}
 		started++;
 	}
+	progress_start(&prog, opts->progress, m->cam->pixel_dim[1]);
 	if (rc == 0)
-		render_rows(&r, m);
+		render_rows(&r, m, &prog);
 	else
-		while (next_row(&r) >= 0)
+		while (next_row(&r, 0, &done) >= 0)
 			;	/* take every row left: the others stop */
 	for (i = 0; i < started; i++) {
 		pthread_join(tid[i], NULL);
@@ -199,6 +238,7 @@ make_image(model_t *m, const render_opts_t *opts)
 		free(copy[i]->mark);
 		free(copy[i]);
 	}
+	progress_end(&prog);
 	pthread_mutex_destroy(&r.lock);
 	free(r.rows);
 	return rc;

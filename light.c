@@ -126,22 +126,41 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 
 	for (depth = 0; depth <= MAX_DEPTH; depth++) {
 		occ = find_occluder(m, start, ldir, skip, remaining, &close);
-		if (occ == NULL || close >= remaining)
+		if (occ == NULL || close >= remaining) {
+			if (m->log)
+				pixtrace_shadow(m, start, ldir, remaining, occ,
+				    close, SHADOW_LIT, emiss);
 			return 1;
-		if (occ->mat->transparency == 0)
+		}
+		if (occ->mat->transparency == 0) {
+			if (m->log)
+				pixtrace_shadow(m, start, ldir, remaining, occ,
+				    close, SHADOW_OPAQUE, emiss);
 			return 0;
+		}
 		object_tint(occ, &tint);
 		vec_scale(occ->mat->transparency, emiss, emiss);
 		vec_mult(emiss, &tint, emiss);
+		if (m->log)
+			pixtrace_shadow(m, start, ldir, remaining, occ, close,
+			    SHADOW_PASSED, emiss);
 		start = &occ->hitloc;
 		skip = occ;
 		vec_diff(start, &lt->location, &to_light);
 		remaining = vec_len(&to_light);
 		/* The reference program does this, and its images show it. */
 		if (strcmp(obj->type, "plane") == 0 &&
-		    strcmp(occ->type, "sphere") == 0)
+		    strcmp(occ->type, "sphere") == 0) {
 			*dist = remaining;
+			if (m->log)
+				pixtrace_note(m, "a plane shadowed by a sphere: "
+				    "the distance is the sphere's to the light,",
+				    remaining);
+		}
 	}
+	if (m->log)
+		pixtrace_shadow(m, start, ldir, remaining, NULL, 0, SHADOW_CUT,
+		    emiss);
 	return 0;
 }
 
@@ -151,39 +170,63 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
  * the ray came from; it is read only when the glint is computed (RULES.md).
  * A light at the hit point, or nearer than a double can tell (the length
  * underflows to 0), adds nothing: the diffuse term divides by the distance.
+ * A pixel's trace (m->log) is told each step.
  */
 void
 illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 {
 	vec_t *hit = &obj->hitloc, *n = &obj->normal, to_light, ldir, v, h;
 	double dist, cosine, spec;
-	drgb_t emiss, diff, term;
+	drgb_t emiss, diff, term, glint;
 
 	vec_diff(hit, &lt->location, &to_light);
 	dist = vec_len(&to_light);
-	if (!(dist > 0))
+	if (!(dist > 0)) {
+		if (m->log)
+			pixtrace_light(m, lt, dist, 0, LIGHT_AT_HIT);
 		return;		/* the light is at the hit point, as doubles tell */
+	}
 	vec_scale(1 / dist, &to_light, &ldir);	/* vec_unit, its length known */
 	cosine = vec_dot(&ldir, n);
-	if (cosine <= 0)
+	if (cosine <= 0) {
+		if (m->log)
+			pixtrace_light(m, lt, dist, cosine, LIGHT_BEHIND);
 		return;
+	}
 	emiss = lt->emissivity;
-	if (lt->visible && !lt->visible(lt, hit, &emiss))
+	if (lt->visible && !lt->visible(lt, hit, &emiss)) {
+		if (m->log)
+			pixtrace_light(m, lt, dist, cosine, LIGHT_HIDDEN);
 		return;
-	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist) || !(dist > 0))
+	}
+	if (m->log)
+		pixtrace_light(m, lt, dist, cosine, LIGHT_FACES);
+	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist))
 		return;
+	if (!(dist > 0)) {
+		if (m->log)
+			pixtrace_note(m, "no light: the distance to divide by "
+			    "is", dist);
+		return;
+	}
 	obj->getdiff(obj, &diff);
 	vec_mult(&diff, &emiss, &term);
 	vec_scale(cosine / dist, &term, &term);
 	vec_sum(pix, &term, pix);
-	if (obj->mat->shininess == 0)
+	if (obj->mat->shininess == 0) {
+		if (m->log)
+			pixtrace_lit(m, &diff, &emiss, dist, &term, NULL, 0,
+			    pix);
 		return;
+	}
 	vec_diff(hit, base, &v);
 	vec_unit(&v, &v);
 	vec_sum(&v, &ldir, &h);
 	vec_unit(&h, &h);
 	spec = pow(vec_dot(&h, n), obj->mat->shininess);
-	vec_scale(spec, &obj->mat->specular, &term);
-	vec_mult(&emiss, &term, &term);
-	vec_sum(pix, &term, pix);
+	vec_scale(spec, &obj->mat->specular, &glint);
+	vec_mult(&emiss, &glint, &glint);
+	vec_sum(pix, &glint, pix);
+	if (m->log)
+		pixtrace_lit(m, &diff, &emiss, dist, &term, &glint, spec, pix);
 }

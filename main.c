@@ -4,12 +4,14 @@
  *
  *   ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] [-I dir]
  *       [scene.txt [image.ppm]]
+ *   ray -p X,Y [-P] [options] [scene.txt]
  *
  * Without file names it reads the scene from standard input and writes the
  * image to standard output, as the 2009 labs did.  An image name ending in
- * .png gives a PNG (png.c), any other a PPM.
+ * .png gives a PNG (png.c), any other a PPM.  -p traces one pixel instead,
+ * on standard output (pixtrace.c).
  */
-#define _POSIX_C_SOURCE 200809L	/* sysconf */
+#define _POSIX_C_SOURCE 200809L	/* sysconf, isatty */
 
 #include <float.h>
 #include <stdio.h>
@@ -24,6 +26,7 @@ static const char usage[] =
     "usage: ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] "
     "[-I dir]\n"
     "           [scene.txt [image.ppm]]\n"
+    "       ray -p X,Y [-P] [options] [scene.txt]\n"
     "  Renders scene.txt (or standard input) into image.ppm (or standard\n"
     "  output) and prints the scene's model on standard error.\n"
     "  An image name ending in .png gives a PNG, any other a binary PPM.\n"
@@ -33,6 +36,9 @@ static const char usage[] =
     "  -t N    render with N threads (default: one per online processor)\n"
     "  -l      the course's linear scan over the objects, one thread\n"
     "  -I DIR  look for texture files not found by their path in DIR\n"
+    "  -p X,Y  render nothing: print the rays of pixel X,Y (y = 0 at the\n"
+    "          bottom) on standard output; no image file may be named\n"
+    "  -P      with -p: print every number in full (%.17g)\n"
     "  -V      print the version and the arithmetic of this build\n"
     "  -h      print this help\n";
 
@@ -51,6 +57,9 @@ struct args {
 	int ndirs;
 	int silent;
 	int linear;
+	int trace;		/* -p: trace one pixel */
+	int full;		/* -P: with every digit */
+	long px, py;		/* the pixel -p names */
 	render_opts_t opts;
 	const char *scene;
 	const char *image;
@@ -101,6 +110,25 @@ parse_count(const char *text, long lo, long hi, int *n)
 	return 0;
 }
 
+/* Parse -p's "X,Y" into a->px and a->py; -1 when it is not two whole numbers. */
+static int
+parse_pixel(struct args *a, const char *text)
+{
+	char *end;
+
+	a->px = strtol(text, &end, 10);
+	if (end == text || *end != ',' || !(end[1] == '-' || end[1] == '+' ||
+	    (end[1] >= '0' && end[1] <= '9')))
+		return -1;
+	text = end + 1;
+	a->py = strtol(text, &end, 10);
+	if (end == text || *end != '\0' || a->px < -MAX_PIXELS ||
+	    a->px > MAX_PIXELS || a->py < -MAX_PIXELS || a->py > MAX_PIXELS)
+		return -1;
+	a->trace = 1;
+	return 0;
+}
+
 /* The number of online processors: -t's default. */
 static int
 online_processors(void)
@@ -118,10 +146,17 @@ parse_value(struct args *a, char opt, const char *val)
 
 	if (val == NULL) {
 		snprintf(msg, sizeof(msg), "-%c needs %s", opt, opt == 'I' ?
-		    "a folder" : opt == 'q' ? "a rule" : "a number");
+		    "a folder" : opt == 'q' ? "a rule" : opt == 'p' ?
+		    "a pixel X,Y" : "a number");
 		return fail_usage(msg);
 	}
 	switch (opt) {
+	case 'p':
+		if (parse_pixel(a, val) == 0)
+			return 0;
+		snprintf(msg, sizeof(msg), "-p needs a pixel X,Y: two whole "
+		    "numbers and a comma, found '%.40s'", val);
+		return fail(msg);
 	case 'q':
 		if (parse_quant(val, &a->opts.quant) == 0)
 			return 0;
@@ -171,8 +206,11 @@ parse_args(int argc, char **argv, struct args *a)
 			a->silent = 1;
 		} else if (strcmp(arg, "-l") == 0) {
 			a->linear = 1;
+		} else if (strcmp(arg, "-P") == 0) {
+			a->full = 1;
 		} else if (strcmp(arg, "-q") == 0 || strcmp(arg, "-a") == 0 ||
-		    strcmp(arg, "-t") == 0 || strcmp(arg, "-I") == 0) {
+		    strcmp(arg, "-t") == 0 || strcmp(arg, "-I") == 0 ||
+		    strcmp(arg, "-p") == 0) {
 			if (parse_value(a, arg[1], i + 1 < argc ? argv[i + 1] :
 			    NULL) != 0)
 				return 1;
@@ -186,6 +224,15 @@ parse_args(int argc, char **argv, struct args *a)
 			return fail_usage("too many file names");
 		}
 	}
+	if (a->full && !a->trace)
+		return fail_usage("-P goes with -p: it is how a pixel's trace "
+		    "prints its numbers");
+	if (a->trace && a->image && strcmp(a->image, "-") != 0) {
+		snprintf(msg, sizeof(msg), "-p prints a pixel's trace on "
+		    "standard output and writes no image: drop '%.40s'",
+		    a->image);
+		return fail_usage(msg);
+	}
 	if (a->linear)
 		a->opts.threads = 1;
 	else if (a->opts.threads == 0)
@@ -194,6 +241,30 @@ parse_args(int argc, char **argv, struct args *a)
 		a->scene = NULL;
 	if (a->image && strcmp(a->image, "-") == 0)
 		a->image = NULL;
+	return 0;
+}
+
+/*
+ * Trace the pixel that a names (-p) on standard output; 0, or 1 with a
+ * message when the pixel lies outside the picture.
+ */
+static int
+trace_pixel(struct args *a, model_t *m)
+{
+	char msg[ERR_LEN];
+	int w = m->cam->pixel_dim[0], h = m->cam->pixel_dim[1];
+
+	if (a->px < 0 || a->px >= w || a->py < 0 || a->py >= h) {
+		snprintf(msg, sizeof(msg), "pixel %ld,%ld is outside the picture "
+		    "of %d x %d pixels (x 0 to %d, y 0 to %d, 0 at the bottom)",
+		    a->px, a->py, w, h, w - 1, h - 1);
+		return fail(msg);
+	}
+	if (!a->silent)
+		model_dump(stderr, m);
+	if (pixtrace_pixel(m, (int)a->px, (int)a->py, &a->opts, a->full,
+	    a->scene, stdout) < 0)
+		return fail("cannot write to standard output");
 	return 0;
 }
 
@@ -230,7 +301,7 @@ main(int argc, char **argv)
 		printf("ray %s\narithmetic: %s\n", RAY_VERSION, arithmetic);
 		return fclose(stdout) == 0 ? 0 : 1;
 	}
-	if (image_check_terminal(a.image, err) < 0) {
+	if (!a.trace && image_check_terminal(a.image, err) < 0) {
 		fail(err);
 		goto done;
 	}
@@ -250,8 +321,13 @@ main(int argc, char **argv)
 		fail(err);
 		goto done;
 	}
+	if (a.trace) {
+		rc = trace_pixel(&a, m);
+		goto done;
+	}
 	if (!a.silent)
 		model_dump(stderr, m);
+	a.opts.progress = isatty(STDERR_FILENO);
 	if (make_image(m, &a.opts) < 0) {
 		fail("out of memory for the image");
 		goto done;

@@ -219,6 +219,7 @@ typedef struct light_type {
 } light_t;
 
 struct bvh_type;
+struct pixtrace_type;
 
 /*
  * A loaded scene, and the state of one tracer of it: each thread traces
@@ -243,7 +244,25 @@ typedef struct model_type {
 	/* The objects of the rays being traced, outermost first (raytrace.c). */
 	object_t *live[MAX_DEPTH + 2];
 	int nlive;
+	/* Where the rays are told as they are traced (ray -p), or NULL. */
+	struct pixtrace_type *log;
 } model_t;
+
+/* What a light does at a hit point, as a pixel's trace tells it (pixtrace.c). */
+typedef enum light_step {
+	LIGHT_AT_HIT,		/* the light is at the hit point: no light */
+	LIGHT_BEHIND,		/* the surface faces away from it */
+	LIGHT_HIDDEN,		/* outside a spotlight's cone or a projector's slide */
+	LIGHT_FACES		/* it may light the point: shadow rays follow */
+} light_step_t;
+
+/* Where a shadow ray ends, as a pixel's trace tells it. */
+typedef enum shadow_step {
+	SHADOW_LIT,		/* nothing before the light */
+	SHADOW_OPAQUE,		/* an opaque object shadows the point */
+	SHADOW_PASSED,		/* a transparent one lets some light through */
+	SHADOW_CUT		/* more than MAX_DEPTH transparent ones */
+} shadow_step_t;
 
 /* The degree and separation of glibc's TYPE_3 random() generator. */
 #define RNG_DEG 31
@@ -255,11 +274,21 @@ typedef struct rng_type {
 	int f, b;		/* the front and back taps */
 } rng_t;
 
+/* The progress of a render on standard error (progress.c). */
+typedef struct progress_type {
+	int on;			/* standard error is a terminal */
+	int total;		/* rows */
+	double start;		/* when the render began, in seconds */
+	double last;		/* when the last line was printed, after start */
+	int shown;		/* the length of that line; 0: none is shown */
+} progress_t;
+
 /* How to render: the options of the command line. */
 typedef struct render_opts {
 	quant_t quant;
 	int samples;		/* anti-aliasing samples per pixel; 1: none */
 	int threads;		/* how many threads render */
+	int progress;		/* report the progress on standard error */
 } render_opts_t;
 
 /* The attributes of the scene language: one bit each in attrs_t.seen. */

@@ -156,8 +156,11 @@ void ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix,
 /* random.c */
 void rng_seed(rng_t *g, unsigned int seed);
 long rng_next(rng_t *g);
+void rng_skip(rng_t *g, unsigned long long n);
 
 /* image.c */
+void pixel_colour(model_t *m, int x, int y, const render_opts_t *opts,
+    rng_t *g, drgb_t *pix);
 void make_pixel(model_t *m, int x, int y, const render_opts_t *opts,
     rng_t *g);
 int make_image(model_t *m, const render_opts_t *opts);
@@ -165,5 +168,39 @@ int image_write(camera_t *cam, const char *path, char *err);
 int image_check_terminal(const char *path, char *err);
 int image_check_inputs(const char *path, const char *scene, model_t *m,
     char *err);
+
+/* progress.c */
+void progress_start(progress_t *p, int on, int total);
+void progress_update(progress_t *p, int done);
+void progress_end(progress_t *p);
+
+/* pixtrace.c */
+int pixtrace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
+    int full, const char *scene, FILE *out);
+void pixtrace_sample(model_t *m, int i, int n, double sx, double sy);
+void pixtrace_sampled(model_t *m, int i, const drgb_t *sample,
+    const drgb_t *sum);
+void pixtrace_ray(model_t *m, int depth, const char *kind, const vec_t *base,
+    const vec_t *dir, double total_dist);
+void pixtrace_cut(model_t *m, int depth, double total_dist);
+void pixtrace_nothing(model_t *m, int depth);
+void pixtrace_hit(model_t *m, int depth, const object_t *obj, double dist,
+    const drgb_t *ambient);
+void pixtrace_light(model_t *m, const light_t *lt, double dist, double cosine,
+    light_step_t step);
+void pixtrace_shadow(model_t *m, const vec_t *start, const vec_t *ldir,
+    double remaining, const object_t *occ, double close, shadow_step_t step,
+    const drgb_t *emiss);
+void pixtrace_note(model_t *m, const char *what, double value);
+void pixtrace_lit(model_t *m, const drgb_t *diff, const drgb_t *emiss,
+    double dist, const drgb_t *term, const drgb_t *glint, double spec,
+    const drgb_t *pix);
+void pixtrace_scaled(model_t *m, int depth, const drgb_t *unscaled,
+    double total_dist, const drgb_t *scaled);
+void pixtrace_mixed(model_t *m, int depth, double t, const drgb_t *tint,
+    const drgb_t *mixed);
+void pixtrace_reflected(model_t *m, int depth, const drgb_t *specular,
+    const drgb_t *sum);
+void pixtrace_gives(model_t *m, int depth, const drgb_t *colour);
 
 #endif /* RAYHDRS_H */

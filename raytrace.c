@@ -47,39 +47,55 @@ find_closest_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
  * path's distance grows by every hit, but a hit may be as near as the
  * arithmetic allows, a transparent mirror spawns two rays at every hit,
  * and each ray costs a test of every object for itself and for the shadow
- * ray to every light.
+ * ray to every light.  kind names the ray for a pixel's trace (m->log,
+ * pixtrace.c), which is told every step when it is set.
  */
 static void
 trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
-    object_t *last_hit, int depth)
+    object_t *last_hit, int depth, const char *kind)
 {
 	object_t *obj;
-	drgb_t thisray, through, tint;
+	drgb_t thisray, through, tint, unscaled;
 	vec_t refdir;
 	double dist, t;
 	link_t *l;
 
-	if (total_dist > MAX_DIST || depth > MAX_DEPTH || m->work_left < 0)
+	if (m->log)
+		pixtrace_ray(m, depth, kind, base, dir, total_dist);
+	if (total_dist > MAX_DIST || depth > MAX_DEPTH || m->work_left < 0) {
+		if (m->log)
+			pixtrace_cut(m, depth, total_dist);
 		return;
+	}
 	obj = find_closest_object(m, base, dir, last_hit, &dist);
-	if (obj == NULL)
+	if (obj == NULL) {
+		if (m->log)
+			pixtrace_nothing(m, depth);
 		return;
+	}
 	m->live[m->nlive++] = obj;	/* its hit point is read until we return */
 	obj->getamb(obj, &thisray);
+	if (m->log)
+		pixtrace_hit(m, depth, obj, dist, &thisray);
 	for (l = m->lights->head; l; l = l->next)
 		illuminate(m, l->item, base, obj, &thisray);
 	total_dist += dist;
+	unscaled = thisray;
 	vec_scale(1 / total_dist, &thisray, &thisray);
+	if (m->log)
+		pixtrace_scaled(m, depth, &unscaled, total_dist, &thisray);
 	t = obj->mat->transparency;
 	if (t != 0) {
 		vec_set(&through, 0, 0, 0);
 		trace(m, &obj->hitloc, dir, &through, total_dist, obj,
-		    depth + 1);
+		    depth + 1, "transmission");
 		object_tint(obj, &tint);
 		vec_scale(t, &through, &through);
 		vec_mult(&through, &tint, &through);
 		vec_scale(1 - t, &thisray, &thisray);
 		vec_sum(&through, &thisray, &thisray);
+		if (m->log)
+			pixtrace_mixed(m, depth, t, &tint, &thisray);
 	}
 	if (obj->mat->specular.x != 0 || obj->mat->specular.y != 0 ||
 	    obj->mat->specular.z != 0) {
@@ -87,11 +103,16 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 
 		vec_reflect(&obj->normal, dir, &refdir);
 		trace(m, &obj->hitloc, &refdir, &spec, total_dist, obj,
-		    depth + 1);
+		    depth + 1, "reflection");
 		vec_mult(&obj->mat->specular, &spec, &spec);
 		vec_sum(&thisray, &spec, &thisray);
+		if (m->log)
+			pixtrace_reflected(m, depth, &obj->mat->specular,
+			    &thisray);
 	}
 	vec_sum(pix, &thisray, pix);
+	if (m->log)
+		pixtrace_gives(m, depth, &thisray);
 	m->nlive--;
 }
 
@@ -106,5 +127,5 @@ ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	m->work_left = MAX_WORK;
 	if (m->ray_work > MAX_WORK / MAX_WORK_RAYS)
 		m->work_left = MAX_WORK_RAYS * m->ray_work;
-	trace(m, base, dir, pix, total_dist, last_hit, 0);
+	trace(m, base, dir, pix, total_dist, last_hit, 0, "camera");
 }

@@ -248,6 +248,42 @@ test_quantise(void)
 	check(strcmp(got, "0") == 0, "quantise NaN", got, "0");
 }
 
+/* rng_skip(n) leaves the generator where n calls of rng_next do. */
+static void
+test_skip(void)
+{
+	unsigned long long n[] = {0, 1, 30, 31, 61, 62, 63, 100, 1000, 65537,
+	    1234567};
+	char what[64], got[32], w[32];
+	rng_t a, b;
+	size_t i;
+	unsigned long long k;
+	int j, same;
+
+	for (i = 0; i < sizeof(n) / sizeof(n[0]); i++) {
+		rng_seed(&a, 1);
+		rng_seed(&b, 1);
+		rng_next(&a);	/* not at the seed's alignment */
+		rng_next(&b);
+		for (k = 0; k < n[i]; k++)
+			rng_next(&a);
+		rng_skip(&b, n[i]);
+		for (same = 1, j = 0; j < 3 * RNG_DEG; j++) {
+			long va = rng_next(&a), vb = rng_next(&b);
+
+			if (va != vb) {
+				snprintf(got, sizeof(got), "%ld", vb);
+				snprintf(w, sizeof(w), "%ld", va);
+				same = 0;
+				break;
+			}
+		}
+		snprintf(what, sizeof(what), "rng_skip(%llu) = %llu rng_next",
+		    n[i], n[i]);
+		check(same, what, same ? "" : got, same ? "" : w);
+	}
+}
+
 static void
 test_random(void)
 {
@@ -266,6 +302,7 @@ test_random(void)
 		snprintf(w, sizeof(w), "%ld", want[i]);
 		check(v == want[i], "glibc random() sequence", got, w);
 	}
+	test_skip();
 }
 
 #define CAM "camera c { pixeldim 20 10 worlddim 8 6 viewpoint 4 3 5 } "
