@@ -318,6 +318,23 @@ quant_name(quant_t q)
 	    "trunc256" : "floor255";
 }
 
+/* How the rule q makes a byte of v, and the scaled value it rounds. */
+static void
+quant_tell(struct pixtrace_type *t, const drgb_t *pix, quant_t q)
+{
+	double k = q == QUANT_TRUNC256 ? 256 : 255;
+	vec_t scaled;
+
+	scaled.x = k * pix->x;
+	scaled.y = k * pix->y;
+	scaled.z = k * pix->z;
+	fprintf(t->out, "%s: %s, clamped to 0..255, of %g v = ", quant_name(q),
+	    q == QUANT_ROUND255 ? "floor(255 v + 0.5)" : q == QUANT_TRUNC256 ?
+	    "floor(256 v)" : "floor(255 v)", k);
+	vec(t, &scaled);
+	fputc('\n', t->out);
+}
+
 /*
  * Trace pixel (x, y) of the model (inside the picture) with the options
  * opts, telling its rays on out, and end with "pixel X Y: R G B", the bytes
@@ -358,6 +375,7 @@ pixtrace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
 		fputs("the pixel's colour ", out);
 	vec(&t, &pix);
 	fputc('\n', out);
+	quant_tell(&t, &pix, opts->quant);
 	fprintf(out, "pixel %d %d: %d %d %d\n", x, y,
 	    quantise(pix.x, opts->quant), quantise(pix.y, opts->quant),
 	    quantise(pix.z, opts->quant));

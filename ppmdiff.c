@@ -9,7 +9,8 @@
  * counts it, 0 at the bottom; the file row is given too.  -o writes a
  * picture of the differences: the first image dimmed, differing pixels red,
  * as a PNG when its name ends in .png, else as a PPM; it is refused (exit
- * 2) when it is one of the two inputs.
+ * 2) when it is one of the two inputs.  The report ends with the command
+ * that traces the first differing pixel (ray -p).
  */
 #define _POSIX_C_SOURCE 200809L	/* fileno */
 
@@ -219,6 +220,8 @@ compare(const struct image *a, const struct image *b, int quiet)
 	    a->px[first].g, a->px[first].b, b->name, b->px[first].r,
 	    b->px[first].g, b->px[first].b);
 	printf("box: x %d..%d, y %d..%d\n", x0, x1, y0, y1);
+	printf("trace it: ray -p %d,%d scene.txt\n", x,
+	    a->h - 1 - (int)(first / (size_t)a->w));
 	return 1;
 }
 

@@ -60,7 +60,7 @@ progress_start(progress_t *p, int on, int total)
 void
 progress_update(progress_t *p, int done)
 {
-	char line[160], spent[32], left[32];
+	char line[160], spent[32], left[32] = "";
 	double t;
 	int n;
 
@@ -74,9 +74,9 @@ progress_update(progress_t *p, int done)
 	if (done > 0)
 		duration(left, sizeof(left), t * (p->total - done) / done);
 	n = snprintf(line, sizeof(line), "\rray: %3d%% done, %d of %d rows, "
-	    "%s, %s%s", (int)(100.0 * done / p->total), done, p->total, spent,
-	    done > 0 ? "about " : "", done > 0 ? left : "the time left is not "
-	    "known yet");
+	    "%s so far, %s%s", (int)(100.0 * done / p->total), done, p->total,
+	    spent, done > 0 ? left : "the time left is not known yet",
+	    done > 0 ? " left" : "");
 	if (n < 0 || (size_t)n >= sizeof(line))
 		return;
 	/* Blank out what a longer line before left. */
