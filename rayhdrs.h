@@ -174,33 +174,41 @@ void progress_start(progress_t *p, int on, int total);
 void progress_update(progress_t *p, int done);
 void progress_end(progress_t *p);
 
-/* pixtrace.c */
+/*
+ * pixtrace.c.  The tracer calls these only when a pixel is traced (ray -p):
+ * cold, so that the compiler keeps them out of the way of the render.
+ */
+#ifdef __GNUC__
+#define COLD __attribute__((cold))
+#else
+#define COLD
+#endif
 int pixtrace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
     int full, const char *scene, FILE *out);
-void pixtrace_sample(model_t *m, int i, int n, double sx, double sy);
+void pixtrace_sample(model_t *m, int i, int n, double sx, double sy) COLD;
 void pixtrace_sampled(model_t *m, int i, const drgb_t *sample,
-    const drgb_t *sum);
+    const drgb_t *sum) COLD;
 void pixtrace_ray(model_t *m, int depth, const char *kind, const vec_t *base,
-    const vec_t *dir, double total_dist);
-void pixtrace_cut(model_t *m, int depth, double total_dist);
-void pixtrace_nothing(model_t *m, int depth);
+    const vec_t *dir, double total_dist) COLD;
+void pixtrace_cut(model_t *m, int depth, double total_dist) COLD;
+void pixtrace_nothing(model_t *m, int depth) COLD;
 void pixtrace_hit(model_t *m, int depth, const object_t *obj, double dist,
-    const drgb_t *ambient);
+    const drgb_t *ambient) COLD;
 void pixtrace_light(model_t *m, const light_t *lt, double dist, double cosine,
-    light_step_t step);
+    light_step_t step) COLD;
 void pixtrace_shadow(model_t *m, const vec_t *start, const vec_t *ldir,
     double remaining, const object_t *occ, double close, shadow_step_t step,
-    const drgb_t *emiss);
-void pixtrace_note(model_t *m, const char *what, double value);
+    const drgb_t *emiss) COLD;
+void pixtrace_note(model_t *m, const char *what, double value) COLD;
 void pixtrace_lit(model_t *m, const drgb_t *diff, const drgb_t *emiss,
     double dist, const drgb_t *term, const drgb_t *glint, double spec,
-    const drgb_t *pix);
+    const drgb_t *pix) COLD;
 void pixtrace_scaled(model_t *m, int depth, const drgb_t *unscaled,
-    double total_dist, const drgb_t *scaled);
+    double total_dist, const drgb_t *scaled) COLD;
 void pixtrace_mixed(model_t *m, int depth, double t, const drgb_t *tint,
-    const drgb_t *mixed);
+    const drgb_t *mixed) COLD;
 void pixtrace_reflected(model_t *m, int depth, const drgb_t *specular,
-    const drgb_t *sum);
-void pixtrace_gives(model_t *m, int depth, const drgb_t *colour);
+    const drgb_t *sum) COLD;
+void pixtrace_gives(model_t *m, int depth, const drgb_t *colour) COLD;
 
 #endif /* RAYHDRS_H */
