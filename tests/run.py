@@ -1318,10 +1318,14 @@ def test_progress():
         want_dump = ray([scene, '/dev/null'])[2]
         for what, opts in (('one thread', ['-t', '1']), ('two threads', ['-t', '2'])):
             # A render of some 1.6 s, whatever the machine and the build: more samples when it is fast.
-            start = time.time()
-            ray(['-s'] + opts + [scene, '/dev/null'])
-            took = time.time() - start
-            args = opts + ['-a', str(max(2, min(64, int(round(1.6 / max(took, 0.01))))))]
+            # The time of a sample is told apart from the time of starting and loading by two runs.
+            took = []
+            for samples in ('1', '3'):
+                start = time.time()
+                ray(['-s', '-a', samples] + opts + [scene, '/dev/null'])
+                took.append(time.time() - start)
+            per_sample = max((took[1] - took[0]) / 2, 0.005)
+            args = opts + ['-a', str(max(2, min(256, int(round(1.6 / per_sample)))))]
             out = os.path.join(tmp, 'tty.ppm')
             rc, got, _ = on_terminal_stderr(args + [scene, out], tmp)
             text = got.replace(b'\r\n', b'\n')
