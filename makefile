@@ -117,15 +117,15 @@ SAN_BUILD = build-san/ray build-san/ppmdiff build-san/tests/unit build-san/tests
 TSAN = -fsanitize=thread
 # What the quick sanitizer run needs: the malformed cases go through the
 # fuzz harness (one process for all of them), the messages are checked
-# natively.
-SAN_QUICK = unit golden cli ppmdiff png fuzz modes
+# natively; the pixel traces of every sixth golden scene.
+SAN_QUICK = unit golden cli ppmdiff png fuzz modes pixel
 
 test check: all tests/unit tests/fuzz/replay
 	@$(MAKE) -s $(SAN_FLAGS) $(SAN_BUILD)
 	@rm -f .test-results
 	@( CORPUS_EVERY=4 MODES_EVERY=6 RESULTS_FILE=$(CURDIR)/.test-results \
 	    python3 tests/run.py > .test-native.log 2>&1 ) & \
-	RAY_BUILD=build-san ASAN_OPTIONS=detect_leaks=1 MODES_EVERY=30 \
+	RAY_BUILD=build-san ASAN_OPTIONS=detect_leaks=1 MODES_EVERY=30 PIXEL_EVERY=6 \
 	    RESULTS_FILE=$(CURDIR)/.test-results python3 tests/run.py $(SAN_QUICK) \
 	    > .test-san.log 2>&1; wait; \
 	echo '== native (corpus and modes sampled)'; cat .test-native.log; \
@@ -169,7 +169,7 @@ test-double:
 	    build-double/ppmdiff build-double/tests/unit build-double/tests/fuzz/replay
 	RAY_BUILD=build-double RAY_ARITH=double MODES_EVERY=10 \
 	    RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors cli ppmdiff logs modes
+	    python3 tests/run.py unit golden errors cli ppmdiff logs modes pixel
 
 # The pictures do not depend on the optimisation level (-fexcess-precision=
 # standard rounds at every store): the golden images at -O0.
@@ -177,12 +177,13 @@ test-o0:
 	$(MAKE) -s P=build-o0/ CFLAGS="-O0 -g" build-o0/ray build-o0/ppmdiff
 	RAY_BUILD=build-o0 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py golden
 
-# ThreadSanitizer on the threaded renders (-t 2 in the modes section).
+# ThreadSanitizer on the threaded renders (-t 2 in the modes section, and
+# the threads counting their rows for the progress line).
 test-tsan:
 	$(MAKE) -s P=build-tsan/ CFLAGS="-O1 -g $(TSAN)" LDFLAGS="$(TSAN)" \
 	    build-tsan/ray build-tsan/ppmdiff
 	RAY_BUILD=build-tsan TSAN_OPTIONS="halt_on_error=1 exitcode=66" \
-	    MODES_EVERY=10 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py modes
+	    MODES_EVERY=10 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py modes progress
 
 # The instructor's scenes against their reference images (tests/refcheck.py).
 REFS = ../shared/course-refs/mp3

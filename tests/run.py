@@ -25,7 +25,8 @@ Sections (all by default; name some to run only those):
 Set RAY_WRAP to run every ray command under a wrapper, for example
 RAY_WRAP="valgrind -q --error-exitcode=99 --leak-check=full", RAY_BUILD to
 test the programs of another build folder (build-san), CORPUS_EVERY=N to
-run only every N-th case of the generated corpus.
+run only every N-th case of the generated corpus, PIXEL_EVERY=N to trace the
+pixels of every N-th golden scene only.
 Ends with the line "N passed, M failed"; exits 1 when anything failed.
 """
 import html.parser
@@ -1114,11 +1115,12 @@ TRACE_SCENES = {
 
 
 def test_pixel():
-    """ray -p: the last line is the picture's pixel on every golden scene, with any options; bad values."""
+    """ray -p: the last line is the picture's pixel on every golden scene, with any options; bad values.
+    PIXEL_EVERY=N takes every N-th golden scene."""
+    every = int(os.environ.get('PIXEL_EVERY', '1'))
     # Every golden scene with its ray-args, at corners, the centre, the brightest pixel and an edge.
-    for name in sorted(os.listdir(os.path.join(ROOT, 'scenes'))):
-        if not name.endswith('.txt'):
-            continue
+    names = sorted(n for n in os.listdir(os.path.join(ROOT, 'scenes')) if n.endswith('.txt'))
+    for name in names[::every]:
         scene = os.path.join('scenes', name)
         args = scene_args(scene) + [scene]
         picture = render(args)
