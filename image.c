@@ -27,13 +27,14 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
     drgb_t *pix)
 {
 	camera_t *cam = m->cam;
-	drgb_t sample;
 	vec_t dir;
 	int i;
 
 	vec_set(pix, 0, 0, 0);
 	if (opts->samples <= 1) {
 		camera_getdir(cam, x, y, &dir);
+		if (m->log)
+			pixtrace_ray(m, 0, "camera", &cam->view_point, &dir, 0);
 		ray_trace(m, &cam->view_point, &dir, pix, 0, NULL);
 		return;
 	}
@@ -41,16 +42,13 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 		double u = rng_next(g) / 2147483647.0;
 		double v = rng_next(g) / 2147483647.0;
 
+		camera_getdir(cam, x + u - 0.5, y + v - 0.5, &dir);
 		if (m->log)
 			pixtrace_sample(m, i, opts->samples, x + u - 0.5,
-			    y + v - 0.5);
-		camera_getdir(cam, x + u - 0.5, y + v - 0.5, &dir);
-		/* 0 + c is c exactly: the sum is the one of adding in place. */
-		vec_set(&sample, 0, 0, 0);
-		ray_trace(m, &cam->view_point, &dir, &sample, 0, NULL);
-		vec_sum(pix, &sample, pix);
+			    y + v - 0.5, &dir);
+		ray_trace(m, &cam->view_point, &dir, pix, 0, NULL);
 		if (m->log)
-			pixtrace_sampled(m, i, &sample, pix);
+			pixtrace_sampled(m, i, pix);
 	}
 	vec_scale(1.0 / opts->samples, pix, pix);
 }

@@ -10,6 +10,7 @@
 
 #include "ray.h"
 #include "rayhdrs.h"
+#include "vector.h"
 
 /* A trace being printed. */
 struct pixtrace_type {
@@ -17,6 +18,7 @@ struct pixtrace_type {
 	const char *num;	/* the format of one number */
 	int base;		/* the indent of the camera rays */
 	int depth;		/* the depth of the ray whose hit is being told */
+	drgb_t camera;		/* what the last camera ray gave */
 };
 
 /* Begin a line indented by level steps. */
@@ -64,9 +66,13 @@ vec_end(struct pixtrace_type *t, const char *text, const vec_t *v)
 	fputc('\n', t->out);
 }
 
-/* Sample i of n of the pixel begins, at screen point (sx, sy). */
+/*
+ * Sample i of n of the pixel begins, at screen point (sx, sy): its camera
+ * ray has the direction dir.
+ */
 void
-pixtrace_sample(model_t *m, int i, int n, double sx, double sy)
+pixtrace_sample(model_t *m, int i, int n, double sx, double sy,
+    const vec_t *dir)
 {
 	struct pixtrace_type *t = m->log;
 
@@ -75,16 +81,18 @@ pixtrace_sample(model_t *m, int i, int n, double sx, double sy)
 	fputs(", ", t->out);
 	num(t, sy);
 	fputs(")\n", t->out);
+	t->camera.x = t->camera.y = t->camera.z = 0;
+	pixtrace_ray(m, 0, "camera", &m->cam->view_point, dir, 0);
 }
 
-/* Sample i gave *sample; the pixel's sum is now *sum. */
+/* Sample i is traced; the pixel's sum is now *sum. */
 void
-pixtrace_sampled(model_t *m, int i, const drgb_t *sample, const drgb_t *sum)
+pixtrace_sampled(model_t *m, int i, const drgb_t *sum)
 {
 	struct pixtrace_type *t = m->log;
 
 	fprintf(t->out, "sample %d gives ", i + 1);
-	vec(t, sample);
+	vec(t, &t->camera);
 	vec_end(t, ", sum ", sum);
 }
 
@@ -306,6 +314,8 @@ pixtrace_gives(model_t *m, int depth, const drgb_t *colour)
 {
 	struct pixtrace_type *t = m->log;
 
+	if (depth == 0)
+		t->camera = *colour;
 	line(t, depth + 1);
 	vec_end(t, "gives ", colour);
 }
@@ -355,6 +365,7 @@ pixtrace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
 	t.num = full ? "%.17g" : "%.6g";
 	t.base = opts->samples > 1;
 	t.depth = 0;
+	vec_set(&t.camera, 0, 0, 0);
 	fprintf(out, "pixel %d %d (file row %d) of %s: %d x %d pixels, %s, "
 	    "%d sample%s, %s\n", x, y, cam->pixel_dim[1] - 1 - y,
 	    scene ? scene : "standard input", cam->pixel_dim[0],

@@ -185,9 +185,9 @@ void progress_end(progress_t *p);
 #endif
 int pixtrace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
     int full, const char *scene, FILE *out);
-void pixtrace_sample(model_t *m, int i, int n, double sx, double sy) COLD;
-void pixtrace_sampled(model_t *m, int i, const drgb_t *sample,
-    const drgb_t *sum) COLD;
+void pixtrace_sample(model_t *m, int i, int n, double sx, double sy,
+    const vec_t *dir) COLD;
+void pixtrace_sampled(model_t *m, int i, const drgb_t *sum) COLD;
 void pixtrace_ray(model_t *m, int depth, const char *kind, const vec_t *base,
     const vec_t *dir, double total_dist) COLD;
 void pixtrace_cut(model_t *m, int depth, double total_dist) COLD;

@@ -47,12 +47,12 @@ find_closest_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
  * path's distance grows by every hit, but a hit may be as near as the
  * arithmetic allows, a transparent mirror spawns two rays at every hit,
  * and each ray costs a test of every object for itself and for the shadow
- * ray to every light.  kind names the ray for a pixel's trace (m->log,
- * pixtrace.c), which is told every step when it is set.
+ * ray to every light.  A pixel's trace (m->log, pixtrace.c) is told every
+ * step when it is set; the caller tells it the ray.
  */
 static void
 trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
-    object_t *last_hit, int depth, const char *kind)
+    object_t *last_hit, int depth)
 {
 	object_t *obj;
 	drgb_t thisray, through, tint, unscaled;
@@ -60,8 +60,6 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	double dist, t;
 	link_t *l;
 
-	if (m->log)
-		pixtrace_ray(m, depth, kind, base, dir, total_dist);
 	if (total_dist > MAX_DIST || depth > MAX_DEPTH || m->work_left < 0) {
 		if (m->log)
 			pixtrace_cut(m, depth, total_dist);
@@ -80,15 +78,19 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	for (l = m->lights->head; l; l = l->next)
 		illuminate(m, l->item, base, obj, &thisray);
 	total_dist += dist;
-	unscaled = thisray;
+	if (m->log)
+		unscaled = thisray;
 	vec_scale(1 / total_dist, &thisray, &thisray);
 	if (m->log)
 		pixtrace_scaled(m, depth, &unscaled, total_dist, &thisray);
 	t = obj->mat->transparency;
 	if (t != 0) {
 		vec_set(&through, 0, 0, 0);
+		if (m->log)
+			pixtrace_ray(m, depth + 1, "transmission", &obj->hitloc,
+			    dir, total_dist);
 		trace(m, &obj->hitloc, dir, &through, total_dist, obj,
-		    depth + 1, "transmission");
+		    depth + 1);
 		object_tint(obj, &tint);
 		vec_scale(t, &through, &through);
 		vec_mult(&through, &tint, &through);
@@ -102,8 +104,11 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 		drgb_t spec = {0, 0, 0};
 
 		vec_reflect(&obj->normal, dir, &refdir);
+		if (m->log)
+			pixtrace_ray(m, depth + 1, "reflection", &obj->hitloc,
+			    &refdir, total_dist);
 		trace(m, &obj->hitloc, &refdir, &spec, total_dist, obj,
-		    depth + 1, "reflection");
+		    depth + 1);
 		vec_mult(&obj->mat->specular, &spec, &spec);
 		vec_sum(&thisray, &spec, &thisray);
 		if (m->log)
@@ -118,7 +123,8 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 
 /*
  * Add to *pix the light that arrives at base from direction dir, after a
- * path of total_dist so far; last_hit is the object the ray leaves.
+ * path of total_dist so far; last_hit is the object the ray leaves.  The
+ * caller tells a pixel's trace (m->log) of the ray.
  */
 void
 ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
@@ -127,5 +133,5 @@ ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	m->work_left = MAX_WORK;
 	if (m->ray_work > MAX_WORK / MAX_WORK_RAYS)
 		m->work_left = MAX_WORK_RAYS * m->ray_work;
-	trace(m, base, dir, pix, total_dist, last_hit, 0, "camera");
+	trace(m, base, dir, pix, total_dist, last_hit, 0);
 }

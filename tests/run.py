@@ -1167,6 +1167,17 @@ def test_pixel():
     rc, err, got = on_terminal(['-s', '-p', '10,20', lab4])
     result(rc == 0 and err == '' and got.replace(b'\r\n', b'\n') == so, 'ray -p prints on a terminal',
            'status %d, stderr %r' % (rc, err))
+    # The README's example is what ray prints.
+    with open(os.path.join(ROOT, 'README.md')) as f:
+        readme = f.read()
+    cmd = '    $ ./ray -s -q round255 -p 0,149 scenes/light1.txt\n'
+    example = readme[readme.find(cmd) + len(cmd):].split('\n\n')[0] + '\n' if cmd in readme else None
+    rc, so, _ = ray(['-s', '-q', 'round255', '-p', '0,149', 'scenes/light1.txt'])
+    got = ''.join('    ' + l + '\n' for l in so.decode().splitlines())
+    if ARITH != 'x87':
+        skip("the README's example of ray -p: it was made in the x87 arithmetic")
+    else:
+        result(example == got, "the README's example of ray -p is what ray prints", got)
     test_trace_kinds()
     test_trace_cost()
     test_trace_errors()
