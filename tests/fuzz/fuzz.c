@@ -73,7 +73,6 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		if (out != NULL)
 			model_dump(out, m);
 		memset(&opts, 0, sizeof(opts));
-		opts.threads = 1;
 		opts.quant = (quant_t)(size % 3);
 		opts.samples = (size & 1) ? 2 : 1;
 		opts.threads = (size & 2) ? 2 : 1;
