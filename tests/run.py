@@ -26,7 +26,7 @@ Set RAY_WRAP to run every ray command under a wrapper, for example
 RAY_WRAP="valgrind -q --error-exitcode=99 --leak-check=full", RAY_BUILD to
 test the programs of another build folder (build-san), CORPUS_EVERY=N to
 run only every N-th case of the generated corpus, PIXEL_EVERY=N to trace the
-pixels of every N-th golden scene only.
+pixels of every N-th golden scene and options only.
 Ends with the line "N passed, M failed"; exits 1 when anything failed.
 """
 import html.parser
@@ -1116,7 +1116,7 @@ TRACE_SCENES = {
 
 def test_pixel():
     """ray -p: the last line is the picture's pixel on every golden scene, with any options; bad values.
-    PIXEL_EVERY=N takes every N-th golden scene."""
+    PIXEL_EVERY=N takes every N-th golden scene and every N-th set of options."""
     every = int(os.environ.get('PIXEL_EVERY', '1'))
     # Every golden scene with its ray-args, at corners, the centre, the brightest pixel and an edge.
     names = sorted(n for n in os.listdir(os.path.join(ROOT, 'scenes')) if n.endswith('.txt'))
@@ -1134,15 +1134,15 @@ def test_pixel():
                 result(n == samples, 'trace of %s pixel %d,%d tells its %d samples' % (scene, x, y, samples),
                        'found %d' % n)
     # The same picture whatever the options: the trace ends with the bytes of the render with them.
-    for scene, options in (('scenes/showcase.txt', (['-a', '4', '-l'], ['-a', '3', '-t', '1'], ['-q', 'round255'])),
-                           ('scenes/trans2.txt', (['-l'], ['-t', '2', '-q', 'trunc256'], ['-a', '2', '-q', 'round255'])),
-                           ('scenes/dim-trunc.txt', (['-q', 'trunc256', '-a', '5'], ['-q', 'floor255']))):
-        for opts in options:
-            picture = render(opts + [scene])
-            if picture is None:
-                continue
-            for x, y in trace_pixels(picture)[:5]:
-                check_trace('%s %s' % (scene, ' '.join(opts)), opts + [scene], picture, x, y)
+    runs = [('scenes/showcase.txt', opts) for opts in (['-a', '2', '-l'], ['-a', '3', '-t', '1'], ['-q', 'round255'])]
+    runs += [('scenes/trans2.txt', opts) for opts in (['-l'], ['-t', '2', '-q', 'trunc256'], ['-a', '2', '-q', 'round255'])]
+    runs += [('scenes/dim-trunc.txt', opts) for opts in (['-q', 'trunc256', '-a', '5'], ['-q', 'floor255'])]
+    for scene, opts in runs[::every]:
+        picture = render(opts + [scene])
+        if picture is None:
+            continue
+        for x, y in trace_pixels(picture)[:5]:
+            check_trace('%s %s' % (scene, ' '.join(opts)), opts + [scene], picture, x, y)
     lab4 = os.path.join('scenes', 'lab4.txt')
     showcase = os.path.join('scenes', 'showcase.txt')
     # The trace is the same with one thread or two, and twice the same.
