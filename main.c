@@ -110,20 +110,29 @@ parse_count(const char *text, long lo, long hi, int *n)
 	return 0;
 }
 
+/* Does text begin with a whole number: a digit, or a sign and a digit? */
+static int
+whole_start(const char *text)
+{
+	if (*text == '-' || *text == '+')
+		text++;
+	return *text >= '0' && *text <= '9';
+}
+
 /* Parse -p's "X,Y" into a->px and a->py; -1 when it is not two whole numbers. */
 static int
 parse_pixel(struct args *a, const char *text)
 {
 	char *end;
 
-	a->px = strtol(text, &end, 10);
-	if (end == text || *end != ',' || !(end[1] == '-' || end[1] == '+' ||
-	    (end[1] >= '0' && end[1] <= '9')))
+	if (!whole_start(text))
 		return -1;
-	text = end + 1;
-	a->py = strtol(text, &end, 10);
-	if (end == text || *end != '\0' || a->px < -MAX_PIXELS ||
-	    a->px > MAX_PIXELS || a->py < -MAX_PIXELS || a->py > MAX_PIXELS)
+	a->px = strtol(text, &end, 10);
+	if (*end != ',' || !whole_start(end + 1))
+		return -1;
+	a->py = strtol(end + 1, &end, 10);
+	if (*end != '\0' || a->px < -MAX_PIXELS || a->px > MAX_PIXELS ||
+	    a->py < -MAX_PIXELS || a->py > MAX_PIXELS)
 		return -1;
 	a->trace = 1;
 	return 0;

@@ -1255,7 +1255,8 @@ def test_trace_errors():
                             ('-1,5', outside % '-1,5'), ('5,-1', outside % '5,-1'),
                             ('99999,1', needs % '99999,1'), ('abc', needs % 'abc'), ('1', needs % '1'),
                             ('1,', needs % '1,'), (',1', needs % ',1'), ('1,2,3', needs % '1,2,3'),
-                            ('1.5,2', needs % '1.5,2'), ('1, 2', needs % '1, 2'), ('', needs % '')):
+                            ('1.5,2', needs % '1.5,2'), ('1, 2', needs % '1, 2'), (' 1,2', needs % ' 1,2'),
+                            ('0x1,2', needs % '0x1,2'), ('', needs % '')):
             rc, so, err = ray(['-p', value, lab4])
             result(rc == 1 and err == want and so == b'', 'ray -p %r: refused' % value,
                    'status %d, stderr %r, want %r' % (rc, err, want))
