@@ -836,20 +836,31 @@ scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 	}
 }
 
-/* Test the objects of a leaf, but those whose ball the ray surely misses. */
+/*
+ * Test the objects of a leaf nearer than far, but those whose ball the ray
+ * surely misses and the planar ones whose plane it surely meets behind its
+ * base or beyond the nearest so far (the live objects, whose state is read
+ * later, are tested before and marked).
+ */
 static void
 scan_leaf(model_t *m, int first, int count, const struct bray *r,
-    vec_t *base, vec_t *dir, object_t *skip, struct nearest *best)
+    vec_t *base, vec_t *dir, object_t *skip, struct nearest *best,
+    double far)
 {
 	int k;
 
 	for (k = first; k < first + count; k++) {
 		int i = m->bvh->items[k];
+		object_t *obj = &m->objv[i];
 
 		/* The ball first: it lies with the leaf, the object does not. */
-		if (!ball_misses(m->bvh->balls[k], r) && m->mark[i] != m->scan &&
-		    &m->objv[i] != skip)
-			try_object(best, &m->objv[i], base, dir);
+		if (ball_misses(m->bvh->balls[k], r) || m->mark[i] == m->scan ||
+		    obj == skip)
+			continue;
+		if (obj->planar && plane_misses(obj->priv, base, dir,
+		    best->obj && best->t < far ? best->t : far))
+			continue;
+		try_object(best, obj, base, dir);
 	}
 }
 
@@ -884,7 +895,7 @@ walk(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 		return;
 	if (bvh->root_count > 0) {
 		scan_leaf(m, bvh->root, bvh->root_count, &r, base, dir, skip,
-		    best);
+		    best, far);
 		return;
 	}
 	node = bvh->root;
@@ -900,7 +911,7 @@ walk(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 
 			if (n->count[k] > 0 && node < 0) {
 				scan_leaf(m, n->child[k], n->count[k], &r, base,
-				    dir, skip, best);
+				    dir, skip, best, far);
 				if (found(best, any, far))
 					return;
 			} else if (node < 0) {
@@ -923,7 +934,7 @@ walk(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 				node = stack[sp].child;
 			} else {
 				scan_leaf(m, stack[sp].child, stack[sp].count, &r,
-				    base, dir, skip, best);
+				    base, dir, skip, best, far);
 				if (found(best, any, far))
 					return;
 			}
