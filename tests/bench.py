@@ -18,6 +18,7 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -37,14 +38,19 @@ SCENES = [('sphfract', 'sphfract', '800x600'), ('spheres-100', 'spheres-100.scn'
 
 
 def run(cmd, cwd=None):
-    """(user seconds, wall seconds, peak KiB) of one run of cmd."""
-    start = time.perf_counter()
-    p = subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    _, status, usage = os.wait4(p.pid, 0)
-    wall = time.perf_counter() - start
-    if status != 0:
-        raise SystemExit('bench: %s failed' % ' '.join(cmd))
-    return usage.ru_utime, wall, usage.ru_maxrss
+    """(user seconds, wall seconds, peak KiB) of one run of cmd.  The peak is
+    GNU time's (the child's own, not the forked Python's) when there is one."""
+    with tempfile.NamedTemporaryFile('r') as peak:
+        wrap = ['/usr/bin/time', '-f', '%M', '-o', peak.name] if os.path.exists('/usr/bin/time') else []
+        start = time.perf_counter()
+        p = subprocess.Popen(wrap + cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        _, status, usage = os.wait4(p.pid, 0)
+        wall = time.perf_counter() - start
+        if status != 0:
+            raise SystemExit('bench: %s failed' % ' '.join(cmd))
+        text = peak.read().split()
+        kib = int(text[-1]) if wrap and text else usage.ru_maxrss
+    return usage.ru_utime, wall, kib
 
 
 def median(runs, i):
