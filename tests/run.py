@@ -1339,9 +1339,18 @@ def test_progress():
                 ray(['-s', '-a', samples] + opts + [scene, '/dev/null'])
                 took.append(time.time() - start)
             per_sample = max((took[1] - took[0]) / 2, 0.005)
-            args = opts + ['-a', str(max(2, min(256, int(round(1.6 / per_sample)))))]
+            samples = max(2, min(256, int(round(1.6 / per_sample))))
             out = os.path.join(tmp, 'tty.ppm')
-            rc, got, _ = on_terminal_stderr(args + [scene, out], tmp)
+            # The timing runs may have been disturbed (a loaded machine, a
+            # sanitizer's start-up): a render that ended within the second
+            # shows no progress, and is tried again with more samples.
+            for _ in range(4):
+                args = opts + ['-a', str(samples)]
+                start = time.time()
+                rc, got, _ = on_terminal_stderr(args + [scene, out], tmp)
+                if b'\rray: ' in got or time.time() - start > 1.5 or samples >= 1024:
+                    break
+                samples = min(1024, samples * 2)
             text = got.replace(b'\r\n', b'\n')
             dump = text[:text.find(b'\r')] if b'\r' in text else text
             lines = re.findall(rb'\rray: +(\d+)% done, (\d+) of (\d+) rows, ([^\r,]*) so far, ([^\r]*?) *(?=\r)', text)
