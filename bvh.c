@@ -24,6 +24,7 @@
  * base lies outside the region that reach covers go to the linear scan.
  * The boxes are stored as floats rounded outwards, 32 bytes a node.
  */
+#include <assert.h>
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
@@ -917,6 +918,8 @@ walk(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 			} else if (node < 0) {
 				node = n->child[k];
 			} else {
+				/* The build bounds the depth (BVH_DEEP). */
+				assert(sp < BVH_STACK);
 				stack[sp].child = n->child[k];
 				stack[sp].count = n->count[k];
 				stack[sp++].near = near[k];
