@@ -115,6 +115,15 @@ render_rows(struct render *r, model_t *m, progress_t *prog)
 	}
 }
 
+/* Free a tracer made by tracer_copy (its objects and marks too). */
+static void
+tracer_free(model_t *t)
+{
+	free(t->objv);
+	free(t->mark);
+	free(t);
+}
+
 /*
  * A tracer of its own for a thread: the model with a copy of the objects,
  * whose hit points the thread's rays change, and marks of its own.
@@ -130,9 +139,7 @@ tracer_copy(const model_t *m)
 	t->objv = malloc((size_t)m->nobj * sizeof(object_t) + 1);
 	t->mark = calloc((size_t)m->nobj + 1, sizeof(unsigned));
 	if (t->objv == NULL || t->mark == NULL) {
-		free(t->objv);
-		free(t->mark);
-		free(t);
+		tracer_free(t);
 		return NULL;
 	}
 	memcpy(t->objv, m->objv, (size_t)m->nobj * sizeof(object_t));
@@ -142,14 +149,20 @@ tracer_copy(const model_t *m)
 	return t;
 }
 
+/* A thread of a render and its tracer. */
+struct worker {
+	pthread_t tid;
+	struct render *r;
+	model_t *tracer;
+};
+
 /* A thread: render rows with its own tracer. */
 static void *
 render_thread(void *arg)
 {
-	struct render *r = ((void **)arg)[0];
-	model_t *t = ((void **)arg)[1];
+	struct worker *w = arg;
 
-	render_rows(r, t, NULL);
+	render_rows(w->r, w->tracer, NULL);
 	return NULL;
 }
 
@@ -187,9 +200,7 @@ make_image(model_t *m, const render_opts_t *opts)
 {
 	struct render r;
 	progress_t prog;
-	pthread_t tid[MAX_THREADS];
-	void *args[MAX_THREADS][2];
-	model_t *copy[MAX_THREADS];
+	struct worker w[MAX_THREADS];
 	int i, n = opts->threads < 1 ? 1 : opts->threads, started = 0, rc = 0;
 	int done;
 
@@ -209,17 +220,14 @@ make_image(model_t *m, const render_opts_t *opts)
 		return -1;
 	}
 	for (i = 0; i < n - 1; i++) {
-		copy[i] = tracer_copy(m);
-		if (copy[i] == NULL) {
+		w[i].r = &r;
+		w[i].tracer = tracer_copy(m);
+		if (w[i].tracer == NULL) {
 			rc = -1;
 			break;
 		}
-		args[i][0] = &r;
-		args[i][1] = copy[i];
-		if (pthread_create(&tid[i], NULL, render_thread, args[i]) != 0) {
-			free(copy[i]->objv);
-			free(copy[i]->mark);
-			free(copy[i]);
+		if (pthread_create(&w[i].tid, NULL, render_thread, &w[i]) != 0) {
+			tracer_free(w[i].tracer);
 			break;
 		}
 		started++;
@@ -231,10 +239,8 @@ make_image(model_t *m, const render_opts_t *opts)
 		while (next_row(&r, 0, &done) >= 0)
 			;	/* take every row left: the others stop */
 	for (i = 0; i < started; i++) {
-		pthread_join(tid[i], NULL);
-		free(copy[i]->objv);
-		free(copy[i]->mark);
-		free(copy[i]);
+		pthread_join(w[i].tid, NULL);
+		tracer_free(w[i].tracer);
 	}
 	progress_end(&prog);
 	pthread_mutex_destroy(&r.lock);
