@@ -30,6 +30,7 @@ pixels of every N-th golden scene and options only.
 Ends with the line "N passed, M failed"; exits 1 when anything failed.
 """
 import html.parser
+import contextlib
 import os
 import platform
 import re
@@ -408,31 +409,38 @@ def mount_tmpfs(path, options):
     return p.returncode == 0
 
 
+@contextlib.contextmanager
+def tmpfs(path, options, what):
+    """A small tmpfs mounted at path for the with block, which gets True; when it
+    cannot be mounted (not root) the check what is skipped and it gets False."""
+    if not mount_tmpfs(path, options):
+        skip('%s: cannot mount a tmpfs here (needs root)' % what)
+        os.rmdir(path)
+        yield False
+        return
+    try:
+        yield True
+    finally:
+        subprocess.run(['umount', path])
+        os.rmdir(path)
+
+
 def read_only_output(tmp, scene, name, what):
     """Render scene into name in a read-only folder: a clear message, nothing written."""
     ro = os.path.join(tmp, 'ro-' + name)
-    if not mount_tmpfs(ro, 'ro,size=64k'):
-        skip('%s: cannot mount a tmpfs here (needs root)' % what)
-        os.rmdir(ro)
-        return
-    try:
-        out = os.path.join(ro, name)
-        rc, _, err = ray(['-s', scene, out])
-        result(rc == 1 and err == "ray: cannot write '%s': Read-only file system\n" % out, what, err)
-    finally:
-        subprocess.run(['umount', ro])
-        os.rmdir(ro)
+    with tmpfs(ro, 'ro,size=64k', what) as mounted:
+        if mounted:
+            out = os.path.join(ro, name)
+            rc, _, err = ray(['-s', scene, out])
+            result(rc == 1 and err == "ray: cannot write '%s': Read-only file system\n" % out, what, err)
 
 
 def test_full_disk(tmp):
     """A full filesystem and a read-only one: a clear message, nothing lost, nothing left."""
     lab4 = os.path.join('scenes', 'lab4.txt')
     full = os.path.join(tmp, 'full')
-    if not mount_tmpfs(full, 'size=64k'):
-        skip('full filesystem: cannot mount a tmpfs here (needs root)')
-        os.rmdir(full)
-    else:
-        try:
+    with tmpfs(full, 'size=64k', 'full filesystem') as mounted:
+        if mounted:
             out = os.path.join(full, 'x.ppm')
             rc, so, err = ray(['-s', lab4, out])
             result(rc == 1 and err == "ray: cannot write the image to '%s': No space left on device\n" % out
@@ -444,9 +452,6 @@ def test_full_disk(tmp):
                 same = f.read() == b'P6 1 1 255\n\x01\x02\x03'
             result(rc == 1 and 'No space left on device' in err and same and os.listdir(full) == ['x.ppm'],
                    'full filesystem keeps the existing image', '%s %s %s' % (err, same, os.listdir(full)))
-        finally:
-            subprocess.run(['umount', full])
-            os.rmdir(full)
     read_only_output(tmp, lab4, 'x.ppm', 'unwritable folder')
 
 
@@ -830,11 +835,8 @@ def test_png_full_disk(tmp):
     """A full filesystem and a read-only one, for a PNG (root only: tmpfs mounts)."""
     lab4 = os.path.join('scenes', 'lab4.txt')
     full = os.path.join(tmp, 'fullfs')
-    if not mount_tmpfs(full, 'size=64k'):
-        skip('png on a full filesystem: cannot mount a tmpfs here (needs root)')
-        os.rmdir(full)
-    else:
-        try:
+    with tmpfs(full, 'size=64k', 'png on a full filesystem') as mounted:
+        if mounted:
             out = os.path.join(full, 'x.png')
             with open(out, 'wb') as f:
                 f.write(b'an existing picture')
@@ -855,9 +857,6 @@ def test_png_full_disk(tmp):
             rc, _, err = ray(['-s', lab4, out])
             result(rc == 1 and 'No space left on device' in err and os.listdir(full) == ['filler'],
                    'png on a full filesystem leaves nothing', '%s %s' % (err, os.listdir(full)))
-        finally:
-            subprocess.run(['umount', full])
-            os.rmdir(full)
     read_only_output(tmp, lab4, 'x.png', 'png into a read-only folder')
 
 
