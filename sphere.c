@@ -73,7 +73,6 @@ sphere_bounds(object_t *obj, double reach, box_t *box)
 	vec_set(&d, r, r, r);
 	vec_diff(&d, &sp->center, &box->lo);
 	vec_sum(&sp->center, &d, &box->hi);
-	box->ball = 0;
 	box_grow(box, bvh_slack(reach, box));
 	box->ball = r + bvh_slack(reach, box);
 }

@@ -220,6 +220,15 @@ def test_cli():
             rc, so, err = ray(bad + [lab4, os.path.join(tmp, 'x.ppm')])
             result(rc == 1 and err.startswith('ray: ') and not os.path.exists(os.path.join(tmp, 'x.ppm')),
                    'bad option %s' % ' '.join(bad), err)
+        # The thread count: its exact messages, and nothing written.
+        for value in ('0', 'x', '257', '1.5', ''):
+            rc, so, err = ray(['-t', value, lab4, os.path.join(tmp, 'x.ppm')])
+            result(rc == 1 and err == "ray: -t needs a number of threads from 1 to %d, found '%s'\n"
+                   % (256, value) and so == b'' and not os.path.exists(os.path.join(tmp, 'x.ppm')),
+                   'bad thread count %r' % value, err)
+        rc, so, err = ray(['-t'])
+        result(rc == 1 and err.startswith('ray: -t needs a number\nusage: ray') and so == b'',
+               '-t without a number', err)
         # The 2009 form, stdin to stdout, gives the same picture and the log.
         f1 = os.path.join(tmp, 'f1.ppm')
         rc, _, log1 = ray([lab4, f1])
