@@ -68,6 +68,7 @@ struct bvh_type {
 	box_t root_box;
 	int *items;		/* object indices, leaf by leaf */
 	float (*balls)[4];	/* per item: a ball that holds its hits, or r < 0 */
+	int *slot;		/* per object: its item, or -1 (on the side) */
 	int nitems;
 	int *side;		/* the unbounded objects, in file order */
 	int nside;
@@ -464,8 +465,9 @@ bvh_build(model_t *m)
 	b.centre = malloc((size_t)m->nobj * sizeof(vec_t) + 1);
 	bvh->nodes = malloc((size_t)m->nobj * sizeof(bvh_node_t) + 1);
 	bvh->balls = malloc((size_t)m->nobj * sizeof(*bvh->balls) + 1);
+	bvh->slot = malloc((size_t)m->nobj * sizeof(int) + 1);
 	if (!bvh->items || !bvh->side || !b.boxes || !b.centre || !bvh->nodes ||
-	    !bvh->balls)
+	    !bvh->balls || !bvh->slot)
 		goto done;
 	reach = bvh_region(m, &bvh->region);
 	bvh->reach = reach;
@@ -490,6 +492,10 @@ bvh_build(model_t *m)
 	bvh->nnodes = b.nnodes;
 	round_box(&bvh->root_box);	/* so that it holds its children's */
 	set_balls(bvh, b.boxes, b.centre);
+	for (i = 0; i < m->nobj; i++)
+		bvh->slot[i] = -1;
+	for (i = 0; i < bvh->nitems; i++)
+		bvh->slot[bvh->items[i]] = i;
 done:
 	free(b.boxes);
 	free(b.centre);
@@ -505,6 +511,7 @@ bvh_free(struct bvh_type *bvh)
 	free(bvh->nodes);
 	free(bvh->items);
 	free(bvh->balls);
+	free(bvh->slot);
 	free(bvh->side);
 	free(bvh);
 }
@@ -514,7 +521,8 @@ size_t
 bvh_bytes(const struct bvh_type *bvh)
 {
 	return sizeof(*bvh) + (size_t)bvh->nnodes * sizeof(bvh_node_t) +
-	    (size_t)(bvh->nitems + bvh->nside) * sizeof(int) +
+	    /* the items, the side and the slots */
+	    2 * (size_t)(bvh->nitems + bvh->nside) * sizeof(int) +
 	    (size_t)bvh->nitems * sizeof(*bvh->balls);
 }
 
@@ -583,7 +591,7 @@ ball_misses(const float *b, const struct bray *r)
 /*
  * Does the ray surely meet the plane of p behind its base, or beyond far,
  * or not at all?  Then plane_hits returns -1 before it stores anything,
- * or a distance greater than far.  The numerator and the denominator of t
+ * or a distance greater than far (never, when far is HUGE_VAL).  The numerator and the denominator of t
  * are computed as plane_distance computes them, to within 16 eps of their
  * terms, and only a clear margin decides.
  */
@@ -787,12 +795,41 @@ try_object(struct nearest *best, object_t *obj, vec_t *base, vec_t *dir)
 }
 
 /*
+ * Does the test of obj surely return before it stores anything?  So it
+ * does for a sphere whose ball the ray's line misses (disc <= 0), and for
+ * a planar object whose plane the ray meets behind its base (t < 0).  A
+ * live object, whose state is read later, may go untested only then.
+ */
+static int
+stores_nothing(const struct bvh_type *bvh, const object_t *obj,
+    const struct bray *r, const vec_t *base, const vec_t *dir)
+{
+	int k = bvh->slot[obj->index];
+
+	if (k >= 0 && ball_misses(bvh->balls[k], r))
+		return 1;
+	return obj->planar && plane_misses(obj->priv, base, dir, HUGE_VAL);
+}
+
+/* stores_nothing, for the unit tests. */
+int
+bvh_stores_nothing(const model_t *m, const object_t *obj, const vec_t *base,
+    const vec_t *dir)
+{
+	struct bray r;
+
+	bray_init(&r, base, dir);
+	return stores_nothing(m->bvh, obj, &r, base, dir);
+}
+
+/*
  * Begin a scan: charge the work of the linear scan, and test the live
- * objects (all of them, whatever the scan finds later), marking them.
+ * objects (all of them, whatever the scan finds later, but those whose
+ * test would store nothing), marking them.
  */
 static void
-scan_begin(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
-    struct nearest *best)
+scan_begin(model_t *m, const struct bray *r, vec_t *base, vec_t *dir,
+    object_t *skip, struct nearest *best)
 {
 	int i;
 
@@ -807,7 +844,8 @@ scan_begin(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 		if (obj == skip || m->mark[obj->index] == m->scan)
 			continue;
 		m->mark[obj->index] = m->scan;
-		try_object(best, obj, base, dir);
+		if (!stores_nothing(m->bvh, obj, r, base, dir))
+			try_object(best, obj, base, dir);
 	}
 }
 
@@ -879,23 +917,19 @@ found(const struct nearest *best, int any, double far)
  * distance, and are dropped when the best is nearer by then.
  */
 static void
-walk(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
-    struct nearest *best, int any, double far)
+walk(model_t *m, const struct bray *r, vec_t *base, vec_t *dir,
+    object_t *skip, struct nearest *best, int any, double far)
 {
 	const struct bvh_type *bvh = m->bvh;
 	struct { int32_t child, count; double near; } stack[BVH_STACK];
-	struct bray r;
 	double near[2], limit;
 	int sp = 0, c, mask, first;
 	int32_t node;
 
-	if (bvh->nitems == 0)
-		return;
-	bray_init(&r, base, dir);
-	if (!box_hit(&bvh->root_box, &r, far, &near[0]))
+	if (bvh->nitems == 0 || !box_hit(&bvh->root_box, r, far, &near[0]))
 		return;
 	if (bvh->root_count > 0) {
-		scan_leaf(m, bvh->root, bvh->root_count, &r, base, dir, skip,
+		scan_leaf(m, bvh->root, bvh->root_count, r, base, dir, skip,
 		    best, far);
 		return;
 	}
@@ -904,14 +938,14 @@ walk(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 		const bvh_node_t *n = &bvh->nodes[node];
 
 		limit = best->obj && best->t < far ? best->t : far;
-		mask = children_hit(n, &r, limit, near);
+		mask = children_hit(n, r, limit, near);
 		first = mask == 3 ? near[1] < near[0] : mask >> 1;
 		node = -1;
 		for (c = 0; c < (mask == 3 ? 2 : mask != 0); c++) {
 			int k = c ? !first : first;
 
 			if (n->count[k] > 0 && node < 0) {
-				scan_leaf(m, n->child[k], n->count[k], &r, base,
+				scan_leaf(m, n->child[k], n->count[k], r, base,
 				    dir, skip, best, far);
 				if (found(best, any, far))
 					return;
@@ -936,7 +970,7 @@ walk(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 			if (stack[sp].count == 0) {
 				node = stack[sp].child;
 			} else {
-				scan_leaf(m, stack[sp].child, stack[sp].count, &r,
+				scan_leaf(m, stack[sp].child, stack[sp].count, r,
 				    base, dir, skip, best, far);
 				if (found(best, any, far))
 					return;
@@ -953,9 +987,11 @@ object_t *
 bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip, double *dist)
 {
 	struct nearest best = {NULL, 0};
+	struct bray r;
 
-	scan_begin(m, base, dir, skip, &best);
-	walk(m, base, dir, skip, &best, 0, HUGE_VAL);
+	bray_init(&r, base, dir);
+	scan_begin(m, &r, base, dir, skip, &best);
+	walk(m, &r, base, dir, skip, &best, 0, HUGE_VAL);
 	scan_side(m, base, dir, skip, &best, 0, HUGE_VAL);
 	*dist = best.t;
 	return best.obj;
@@ -971,12 +1007,14 @@ bvh_any(model_t *m, vec_t *base, vec_t *dir, object_t *skip, double maxdist,
     double *dist)
 {
 	struct nearest best = {NULL, 0};
+	struct bray r;
 
-	scan_begin(m, base, dir, skip, &best);
+	bray_init(&r, base, dir);
+	scan_begin(m, &r, base, dir, skip, &best);
 	if (!found(&best, 1, maxdist))
 		scan_side(m, base, dir, skip, &best, 1, maxdist);
 	if (!found(&best, 1, maxdist))
-		walk(m, base, dir, skip, &best, 1, maxdist);
+		walk(m, &r, base, dir, skip, &best, 1, maxdist);
 	*dist = best.t;
 	return best.obj;
 }

@@ -35,7 +35,7 @@ sphere_hits(vec_t *base, vec_t *dir, object_t *obj)
 	disc = b * b - 4 * a * c;
 	if (!(disc > 0))
 		return -1;
-	t = (-b - sqrt(disc)) / (2 * a);
+	t = (-b - vec_sqrt(disc)) / (2 * a);
 	vec_scale(t, dir, &h);
 	vec_sum(&h, base, &h);
 	obj->hitloc = h;

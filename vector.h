@@ -10,7 +10,26 @@
 #define VECTOR_H
 
 #include <math.h>
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 #include "ray.h"
+
+/*
+ * The square root of x, as the C library's sqrt gives it: x is rounded to
+ * a double, and IEEE 754 rounds the root correctly, so SSE2's sqrtsd gives
+ * the same bits.  Where the arithmetic is x87, gcc calls the library for
+ * every sqrt (fsqrt would round twice); sqrtsd spares the call.
+ */
+static inline double
+vec_sqrt(double x)
+{
+#ifdef __SSE2__
+	return _mm_cvtsd_f64(_mm_sqrt_sd(_mm_setzero_pd(), _mm_set_sd(x)));
+#else
+	return sqrt(x);
+#endif
+}
 
 /* The dot product, summed left to right. */
 static inline double
@@ -23,7 +42,7 @@ vec_dot(const vec_t *a, const vec_t *b)
 static inline double
 vec_len(const vec_t *v)
 {
-	return sqrt(vec_dot(v, v));
+	return vec_sqrt(vec_dot(v, v));
 }
 
 /* w = s v */

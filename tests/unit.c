@@ -620,6 +620,27 @@ uniform(unsigned long *state, double lo, double hi)
 }
 
 /*
+ * Does obj's test store something (or hit) although the hierarchy would
+ * skip it as storing nothing?  *skipped counts the tests it would skip.
+ */
+static int
+stored_anyway(model_t *m, object_t *obj, vec_t *base, vec_t *dir,
+    int *skipped)
+{
+	vec_t mark = {12345, -6789, 4242};
+	double t;
+
+	if (!bvh_stores_nothing(m, obj, base, dir))
+		return 0;
+	(*skipped)++;
+	obj->hitloc = mark;
+	obj->normal = mark;
+	t = obj->hits(base, dir, obj);
+	return t > 0 || memcmp(&obj->hitloc, &mark, sizeof(mark)) != 0 ||
+	    memcmp(&obj->normal, &mark, sizeof(mark)) != 0;
+}
+
+/*
  * The hierarchy: its build (every bounded object in exactly one leaf,
  * every box inside the one above it, the planes on the side), the box test
  * at edges and with zero direction components, and the boxes conservative:
@@ -635,7 +656,7 @@ test_bvh(void)
 	model_t *m;
 	char text[65536];
 	size_t len;
-	int i, k, hits = 0, missed = 0;
+	int i, k, hits = 0, missed = 0, stored = 0, culled = 0;
 
 	vec_set(&base, -1, 0.5, 0.5);
 	vec_set(&dir, 1, 0, 0);
@@ -714,6 +735,10 @@ test_bvh(void)
 				aim.x = i % 8 ? b.hi.x : b.lo.x;
 			vec_diff(&base, &aim, &to);
 			vec_unit(&to, &dir);
+			if (i % 2)
+				dir.y = -dir.y;	/* rays that miss too */
+			if (stored_anyway(m, obj, &base, &dir, &culled))
+				stored++;
 			t = obj->hits(&base, &dir, obj);
 			if (t > 0) {
 				hits++;
@@ -722,6 +747,9 @@ test_bvh(void)
 			}
 		}
 	}
+	check(culled > 1000 && stored == 0, "bvh: a test skipped as storing "
+	    "nothing stores nothing", stored ? "it stored" : "too few skipped",
+	    "none stored");
 	check(hits > 1000 && missed == 0, "bvh: every hit meets its object's "
 	    "box", missed ? "a box missed" : "too few hits", "none missed");
 	/*
@@ -729,7 +757,7 @@ test_bvh(void)
 	 * (from the scene's own numbers, not its box): they meet the sphere
 	 * where its box is tightest.
 	 */
-	hits = missed = 0;
+	hits = missed = stored = 0;
 	for (k = 0; k < 300; k++) {
 		object_t *obj = &m->objv[5 + k];
 		double *a;
@@ -746,6 +774,8 @@ test_bvh(void)
 			vec_set(&dir, across == 0, across == 1, across == 2);
 			vec_scale(-30, &dir, &to);
 			vec_sum(&aim, &to, &base);
+			if (stored_anyway(m, obj, &base, &dir, &culled))
+				stored++;
 			if (obj->hits(&base, &dir, obj) > 0) {
 				hits++;
 				if (!bvh_box_test(&b, &base, &dir, HUGE_VAL))
@@ -756,6 +786,8 @@ test_bvh(void)
 	check(hits > 500 && missed == 0, "bvh: every grazing hit meets its "
 	    "object's box", missed ? "a box missed" : "too few hits",
 	    "none missed");
+	check(stored == 0, "bvh: no grazing test skipped as storing nothing "
+	    "stores", "it stored", "none stored");
 	check(bvh_bytes(m->bvh) <= 100 * (size_t)m->nobj, "bvh: at most 100 "
 	    "bytes per object", "more", "at most 100");
 	model_free(m);
