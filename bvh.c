@@ -85,9 +85,12 @@ struct build {
 	int nnodes;
 };
 
-/* A ray prepared for box and ball tests. */
+/*
+ * A ray prepared for box and ball tests: base, inverse and direction,
+ * |dir|^2 and |dir|, and the rounding of a hit point from t (ball_outside).
+ */
 struct bray {
-	double o[3], inv[3], d[3], dd;
+	double o[3], inv[3], d[3], dd, len, omargin;
 };
 
 /* Make b empty: adding a point makes it that point. */
@@ -569,6 +572,9 @@ bray_init(struct bray *r, const vec_t *base, const vec_t *dir)
 			r->inv[i] = signbit(r->d[i]) ? -1e300 : 1e300;
 	}
 	r->dd = vec_dot(dir, dir);
+	r->len = sqrt(r->dd);
+	r->omargin = 8 * DBL_EPSILON * (fabs(r->o[0]) + fabs(r->o[1]) +
+	    fabs(r->o[2])) * r->len;
 }
 
 /*
@@ -586,6 +592,30 @@ ball_misses(const float *b, const struct bray *r)
 	double rr = (double)b[3] * b[3];
 
 	return b[3] > 0 && vv - vd * vd / r->dd > rr + 32 * DBL_EPSILON * vv;
+}
+
+/*
+ * Does the ray surely miss the ball b, or meet it only behind its base or
+ * beyond limit?  A hit point in the ball has t |d|^2 within vd -+ r |d|
+ * (v from the base to the centre); the rounding of vd is below a few eps
+ * of |v| |d|, which is at most |vd| + r |d| for a line that meets the
+ * ball, and that of the hit point (computed from t) below a few eps of
+ * |base| |d|.  1e-9 of the first and 8 eps of the second leave room.
+ */
+static int
+ball_outside(const float *b, const struct bray *r, double limit)
+{
+	double vx = b[0] - r->o[0], vy = b[1] - r->o[1], vz = b[2] - r->o[2];
+	double vd = vx * r->d[0] + vy * r->d[1] + vz * r->d[2];
+	double rd = b[3] * r->len, margin;
+
+	if (ball_misses(b, r))
+		return 1;
+	if (!(b[3] > 0))
+		return 0;
+	margin = 1e-9 * (fabs(vd) + rd) + r->omargin;
+	return vd + rd < -margin || vd - rd > limit * r->dd * (1 + 1e-9) +
+	    margin;
 }
 
 /*
@@ -876,11 +906,29 @@ scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 }
 
 /*
- * Test the objects of a leaf nearer than far, but those whose ball the ray
- * surely misses and the planar ones whose plane it surely meets behind its
- * base or beyond the nearest so far (the live objects, whose state is read
- * later, are tested before and marked).
+ * Test object i, whose ball is ball, unless the ray surely misses the
+ * ball or meets it only behind the base or beyond the nearest so far (or
+ * far), or the object is planar and its plane is surely met there (the
+ * live objects, whose state is read later, are tested before and marked).
  */
+static void
+scan_object(model_t *m, int i, const float *ball, const struct bray *r,
+    vec_t *base, vec_t *dir, object_t *skip, struct nearest *best,
+    double far)
+{
+	object_t *obj = &m->objv[i];
+	double limit = best->obj && best->t < far ? best->t : far;
+
+	/* The ball first: it lies with the caller's list, the object does not. */
+	if (ball_outside(ball, r, limit) || m->mark[i] == m->scan ||
+	    obj == skip)
+		return;
+	if (obj->planar && plane_misses(obj->priv, base, dir, limit))
+		return;
+	try_object(best, obj, base, dir);
+}
+
+/* Test the objects of a leaf, for hits nearer than far. */
 static void
 scan_leaf(model_t *m, int first, int count, const struct bray *r,
     vec_t *base, vec_t *dir, object_t *skip, struct nearest *best,
@@ -888,19 +936,9 @@ scan_leaf(model_t *m, int first, int count, const struct bray *r,
 {
 	int k;
 
-	for (k = first; k < first + count; k++) {
-		int i = m->bvh->items[k];
-		object_t *obj = &m->objv[i];
-
-		/* The ball first: it lies with the leaf, the object does not. */
-		if (ball_misses(m->bvh->balls[k], r) || m->mark[i] == m->scan ||
-		    obj == skip)
-			continue;
-		if (obj->planar && plane_misses(obj->priv, base, dir,
-		    best->obj && best->t < far ? best->t : far))
-			continue;
-		try_object(best, obj, base, dir);
-	}
+	for (k = first; k < first + count; k++)
+		scan_object(m, m->bvh->items[k], m->bvh->balls[k], r, base, dir,
+		    skip, best, far);
 }
 
 /* Is the search over: with any != 0, something is nearer than far? */
@@ -908,6 +946,26 @@ static int
 found(const struct nearest *best, int any, double far)
 {
 	return any && best->obj && best->t < far;
+}
+
+/*
+ * Test the objects of a light buffer's list (lightbuf.c), for hits nearer
+ * than far; with any != 0 stop at the first.
+ */
+static void
+scan_list(model_t *m, const int32_t *list, int n, const struct bray *r,
+    vec_t *base, vec_t *dir, object_t *skip, struct nearest *best, int any,
+    double far)
+{
+	const struct bvh_type *bvh = m->bvh;
+	int k;
+
+	for (k = 0; k < n; k++) {
+		scan_object(m, list[k], bvh->balls[bvh->slot[list[k]]], r, base,
+		    dir, skip, best, far);
+		if (found(best, any, far))
+			return;
+	}
 }
 
 /*
@@ -981,17 +1039,28 @@ walk(model_t *m, const struct bray *r, vec_t *base, vec_t *dir,
 
 /*
  * find_closest_object through the hierarchy: the object the linear scan
- * would find, with its distance in *dist, or NULL.
+ * would find, with its distance in *dist, or NULL.  A camera ray tests the
+ * bounded objects of the viewpoint's buffer for its direction; other rays
+ * walk the hierarchy.
  */
 object_t *
 bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip, double *dist)
 {
 	struct nearest best = {NULL, 0};
+	const int32_t *list, *wide;
 	struct bray r;
+	int n, nwide;
 
 	bray_init(&r, base, dir);
 	scan_begin(m, &r, base, dir, skip, &best);
-	walk(m, &r, base, dir, skip, &best, 0, HUGE_VAL);
+	if (skip == NULL && m->viewbuf && lightbuf_ray_lists(m->viewbuf, base,
+	    dir, &list, &n, &wide, &nwide) == 0) {
+		scan_list(m, wide, nwide, &r, base, dir, NULL, &best, 0,
+		    HUGE_VAL);
+		scan_list(m, list, n, &r, base, dir, NULL, &best, 0, HUGE_VAL);
+	} else {
+		walk(m, &r, base, dir, skip, &best, 0, HUGE_VAL);
+	}
 	scan_side(m, base, dir, skip, &best, 0, HUGE_VAL);
 	*dist = best.t;
 	return best.obj;
@@ -1001,20 +1070,34 @@ bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip, double *dist)
  * Some object hit nearer than maxdist, or NULL: for a shadow ray in a
  * scene where nothing is transparent, any such occluder shadows the point,
  * so the search may stop at the first (the live objects are all tested).
+ * With the light's buffer lb (or NULL) the bounded objects tested are
+ * those of its lists for the base, else those the walk meets.
  */
 object_t *
-bvh_any(model_t *m, vec_t *base, vec_t *dir, object_t *skip, double maxdist,
-    double *dist)
+bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base, vec_t *dir,
+    object_t *skip, double maxdist, double *dist)
 {
 	struct nearest best = {NULL, 0};
+	const int32_t *list, *wide;
 	struct bray r;
+	int n, nwide;
 
 	bray_init(&r, base, dir);
 	scan_begin(m, &r, base, dir, skip, &best);
 	if (!found(&best, 1, maxdist))
 		scan_side(m, base, dir, skip, &best, 1, maxdist);
-	if (!found(&best, 1, maxdist))
+	if (found(&best, 1, maxdist)) {
+		/* done */
+	} else if (lb && lightbuf_lists(lb, base, &list, &n, &wide,
+	    &nwide) == 0) {
+		scan_list(m, wide, nwide, &r, base, dir, skip, &best, 1,
+		    maxdist);
+		if (!found(&best, 1, maxdist))
+			scan_list(m, list, n, &r, base, dir, skip, &best, 1,
+			    maxdist);
+	} else {
 		walk(m, &r, base, dir, skip, &best, 1, maxdist);
+	}
 	*dist = best.t;
 	return best.obj;
 }

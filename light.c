@@ -74,6 +74,7 @@ light_free(void *item)
 	light_t *lt = item;
 
 	free(lt->priv);
+	lightbuf_free(lt->buf);
 	free(lt);
 }
 
@@ -95,14 +96,15 @@ object_tint(object_t *obj, drgb_t *tint)
  * The nearest object from start along ldir, as find_closest_object finds
  * it; or, where nothing in the scene is transparent and the hierarchy is
  * used, any object nearer than remaining: every such object shadows, so
- * the answer is the same and the search stops at the first.
+ * the answer is the same and the search stops at the first (through the
+ * light's buffer, when it has one).
  */
 static object_t *
-find_occluder(model_t *m, vec_t *start, vec_t *ldir, object_t *skip,
-    double remaining, double *close)
+find_occluder(model_t *m, light_t *lt, vec_t *start, vec_t *ldir,
+    object_t *skip, double remaining, double *close)
 {
 	if (!m->linear && !m->has_transparent && bvh_covers(m->bvh, start))
-		return bvh_any(m, start, ldir, skip, remaining, close);
+		return bvh_any(m, lt->buf, start, ldir, skip, remaining, close);
 	return find_closest_object(m, start, ldir, skip, close);
 }
 
@@ -125,7 +127,7 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 	int depth;
 
 	for (depth = 0; depth <= MAX_DEPTH; depth++) {
-		occ = find_occluder(m, start, ldir, skip, remaining, &close);
+		occ = find_occluder(m, lt, start, ldir, skip, remaining, &close);
 		if (occ == NULL || close >= remaining) {
 			if (m->log)
 				pixtrace_shadow(m, start, ldir, remaining, occ,

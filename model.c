@@ -408,7 +408,8 @@ model_new(void)
 /*
  * Put the loaded objects in one array in file order (m->objv, which the
  * list then points into), and build what tracing needs: the cost of a
- * scan, whether anything is transparent, the hierarchy and its marks.
+ * scan, whether anything is transparent, the hierarchy and its marks, the
+ * lights' buffers.
  * -1 when out of memory.
  */
 static int
@@ -436,7 +437,10 @@ model_index(model_t *m)
 		if (m->objv[i].mat->transparency != 0)
 			m->has_transparent = 1;
 	}
-	return bvh_build(m);
+	if (bvh_build(m) < 0)
+		return -1;
+	lightbuf_build(m);
+	return 0;
 }
 
 /* The work of one ray with its shadow rays: every object tested once per light and once more. */
@@ -536,6 +540,7 @@ model_free(model_t *m)
 	free(m->objv);
 	free(m->mark);
 	bvh_free(m->bvh);
+	lightbuf_free(m->viewbuf);
 	list_free(m->lights, light_free);
 	list_free(m->textures, texture_free);
 	free(m);

@@ -207,6 +207,8 @@ typedef struct object_kind {
 	int planar;		/* priv begins with a plane_t (plane.c) */
 } object_kind_t;
 
+struct lightbuf_type;
+
 /* A light: a point light, or a spotlight or projector with a test of its own. */
 typedef struct light_type {
 	char name[NAME_LEN + 1];
@@ -216,6 +218,7 @@ typedef struct light_type {
 	int (*visible)(struct light_type *lt, vec_t *hit, drgb_t *emiss);
 	void (*dumper)(FILE *out, struct light_type *lt);
 	void *priv;		/* the kind's own data, freed with free() */
+	struct lightbuf_type *buf;	/* its light buffer, or NULL */
 } light_t;
 
 struct bvh_type;
@@ -239,6 +242,7 @@ typedef struct model_type {
 	int has_transparent;	/* some object lets light through */
 	int linear;		/* trace with the course's linear scan */
 	struct bvh_type *bvh;	/* the hierarchy over the bounded objects */
+	struct lightbuf_type *viewbuf;	/* the viewpoint's buffer, or NULL */
 	unsigned *mark;		/* per object: the scan that tested it last */
 	unsigned scan;		/* the number of the current scan */
 	/* The objects of the rays being traced, outermost first (raytrace.c). */

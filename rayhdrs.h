@@ -146,8 +146,19 @@ int bvh_stores_nothing(const model_t *m, const object_t *obj,
     const vec_t *base, const vec_t *dir);
 object_t *bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
     double *dist);
-object_t *bvh_any(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
-    double maxdist, double *dist);
+object_t *bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base,
+    vec_t *dir, object_t *skip, double maxdist, double *dist);
+
+/* lightbuf.c */
+void lightbuf_build(model_t *m);
+struct lightbuf_type *lightbuf_make(const model_t *m, const vec_t *at);
+void lightbuf_free(struct lightbuf_type *lb);
+int lightbuf_lists(const struct lightbuf_type *lb, const vec_t *p,
+    const int32_t **list, int *n, const int32_t **wide, int *nwide);
+int lightbuf_ray_lists(const struct lightbuf_type *lb, const vec_t *base,
+    const vec_t *dir, const int32_t **list, int *n,
+    const int32_t **wide, int *nwide);
+size_t lightbuf_bytes(const struct lightbuf_type *lb);
 
 /* raytrace.c */
 object_t *find_closest_object(model_t *m, vec_t *base, vec_t *dir,

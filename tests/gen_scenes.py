@@ -11,7 +11,10 @@ acceleration has to get right: dense clusters of spheres, exact duplicates
 enclose others, chains of mirrors and glass (secondary rays whose base is an
 object's stored hit point), several lights and a spotlight, a projector, and
 every object kind, planes among them (tested on the side), some far away
-(bases outside the hierarchy's region go to the linear scan).
+(bases outside the hierarchy's region go to the linear scan).  Four in ten
+are opaque, so that shadow rays stop at the first occluder and the lights
+have buffers (lightbuf.c); some lights sit among the objects or on the
+diagonal of a cluster, where a light buffer's faces meet.
 """
 import random
 import sys
@@ -43,12 +46,12 @@ def unit_dir(r):
             return '%g %g %g' % tuple(d)
 
 
-def material(r, i):
+def material(r, i, opaque):
     parts = ['ambient %s' % vec(r, 0, 1), 'diffuse %s' % vec(r, 0, 4)]
     kind = r.random()
     if kind < 0.35:
         parts.append('specular %g' % num(r, 0.2, 0.9))
-    if r.random() < 0.3:
+    if r.random() < 0.3 and not opaque:
         parts.append('transparency %g' % num(r, 0.2, 0.8))
     if r.random() < 0.4:
         parts.append('shininess %g' % r.choice((5, 20, 50, 2.5)))
@@ -122,7 +125,8 @@ def scene(seed, texture='checker.ppm'):
              'camera cam { pixeldim %d %d worlddim 8 6 viewpoint %s %s %g }' %
              (w, h, num(r, 2, 6), num(r, 1, 5), num(r, 4, 10))]
     nmat = r.randint(2, 6)
-    lines += [material(r, i) for i in range(nmat)]
+    opaque = r.random() < 0.4  # shadow rays then stop at the first occluder
+    lines += [material(r, i, opaque) for i in range(nmat)]
     mats = ['m%d' % i for i in range(nmat)]
     lines.append('texture tex { filename %s }' % texture)
     clusters = [(num(r, 0, 8), num(r, 0, 6), num(r, -10, -2), r.choice((0.3, 1, 3)))
@@ -142,8 +146,15 @@ def scene(seed, texture='checker.ppm'):
             text = obj(r, kind, name, mats)
         lines.append(text)
     for i in range(r.randint(1, 4)):
+        where = vec(r, -2, 10, 2)
+        x, y, z, _ = r.choice(clusters)
+        if r.random() < 0.2:
+            where = '%g %g %g' % (x, y, z)  # among the objects, inside some
+        elif r.random() < 0.2:
+            k = r.choice((-1, 1)) * num(r, 1, 4)
+            where = '%g %g %g' % (x + k, y, z + abs(k))  # on the diagonal of a cluster
         lines.append('light l%d { location %s emissivity %s }' %
-                     (i, vec(r, -2, 10, 2), vec(r, 1, 8)))
+                     (i, where, vec(r, 1, 8)))
     if r.random() < 0.5:
         lines.append('spotlight s { location %s emissivity 6 6 6 point %s theta %g }' %
                      (vec(r, 0, 8, 2), vec(r, 0, 8, 2), num(r, 10, 60)))

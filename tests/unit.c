@@ -788,9 +788,215 @@ test_bvh(void)
 	    "none missed");
 	check(stored == 0, "bvh: no grazing test skipped as storing nothing "
 	    "stores", "it stored", "none stored");
-	check(bvh_bytes(m->bvh) <= 100 * (size_t)m->nobj, "bvh: at most 100 "
-	    "bytes per object", "more", "at most 100");
+	check(bvh_bytes(m->bvh) + lightbuf_bytes(m->viewbuf) <= 100 *
+	    (size_t)m->nobj, "bvh: at most 100 bytes per object, the "
+	    "viewpoint's buffer included", "more", "at most 100");
 	model_free(m);
+}
+
+/* Is object obj in the lists? */
+static int
+listed(const int32_t *list, int n, const int32_t *wide, int nwide, int obj)
+{
+	int k;
+
+	for (k = 0; k < n; k++)
+		if (list[k] == obj)
+			return 1;
+	for (k = 0; k < nwide; k++)
+		if (wide[k] == obj)
+			return 1;
+	return 0;
+}
+
+/*
+ * Does every bounded object that the shadow ray from p to the light at
+ * "at" may hit appear in the lists of its buffer lb for p?  Counts the hits checked and the lists'
+ * lengths; 1 when one is left out.
+ */
+static int
+shadow_left_out(model_t *m, const struct lightbuf_type *lb, const vec_t *at,
+    const vec_t *p, const object_t *self, int *checked, long *length)
+{
+	const int32_t *list, *wide;
+	vec_t to, ldir, base;
+	double dist;
+	int n, nwide, k, out = 0;
+
+	vec_diff(p, at, &to);
+	dist = vec_len(&to);
+	vec_scale(1 / dist, &to, &ldir);
+	if (lightbuf_lists(lb, p, &list, &n, &wide, &nwide) < 0)
+		return 0;
+	*length += n + nwide;
+	for (k = 0; k < m->nobj; k++) {
+		object_t *obj = &m->objv[k];
+		double t;
+
+		if (obj == self || obj->bounds == NULL)
+			continue;
+		base = *p;
+		t = obj->hits(&base, &ldir, obj);
+		if (t > 0 && t < dist) {
+			(*checked)++;
+			if (!listed(list, n, wide, nwide, k))
+				out = 1;
+		}
+	}
+	return out;
+}
+
+/*
+ * Does every bounded object that the camera ray along dir may hit appear
+ * in the lists of the viewpoint's buffer lb for dir?
+ */
+static int
+camera_left_out(model_t *m, const struct lightbuf_type *lb, const vec_t *dir,
+    int *checked, long *length)
+{
+	const int32_t *list, *wide;
+	vec_t base = m->cam->view_point;
+	int n, nwide, k, out = 0;
+
+	if (lightbuf_ray_lists(lb, &base, dir, &list, &n, &wide, &nwide) < 0)
+		return 0;
+	*length += n + nwide;
+	for (k = 0; k < m->nobj; k++) {
+		object_t *obj = &m->objv[k];
+		double t;
+
+		if (obj->bounds == NULL)
+			continue;
+		base = m->cam->view_point;
+		t = obj->hits(&base, (vec_t *)dir, obj);
+		if (t > 0) {
+			(*checked)++;
+			if (!listed(list, n, wide, nwide, k))
+				out = 1;
+		}
+	}
+	return out;
+}
+
+/*
+ * Check buffers made for the scene text's viewpoint and lights, whatever
+ * the budget of lightbuf_build: every object a shadow ray may hit is in
+ * the lists of its point, and every object a camera ray may hit in the
+ * viewpoint's lists; the lists are short.  The rays are aimed at random
+ * points of the objects, grazing their rims, along an axis and along an
+ * edge of the cube; the shadow rays start at the camera rays' hits, and
+ * at points on the cube's edges from the light.
+ */
+static void
+check_buffers(const char *text, const char *what)
+{
+	unsigned long seed = 11;
+	model_t *m = load(text);
+	struct lightbuf_type *view, *lb[4];
+	light_t *lt[4];
+	link_t *l;
+	vec_t p, aim, to, dir, base;
+	int i, k, j, out = 0, checked = 0, rays = 0, nl = 0, made;
+	long length = 0;
+	size_t bytes;
+	char name[100];
+
+	view = lightbuf_make(m, &m->cam->view_point);
+	made = view != NULL;
+	for (l = m->lights->head; l && nl < 4; l = l->next, nl++) {
+		lt[nl] = l->item;
+		lb[nl] = lightbuf_make(m, &lt[nl]->location);
+		made += lb[nl] != NULL;
+	}
+	snprintf(name, sizeof(name), "lightbuf, %s: the buffers are made",
+	    what);
+	check(made == nl + 1, name, "not all", "all");
+	bytes = bvh_bytes(m->bvh) + lightbuf_bytes(m->viewbuf);
+	for (l = m->lights->head; l; l = l->next)
+		bytes += lightbuf_bytes(((light_t *)l->item)->buf);
+	snprintf(name, sizeof(name), "lightbuf, %s: the scene's hierarchy and "
+	    "buffers hold at most 100 bytes per object", what);
+	check(bytes <= 100 * (size_t)m->nobj, name, "more", "at most 100");
+	for (i = 0; i < 6000 && made == nl + 1; i++) {
+		object_t *obj = &m->objv[(size_t)i % (size_t)m->nobj];
+		box_t b;
+		int hit;
+
+		obj->bounds(obj, bvh_reach(m->bvh), &b);
+		vec_set(&aim, uniform(&seed, b.lo.x, b.hi.x), uniform(&seed,
+		    b.lo.y, b.hi.y), uniform(&seed, b.lo.z, b.hi.z));
+		if (i % 3 == 0)
+			aim.x = i % 2 ? b.hi.x : b.lo.x;	/* the rim */
+		vec_diff(&m->cam->view_point, &aim, &to);
+		vec_unit(&to, &dir);
+		if (i % 10 == 1)
+			vec_set(&dir, 0, 0, -1);	/* along an axis */
+		if (i % 10 == 2)
+			vec_set(&dir, sqrt(0.5), -0.0, -sqrt(0.5)); /* an edge */
+		rays++;
+		out += camera_left_out(m, view, &dir, &checked, &length);
+		base = m->cam->view_point;
+		hit = obj->hits(&base, &dir, obj) > 0;
+		p = hit ? obj->hitloc : aim;
+		for (j = 0; j < nl; j++) {
+			const vec_t *at = &lt[j]->location;
+
+			rays++;
+			out += shadow_left_out(m, lb[j], at, &p, hit ? obj :
+			    NULL, &checked, &length);
+			k = i % 4;
+			vec_set(&aim, at->x + (k & 1 ? 3 : -3), at->y + 0.5 * k,
+			    at->z + (k & 2 ? 3 : -3));
+			rays++;
+			out += shadow_left_out(m, lb[j], at, &aim, NULL,
+			    &checked, &length);
+		}
+	}
+	snprintf(name, sizeof(name), "lightbuf, %s: every object a ray may "
+	    "hit is in its lists", what);
+	check(out == 0 && checked > 5000, name, out ? "one left out" :
+	    "too few hits", "none left out");
+	snprintf(name, sizeof(name), "lightbuf, %s: the lists are short", what);
+	check(length < (long)rays * m->nobj / 4, name, "long", "under a "
+	    "quarter of the objects");
+	lightbuf_free(view);
+	for (j = 0; j < nl; j++)
+		lightbuf_free(lb[j]);
+	model_free(m);
+}
+
+/*
+ * The light buffers (lightbuf.c), of a scene of every bounded kind and
+ * 200 spheres, with lights in a sphere, on the diagonal of one (it spans
+ * two faces of the cube), among the objects and far away.
+ */
+static void
+test_lightbuf(void)
+{
+	static char text[40000];
+	unsigned long seed = 7;
+	size_t len;
+	int i;
+
+	len = (size_t)snprintf(text, sizeof(text), "camera c { pixeldim 20 10 "
+	    "worlddim 8 6 viewpoint 4 3 5 } material d { ambient 1 1 1 } "
+	    "fplane f { material d normal 0 0.3 1 point 1 1 -6 xdir 1 0 0 "
+	    "dimensions 2 1.5 } triangle t { material d vertex1 0 0 -5 "
+	    "vertex2 3 0 -6 vertex3 1 3 -7 } revsurf r { material d surfer 2 "
+	    "base 6 0 -5 direction 0 1 0.2 height 3 } sphere shell { material "
+	    "d center 2 4 -4 radius 0.7 } sphere diag { material d center 6 2 "
+	    "-6 radius 0.8 } sphere big { material d center 4 3 -30 radius 12 "
+	    "} ");
+	for (i = 0; i < 200; i++)
+		len += (size_t)snprintf(text + len, sizeof(text) - len, "sphere "
+		    "s%d { material d center %.3f %.3f %.3f radius %.3f } ", i,
+		    uniform(&seed, 0, 8), uniform(&seed, -1, 6),
+		    uniform(&seed, -10, -0.5), uniform(&seed, 0.01, 0.6));
+	snprintf(text + len, sizeof(text) - len, "light in { location 2 4 -4 "
+	    "emissivity 1 1 1 } light edge { location 9 2 -3 emissivity 1 1 1 "
+	    "} light among { location 4 2.5 -5 emissivity 1 1 1 } light far { "
+	    "location 100 80 60 emissivity 1 1 1 }");
+	check_buffers(text, "four lights");
 }
 
 /*
@@ -1029,15 +1235,21 @@ bvh_bytes_of(const char *path)
 	char err[ERR_LEN], *text;
 	const char *dirs[2] = {".", NULL};
 	model_t *m;
-	size_t len;
+	link_t *l;
+	size_t len, buffers;
 
 	if (model_read_file(path, &text, &len, err) < 0 ||
 	    (m = model_load(path, dirs, text, len, err)) == NULL) {
 		fprintf(stderr, "unit: %s\n", err);
 		return 1;
 	}
-	printf("%d objects, %zu bytes of hierarchy, %.1f bytes per object\n",
+	printf("%d objects, %zu bytes of hierarchy, %.1f bytes per object",
 	    m->nobj, bvh_bytes(m->bvh), (double)bvh_bytes(m->bvh) / m->nobj);
+	buffers = lightbuf_bytes(m->viewbuf);
+	for (l = m->lights->head; l; l = l->next)
+		buffers += lightbuf_bytes(((light_t *)l->item)->buf);
+	printf("; light buffers %zu bytes, %.1f per object\n", buffers,
+	    (double)buffers / m->nobj);
 	model_free(m);
 	free(text);
 	return 0;
@@ -1065,6 +1277,7 @@ main(int argc, char **argv)
 	test_projector();
 	test_arith();
 	test_bvh();
+	test_lightbuf();
 	test_png();
 	printf("unit: %d passed, %d failed\n", passed, failed);
 	return failed != 0;

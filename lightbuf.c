@@ -1,0 +1,536 @@
+/*
+ * lightbuf.c - light buffers (Haines and Greenberg, "The Light Buffer: a
+ * shadow-testing accelerator", 1986): for each light, the objects seen in
+ * each direction from it.  A shadow ray from p towards the light is
+ * stopped only by an object that holds a point of the segment from p to
+ * the light (within the rounding of the ray), and every point of that
+ * segment is seen from the light in p's direction.  So a shadow ray tests
+ * the objects listed for p's direction, nearer to the light than p,
+ * instead of walking the hierarchy (bvh_any in bvh.c).
+ *
+ * The directions are the six faces of a cube about the light: a direction
+ * d whose largest component in magnitude is on axis a, of sign s, lies on
+ * face (a, s) at u = d_b / |d_a|, v = d_c / |d_a|, where b and c are the
+ * other two axes.  Each face has a grid over the rectangle its objects
+ * cover.  An object is listed in every cell its ball may cover: the ball
+ * of its box (bvh.c), widened by how far a computed ray may stray from the
+ * exact segment.  Each list is sorted by how near the ball comes to the
+ * light.  Everything is conservative by a margin far above the rounding
+ * of the lookup: a cell may list an object that no ray of it meets, but
+ * never leaves out one that a ray of it may hit.
+ *
+ * The buffers are made only where shadow rays may stop at the first
+ * occluder (nothing in the scene is transparent), and only when there are
+ * enough objects for the hierarchy to be the slower way.
+ */
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "vector.h"
+
+/* Face coordinates are widened by this: the lookup rounds by a few eps. */
+#define LB_MARGIN	1e-7
+/* The cells of a face's grid, per object on the face (more cost memory, not time). */
+#define LB_CELLS	0.5
+/* The most cells a side of a face's grid has. */
+#define LB_SIDE		2048
+/* An object over more cells than this is tested by every shadow ray. */
+#define LB_WIDE		64
+/* A light whose lists would hold more entries per object has no buffer. */
+#define LB_ENTRIES	32
+/* Scenes with fewer bounded objects have no buffers: the walk is as quick. */
+#define LB_MIN_OBJECTS	8
+/* The hierarchy and the buffers together hold at most this, per object. */
+#define LB_BUDGET	100
+
+/* A face of the cube: a grid of cells over [lo, hi] in u and v. */
+struct lb_face {
+	double lo[2], hi[2], scale[2];
+	int n[2];
+	int first;		/* its first cell; -1 when no object is on it */
+};
+
+struct lightbuf_type {
+	vec_t at;		/* the light's location */
+	struct lb_face face[6];
+	int32_t *start;		/* per cell, where its list begins; one more */
+	int32_t *entries;	/* the cells' lists of objects, cell after cell */
+	int32_t *always;	/* the objects of every direction */
+	int nalways;
+	size_t nentries, ncells;
+};
+
+/* An object while the buffer is made: its rectangle on each face. */
+struct lb_obj {
+	float near;
+	int always;
+	int on[6];
+	double rect[6][4];	/* u lo, u hi, v lo, v hi */
+};
+
+/* Coordinate axis (0, 1, 2) of v. */
+static double
+axis_of(const vec_t *v, int axis)
+{
+	return axis == 0 ? v->x : axis == 1 ? v->y : v->z;
+}
+
+/* The float nearest below v, and 0 below 0. */
+static float
+float_below(double v)
+{
+	float f = (float)v;
+
+	if (!(v > 0))
+		return 0;
+	if ((double)f > v)
+		f = nextafterf(f, 0);
+	return f;
+}
+
+/*
+ * The range of w_b / w_a over the points w of the disc of radius r about
+ * (qa, qb): between the tangents from the origin.  0 when the disc reaches
+ * the line w_a = 0, where every value is possible.  Values past 1 need not
+ * be exact (the face ends at 1), so angles near a right angle give
+ * infinities.
+ */
+static int
+tangent_range(double qa, double qb, double r, double *lo, double *hi)
+{
+	double phi, alpha;
+
+	if (!(qa > r))
+		return 0;
+	phi = atan2(qb, qa);
+	alpha = asin(fmin(1, r / sqrt(qa * qa + qb * qb)));
+	*lo = phi - alpha <= -1.2 ? -HUGE_VAL : tan(phi - alpha);
+	*hi = phi + alpha >= 1.2 ? HUGE_VAL : tan(phi + alpha);
+	*lo -= LB_MARGIN * (1 + fabs(*lo));
+	*hi += LB_MARGIN * (1 + fabs(*hi));
+	return 1;
+}
+
+/*
+ * Where on face f the ball of radius r about q (from the light) may be
+ * seen: rect gets u lo, u hi, v lo, v hi.  0 when nowhere.
+ */
+static int
+face_rect(int f, const vec_t *q, double r, double rect[4])
+{
+	int a = f / 2, b = (a + 1) % 3, c = (a + 2) % 3, i;
+	double s = f % 2 ? -1 : 1, qa = s * axis_of(q, a);
+
+	if (!(qa + r > 0))
+		return 0;	/* all of it behind the face */
+	for (i = 0; i < 2; i++) {
+		double *lo = &rect[2 * i], *hi = &rect[2 * i + 1];
+
+		if (!tangent_range(qa, axis_of(q, i ? c : b), r, lo, hi)) {
+			*lo = -HUGE_VAL;
+			*hi = HUGE_VAL;
+		}
+		*lo = fmax(*lo, -1 - LB_MARGIN);
+		*hi = fmin(*hi, 1 + LB_MARGIN);
+		if (!(*lo <= *hi))
+			return 0;
+	}
+	return 1;
+}
+
+/*
+ * The ball that holds every hit point of obj for a base within reach, as
+ * seen from at, widened by how far a computed shadow ray strays from the
+ * exact segment (the rounding of its direction and hit point, which the
+ * slack of bvh_slack covers with room).  Fills o; 0 when the object has
+ * no box.
+ */
+static int
+object_extent(const object_t *obj, double reach, const vec_t *at,
+    struct lb_obj *o)
+{
+	box_t box;
+	vec_t c, q;
+	double r, dist;
+	int f;
+
+	if (obj->bounds == NULL)
+		return 0;
+	obj->bounds((object_t *)obj, reach, &box);
+	vec_sum(&box.lo, &box.hi, &c);
+	vec_scale(0.5, &c, &c);
+	vec_diff(&box.lo, &box.hi, &q);
+	r = box.ball > 0 ? box.ball : 0.5 * vec_len(&q);
+	r = r * (1 + 1e-9) + 4 * bvh_slack(reach, &box);
+	vec_diff(at, &c, &q);
+	dist = vec_len(&q);
+	memset(o, 0, sizeof(*o));
+	o->near = float_below((dist - r) * (1 - 1e-9));
+	if (!(dist > 2 * r)) {
+		o->always = 1;	/* the light is in it, or near */
+		return 1;
+	}
+	for (f = 0; f < 6; f++)
+		o->on[f] = face_rect(f, &q, r, o->rect[f]);
+	return 1;
+}
+
+/* The cell of coordinate u on a grid side from lo, scale cells a unit, n cells. */
+static int
+cell_of(double u, double lo, double scale, int n)
+{
+	double x = (u - lo) * scale;
+
+	if (!(x >= 0))
+		return 0;
+	if (x >= n)
+		return n - 1;
+	return (int)x;
+}
+
+/* The cells of o's rectangle on face fc: first and last in u and v. */
+static void
+rect_cells(const struct lb_face *fc, const double rect[4], int cells[4])
+{
+	cells[0] = cell_of(rect[0], fc->lo[0], fc->scale[0], fc->n[0]);
+	cells[1] = cell_of(rect[1], fc->lo[0], fc->scale[0], fc->n[0]);
+	cells[2] = cell_of(rect[2], fc->lo[1], fc->scale[1], fc->n[1]);
+	cells[3] = cell_of(rect[3], fc->lo[1], fc->scale[1], fc->n[1]);
+}
+
+/* How many cells of fc the rectangle covers. */
+static long
+rect_count(const struct lb_face *fc, const double rect[4])
+{
+	int c[4];
+
+	rect_cells(fc, rect, c);
+	return (long)(c[1] - c[0] + 1) * (c[3] - c[2] + 1);
+}
+
+/*
+ * Lay the grid of face f over the rectangles of the objects on it, about
+ * LB_CELLS cells per object, in the rectangle's proportions.  0 when no
+ * object is on the face.
+ */
+static int
+face_grid(struct lb_face *fc, int f, const struct lb_obj *o, int nobj)
+{
+	int i, k, count = 0;
+	double cells, w, h;
+
+	fc->lo[0] = fc->lo[1] = HUGE_VAL;
+	fc->hi[0] = fc->hi[1] = -HUGE_VAL;
+	for (i = 0; i < nobj; i++) {
+		if (o[i].always || !o[i].on[f])
+			continue;
+		count++;
+		for (k = 0; k < 2; k++) {
+			fc->lo[k] = fmin(fc->lo[k], o[i].rect[f][2 * k]);
+			fc->hi[k] = fmax(fc->hi[k], o[i].rect[f][2 * k + 1]);
+		}
+	}
+	if (count == 0)
+		return 0;
+	cells = LB_CELLS * count;
+	w = fc->hi[0] - fc->lo[0];
+	h = fc->hi[1] - fc->lo[1];
+	fc->n[0] = (int)fmin(LB_SIDE, fmax(1, ceil(sqrt(cells * w / h))));
+	fc->n[1] = (int)fmin(LB_SIDE, fmax(1, ceil(cells / fc->n[0])));
+	for (k = 0; k < 2; k++)
+		fc->scale[k] = fc->n[k] / (fc->hi[k] - fc->lo[k]);
+	return 1;
+}
+
+/* An object while a buffer is made, for sorting the objects by near. */
+struct keyed {
+	float near;
+	int32_t obj;
+};
+
+/* Order keyed objects by near, then by index (a total order). */
+static int
+keyed_cmp(const void *a, const void *b)
+{
+	const struct keyed *p = a, *q = b;
+
+	if (p->near != q->near)
+		return p->near < q->near ? -1 : 1;
+	return p->obj - q->obj;
+}
+
+/*
+ * Count the entries of each cell in count[cell + 1] (put == NULL), or put
+ * them at put[cell], which moves on.  The objects come in the order of
+ * order[], nearest first, so each list is sorted.
+ */
+static void
+fill_cells(struct lightbuf_type *lb, const struct lb_obj *o,
+    const int32_t *order, int nobj, int32_t *count, int32_t *put)
+{
+	int f, k, u, v, c[4];
+
+	for (f = 0; f < 6; f++) {
+		const struct lb_face *fc = &lb->face[f];
+
+		if (fc->first < 0)
+			continue;
+		for (k = 0; k < nobj; k++) {
+			int i = order[k];
+
+			if (o[i].always || !o[i].on[f])
+				continue;
+			rect_cells(fc, o[i].rect[f], c);
+			for (v = c[2]; v <= c[3]; v++)
+				for (u = c[0]; u <= c[1]; u++) {
+					int cell = fc->first + v * fc->n[0] + u;
+
+					if (put == NULL)
+						count[cell + 1]++;
+					else
+						lb->entries[put[cell]++] = i;
+				}
+		}
+	}
+}
+
+/*
+ * Make the grids, count and fill their lists (the objects in the order of
+ * order[]), and the list of every direction; -1 when out of memory or
+ * when the lists would be too long (no buffer, then).
+ */
+static int
+make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
+    int nobj)
+{
+	int32_t *put;
+	size_t c;
+	int f, i;
+
+	for (f = 0; f < 6; f++) {
+		struct lb_face *fc = &lb->face[f];
+
+		fc->first = -1;
+		if (!face_grid(fc, f, o, nobj))
+			continue;
+		for (i = 0; i < nobj; i++)
+			if (!o[i].always && o[i].on[f] &&
+			    rect_count(fc, o[i].rect[f]) > LB_WIDE)
+				o[i].always = 1;
+		fc->first = (int)lb->ncells;
+		lb->ncells += (size_t)fc->n[0] * fc->n[1];
+	}
+	lb->start = calloc(lb->ncells + 1, sizeof(int32_t));
+	lb->always = malloc((size_t)nobj * sizeof(int32_t) + 1);
+	if (lb->start == NULL || lb->always == NULL)
+		return -1;
+	for (i = 0; i < nobj; i++)
+		if (o[order[i]].always)
+			lb->always[lb->nalways++] = order[i];
+	fill_cells(lb, o, order, nobj, lb->start, NULL);
+	for (c = 0; c < lb->ncells; c++) {
+		lb->start[c + 1] += lb->start[c];
+		if (lb->start[c + 1] > LB_ENTRIES * nobj + 1024)
+			return -1;
+	}
+	lb->nentries = (size_t)lb->start[lb->ncells];
+	lb->entries = malloc(lb->nentries * sizeof(int32_t) + 1);
+	put = malloc(lb->ncells * sizeof(int32_t) + 1);
+	if (lb->entries == NULL || put == NULL) {
+		free(put);
+		return -1;
+	}
+	memcpy(put, lb->start, lb->ncells * sizeof(int32_t));
+	fill_cells(lb, o, order, nobj, NULL, put);
+	free(put);
+	return 0;
+}
+
+/* Free a light buffer; NULL is fine. */
+void
+lightbuf_free(struct lightbuf_type *lb)
+{
+	if (lb == NULL)
+		return;
+	free(lb->start);
+	free(lb->entries);
+	free(lb->always);
+	free(lb);
+}
+
+/*
+ * The buffer of a point "at" (a light or the viewpoint) over the objects
+ * of m (m->bvh made), or NULL when out of memory or when its lists would
+ * be too long.
+ */
+struct lightbuf_type *
+lightbuf_make(const model_t *m, const vec_t *at)
+{
+	struct lightbuf_type *lb = calloc(1, sizeof(*lb));
+	struct lb_obj *o = calloc((size_t)m->nobj + 1, sizeof(*o));
+	struct keyed *key = malloc((size_t)m->nobj * sizeof(*key) + 1);
+	int32_t *order = malloc((size_t)m->nobj * sizeof(*order) + 1);
+	double reach = bvh_reach(m->bvh);
+	int i, rc = -1;
+
+	if (lb == NULL || o == NULL || key == NULL || order == NULL)
+		goto done;
+	lb->at = *at;
+	for (i = 0; i < m->nobj; i++) {
+		object_extent(&m->objv[i], reach, at, &o[i]);
+		key[i].near = o[i].near;
+		key[i].obj = i;
+	}
+	qsort(key, (size_t)m->nobj, sizeof(*key), keyed_cmp);
+	for (i = 0; i < m->nobj; i++)
+		order[i] = key[i].obj;
+	rc = make_lists(lb, o, order, m->nobj);
+done:
+	free(o);
+	free(key);
+	free(order);
+	if (rc < 0) {
+		lightbuf_free(lb);
+		return NULL;
+	}
+	return lb;
+}
+
+/*
+ * The buffer of the point at, if it fits in what is left of the budget,
+ * *left bytes; else NULL.
+ */
+static struct lightbuf_type *
+lightbuf_within(const model_t *m, const vec_t *at, size_t *left)
+{
+	struct lightbuf_type *lb = lightbuf_make(m, at);
+
+	if (lb && lightbuf_bytes(lb) > *left) {
+		lightbuf_free(lb);
+		return NULL;
+	}
+	if (lb)
+		*left -= lightbuf_bytes(lb);
+	return lb;
+}
+
+/*
+ * Give the viewpoint its buffer (m->viewbuf), for the camera's rays, and
+ * then m's lights theirs (light_t.buf), where shadow rays may use them
+ * (nothing in the scene is transparent), while the hierarchy and the
+ * buffers hold at most LB_BUDGET bytes per object; only when there are
+ * enough bounded objects.  A ray without a buffer walks the hierarchy, so
+ * a buffer that cannot be made is simply not made.
+ */
+void
+lightbuf_build(model_t *m)
+{
+	size_t budget = (size_t)LB_BUDGET * (size_t)m->nobj, left;
+	link_t *l;
+	int i, n = 0;
+
+	for (i = 0; i < m->nobj; i++)
+		n += m->objv[i].bounds != NULL;
+	if (m->bvh == NULL || n < LB_MIN_OBJECTS ||
+	    bvh_bytes(m->bvh) >= budget)
+		return;
+	left = budget - bvh_bytes(m->bvh);
+	m->viewbuf = lightbuf_within(m, &m->cam->view_point, &left);
+	if (m->has_transparent)
+		return;
+	for (l = m->lights->head; l; l = l->next) {
+		light_t *lt = l->item;
+
+		lt->buf = lightbuf_within(m, &lt->location, &left);
+	}
+}
+
+/*
+ * The bounded objects in the direction d from the buffer's point: *list
+ * (*n of them) and *wide (*nwide), each sorted by near.  -1 when the
+ * direction cannot be told (zero, or not a number).
+ */
+static int
+direction_lists(const struct lightbuf_type *lb, const double d[3],
+    const int32_t **list, int *n, const int32_t **wide, int *nwide)
+{
+	double ad[3], u, v;
+	const struct lb_face *fc;
+	int a, b, c, k, cell;
+
+	for (k = 0; k < 3; k++)
+		ad[k] = fabs(d[k]);
+	a = ad[0] >= ad[1] && ad[0] >= ad[2] ? 0 : ad[1] >= ad[2] ? 1 : 2;
+	if (!(ad[a] > 0 && ad[a] < HUGE_VAL) || isnan(ad[0] + ad[1] + ad[2]))
+		return -1;
+	*wide = lb->always;
+	*nwide = lb->nalways;
+	*list = lb->entries;
+	*n = 0;
+	fc = &lb->face[2 * a + (d[a] < 0)];
+	if (fc->first < 0)
+		return 0;
+	b = (a + 1) % 3;
+	c = (a + 2) % 3;
+	u = d[b] / ad[a];
+	v = d[c] / ad[a];
+	if (u < fc->lo[0] || u > fc->hi[0] || v < fc->lo[1] || v > fc->hi[1])
+		return 0;
+	cell = fc->first + cell_of(v, fc->lo[1], fc->scale[1], fc->n[1]) *
+	    fc->n[0] + cell_of(u, fc->lo[0], fc->scale[0], fc->n[0]);
+	*list = lb->entries + lb->start[cell];
+	*n = lb->start[cell + 1] - lb->start[cell];
+	return 0;
+}
+
+/*
+ * The bounded objects a shadow ray from p to the light may meet (see
+ * direction_lists): those seen in p's direction from the light.  -1 when
+ * p is at the light, or not a number: walk the hierarchy then.
+ */
+int
+lightbuf_lists(const struct lightbuf_type *lb, const vec_t *p,
+    const int32_t **list, int *n, const int32_t **wide, int *nwide)
+{
+	double d[3];
+
+	d[0] = p->x - lb->at.x;
+	d[1] = p->y - lb->at.y;
+	d[2] = p->z - lb->at.z;
+	return direction_lists(lb, d, list, n, wide, nwide);
+}
+
+/*
+ * The bounded objects the ray from base along dir may meet, when base is
+ * the buffer's point (see direction_lists): those seen in direction dir.
+ * -1 when base is elsewhere, or dir cannot be told.
+ */
+int
+lightbuf_ray_lists(const struct lightbuf_type *lb, const vec_t *base,
+    const vec_t *dir, const int32_t **list, int *n,
+    const int32_t **wide, int *nwide)
+{
+	double d[3];
+
+	if (base->x != lb->at.x || base->y != lb->at.y || base->z != lb->at.z)
+		return -1;
+	d[0] = dir->x;
+	d[1] = dir->y;
+	d[2] = dir->z;
+	return direction_lists(lb, d, list, n, wide, nwide);
+}
+
+/* The memory a light buffer holds, in bytes; 0 for NULL. */
+size_t
+lightbuf_bytes(const struct lightbuf_type *lb)
+{
+	if (lb == NULL)
+		return 0;
+	return sizeof(*lb) + (lb->ncells + 1) * sizeof(int32_t) +
+	    (lb->nentries + (size_t)lb->nalways) * sizeof(int32_t);
+}
