@@ -949,20 +949,42 @@ found(const struct nearest *best, int any, double far)
 }
 
 /*
+ * Is the ball b surely farther than reach from the point "from": does
+ * every point of it lie farther?  Not when it has no ball.
+ */
+static int
+ball_beyond(const float *b, const vec_t *from, double reach)
+{
+	double vx = b[0] - from->x, vy = b[1] - from->y, vz = b[2] - from->z;
+	double far = (reach + b[3]) * (1 + 1e-9);
+
+	return b[3] > 0 && vx * vx + vy * vy + vz * vz > far * far;
+}
+
+/*
  * Test the objects of a light buffer's list (lightbuf.c), for hits nearer
- * than far; with any != 0 stop at the first.
+ * than far; with any != 0 stop at the first.  The list is sorted by how
+ * near each object comes to the buffer's point "from": once a ball lies
+ * farther from it than reach, so do the objects after it, and the scan
+ * ends.  For a shadow ray that reach is its length (the objects between
+ * its base and the light); for a camera ray, how far along it the nearest
+ * hit so far lies.
  */
 static void
-scan_list(model_t *m, const int32_t *list, int n, const struct bray *r,
-    vec_t *base, vec_t *dir, object_t *skip, struct nearest *best, int any,
-    double far)
+scan_list(model_t *m, const int32_t *list, int n, const vec_t *from,
+    const struct bray *r, vec_t *base, vec_t *dir, object_t *skip,
+    struct nearest *best, int any, double far)
 {
 	const struct bvh_type *bvh = m->bvh;
 	int k;
 
 	for (k = 0; k < n; k++) {
-		scan_object(m, list[k], bvh->balls[bvh->slot[list[k]]], r, base,
-		    dir, skip, best, far);
+		const float *ball = bvh->balls[bvh->slot[list[k]]];
+		double reach = any ? far : best->obj ? best->t * r->len : HUGE_VAL;
+
+		if (ball_beyond(ball, from, reach))
+			return;
+		scan_object(m, list[k], ball, r, base, dir, skip, best, far);
 		if (found(best, any, far))
 			return;
 	}
@@ -1047,17 +1069,17 @@ object_t *
 bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip, double *dist)
 {
 	struct nearest best = {NULL, 0};
-	const int32_t *list, *wide;
+	lb_lists_t lists;
 	struct bray r;
-	int n, nwide;
+	int k;
 
 	bray_init(&r, base, dir);
 	scan_begin(m, &r, base, dir, skip, &best);
 	if (skip == NULL && m->viewbuf && lightbuf_ray_lists(m->viewbuf, base,
-	    dir, &list, &n, &wide, &nwide) == 0) {
-		scan_list(m, wide, nwide, &r, base, dir, NULL, &best, 0,
-		    HUGE_VAL);
-		scan_list(m, list, n, &r, base, dir, NULL, &best, 0, HUGE_VAL);
+	    dir, &lists) == 0) {
+		for (k = 0; k <= LB_LEVELS; k++)
+			scan_list(m, lists.list[k], lists.n[k], base, &r, base,
+			    dir, NULL, &best, 0, HUGE_VAL);
 	} else {
 		walk(m, &r, base, dir, skip, &best, 0, HUGE_VAL);
 	}
@@ -1078,9 +1100,9 @@ bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base, vec_t *dir,
     object_t *skip, double maxdist, double *dist)
 {
 	struct nearest best = {NULL, 0};
-	const int32_t *list, *wide;
+	lb_lists_t lists;
 	struct bray r;
-	int n, nwide;
+	int k;
 
 	bray_init(&r, base, dir);
 	scan_begin(m, &r, base, dir, skip, &best);
@@ -1088,12 +1110,10 @@ bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base, vec_t *dir,
 		scan_side(m, base, dir, skip, &best, 1, maxdist);
 	if (found(&best, 1, maxdist)) {
 		/* done */
-	} else if (lb && lightbuf_lists(lb, base, &list, &n, &wide,
-	    &nwide) == 0) {
-		scan_list(m, wide, nwide, &r, base, dir, skip, &best, 1,
-		    maxdist);
-		if (!found(&best, 1, maxdist))
-			scan_list(m, list, n, &r, base, dir, skip, &best, 1,
+	} else if (lb && lightbuf_lists(lb, base, &lists) == 0) {
+		for (k = 0; k <= LB_LEVELS && !found(&best, 1, maxdist); k++)
+			scan_list(m, lists.list[k], lists.n[k],
+			    lightbuf_point(lb), &r, base, dir, skip, &best, 1,
 			    maxdist);
 	} else {
 		walk(m, &r, base, dir, skip, &best, 1, maxdist);

@@ -39,8 +39,13 @@
 #define LB_CELLS	0.5
 /* The most cells a side of a face's grid has. */
 #define LB_SIDE		2048
-/* An object over more cells than this is tested by every shadow ray. */
+/*
+ * An object over more cells than this goes on a coarser grid of the face,
+ * LB_COARSE times coarser along each side; over more of those too, it is
+ * tested by every ray.
+ */
 #define LB_WIDE		64
+#define LB_COARSE	8
 /* A light whose lists would hold more entries per object has no buffer. */
 #define LB_ENTRIES	32
 /* Scenes with fewer bounded objects have no buffers: the walk is as quick. */
@@ -48,8 +53,8 @@
 /* The hierarchy and the buffers together hold at most this, per object. */
 #define LB_BUDGET	100
 
-/* A face of the cube: a grid of cells over [lo, hi] in u and v. */
-struct lb_face {
+/* A grid of cells over [lo, hi] in u and v, on a face of the cube. */
+struct lb_grid {
 	double lo[2], hi[2], scale[2];
 	int n[2];
 	int first;		/* its first cell; -1 when no object is on it */
@@ -57,7 +62,7 @@ struct lb_face {
 
 struct lightbuf_type {
 	vec_t at;		/* the light's location */
-	struct lb_face face[6];
+	struct lb_grid grid[6][LB_LEVELS];	/* per face, fine and coarse */
 	int32_t *start;		/* per cell, where its list begins; one more */
 	int32_t *entries;	/* the cells' lists of objects, cell after cell */
 	int32_t *always;	/* the objects of every direction */
@@ -70,6 +75,7 @@ struct lb_obj {
 	float near;
 	int always;
 	int on[6];
+	int level[6];		/* the grid it is listed in */
 	double rect[6][4];	/* u lo, u hi, v lo, v hi */
 };
 
@@ -195,7 +201,7 @@ cell_of(double u, double lo, double scale, int n)
 
 /* The cells of o's rectangle on face fc: first and last in u and v. */
 static void
-rect_cells(const struct lb_face *fc, const double rect[4], int cells[4])
+rect_cells(const struct lb_grid *fc, const double rect[4], int cells[4])
 {
 	cells[0] = cell_of(rect[0], fc->lo[0], fc->scale[0], fc->n[0]);
 	cells[1] = cell_of(rect[1], fc->lo[0], fc->scale[0], fc->n[0]);
@@ -205,7 +211,7 @@ rect_cells(const struct lb_face *fc, const double rect[4], int cells[4])
 
 /* How many cells of fc the rectangle covers. */
 static long
-rect_count(const struct lb_face *fc, const double rect[4])
+rect_count(const struct lb_grid *fc, const double rect[4])
 {
 	int c[4];
 
@@ -219,7 +225,7 @@ rect_count(const struct lb_face *fc, const double rect[4])
  * object is on the face.
  */
 static int
-face_grid(struct lb_face *fc, int f, const struct lb_obj *o, int nobj)
+face_grid(struct lb_grid *fc, int f, const struct lb_obj *o, int nobj)
 {
 	int i, k, count = 0;
 	double cells, w, h;
@@ -275,17 +281,18 @@ fill_cells(struct lightbuf_type *lb, const struct lb_obj *o,
 {
 	int f, k, u, v, c[4];
 
-	for (f = 0; f < 6; f++) {
-		const struct lb_face *fc = &lb->face[f];
+	for (f = 0; f < 6 * LB_LEVELS; f++) {
+		const struct lb_grid *fc = &lb->grid[f / LB_LEVELS][f % LB_LEVELS];
 
 		if (fc->first < 0)
 			continue;
 		for (k = 0; k < nobj; k++) {
-			int i = order[k];
+			const struct lb_obj *ob = &o[order[k]];
 
-			if (o[i].always || !o[i].on[f])
+			if (ob->always || !ob->on[f / LB_LEVELS] ||
+			    ob->level[f / LB_LEVELS] != f % LB_LEVELS)
 				continue;
-			rect_cells(fc, o[i].rect[f], c);
+			rect_cells(fc, ob->rect[f / LB_LEVELS], c);
 			for (v = c[2]; v <= c[3]; v++)
 				for (u = c[0]; u <= c[1]; u++) {
 					int cell = fc->first + v * fc->n[0] + u;
@@ -293,9 +300,48 @@ fill_cells(struct lightbuf_type *lb, const struct lb_obj *o,
 					if (put == NULL)
 						count[cell + 1]++;
 					else
-						lb->entries[put[cell]++] = i;
+						lb->entries[put[cell]++] =
+						    order[k];
 				}
 		}
+	}
+}
+
+/*
+ * The coarse grid of a face over the fine one's rectangle: LB_COARSE
+ * times fewer cells along each side.
+ */
+static void
+coarse_grid(struct lb_grid *coarse, const struct lb_grid *fine)
+{
+	int k;
+
+	*coarse = *fine;
+	for (k = 0; k < 2; k++) {
+		coarse->n[k] = (fine->n[k] + LB_COARSE - 1) / LB_COARSE;
+		coarse->scale[k] = coarse->n[k] / (coarse->hi[k] -
+		    coarse->lo[k]);
+	}
+}
+
+/*
+ * Put each object of face f on the finest grid where it covers at most
+ * LB_WIDE cells, or on the list of every direction.
+ */
+static void
+choose_levels(struct lb_grid *g, int f, struct lb_obj *o, int nobj)
+{
+	int i, lev;
+
+	for (i = 0; i < nobj; i++) {
+		if (o[i].always || !o[i].on[f])
+			continue;
+		for (lev = 0; lev < LB_LEVELS; lev++)
+			if (rect_count(&g[lev], o[i].rect[f]) <= LB_WIDE)
+				break;
+		o[i].level[f] = lev;
+		if (lev == LB_LEVELS)
+			o[i].always = 1;
 	}
 }
 
@@ -313,17 +359,18 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
 	int f, i;
 
 	for (f = 0; f < 6; f++) {
-		struct lb_face *fc = &lb->face[f];
+		struct lb_grid *g = lb->grid[f];
+		int lev;
 
-		fc->first = -1;
-		if (!face_grid(fc, f, o, nobj))
+		g[0].first = g[1].first = -1;
+		if (!face_grid(&g[0], f, o, nobj))
 			continue;
-		for (i = 0; i < nobj; i++)
-			if (!o[i].always && o[i].on[f] &&
-			    rect_count(fc, o[i].rect[f]) > LB_WIDE)
-				o[i].always = 1;
-		fc->first = (int)lb->ncells;
-		lb->ncells += (size_t)fc->n[0] * fc->n[1];
+		coarse_grid(&g[1], &g[0]);
+		choose_levels(g, f, o, nobj);
+		for (lev = 0; lev < LB_LEVELS; lev++) {
+			g[lev].first = (int)lb->ncells;
+			lb->ncells += (size_t)g[lev].n[0] * g[lev].n[1];
+		}
 	}
 	lb->start = calloc(lb->ncells + 1, sizeof(int32_t));
 	lb->always = malloc((size_t)nobj * sizeof(int32_t) + 1);
@@ -451,40 +498,43 @@ lightbuf_build(model_t *m)
 }
 
 /*
- * The bounded objects in the direction d from the buffer's point: *list
- * (*n of them) and *wide (*nwide), each sorted by near.  -1 when the
- * direction cannot be told (zero, or not a number).
+ * The bounded objects in the direction d from the buffer's point, in the
+ * lists of *out: those of the fine and the coarse cell of the direction,
+ * and those of every direction, each sorted by how near they come to the
+ * point.  -1 when the direction cannot be told (zero, or not a number).
  */
 static int
 direction_lists(const struct lightbuf_type *lb, const double d[3],
-    const int32_t **list, int *n, const int32_t **wide, int *nwide)
+    lb_lists_t *out)
 {
 	double ad[3], u, v;
-	const struct lb_face *fc;
-	int a, b, c, k, cell;
+	int a, b, c, k, lev;
 
 	for (k = 0; k < 3; k++)
 		ad[k] = fabs(d[k]);
 	a = ad[0] >= ad[1] && ad[0] >= ad[2] ? 0 : ad[1] >= ad[2] ? 1 : 2;
 	if (!(ad[a] > 0 && ad[a] < HUGE_VAL) || isnan(ad[0] + ad[1] + ad[2]))
 		return -1;
-	*wide = lb->always;
-	*nwide = lb->nalways;
-	*list = lb->entries;
-	*n = 0;
-	fc = &lb->face[2 * a + (d[a] < 0)];
-	if (fc->first < 0)
-		return 0;
+	out->list[LB_LEVELS] = lb->always;
+	out->n[LB_LEVELS] = lb->nalways;
 	b = (a + 1) % 3;
 	c = (a + 2) % 3;
 	u = d[b] / ad[a];
 	v = d[c] / ad[a];
-	if (u < fc->lo[0] || u > fc->hi[0] || v < fc->lo[1] || v > fc->hi[1])
-		return 0;
-	cell = fc->first + cell_of(v, fc->lo[1], fc->scale[1], fc->n[1]) *
-	    fc->n[0] + cell_of(u, fc->lo[0], fc->scale[0], fc->n[0]);
-	*list = lb->entries + lb->start[cell];
-	*n = lb->start[cell + 1] - lb->start[cell];
+	for (lev = 0; lev < LB_LEVELS; lev++) {
+		const struct lb_grid *g = &lb->grid[2 * a + (d[a] < 0)][lev];
+		int cell;
+
+		out->list[lev] = lb->entries;
+		out->n[lev] = 0;
+		if (g->first < 0 || u < g->lo[0] || u > g->hi[0] ||
+		    v < g->lo[1] || v > g->hi[1])
+			continue;
+		cell = g->first + cell_of(v, g->lo[1], g->scale[1], g->n[1]) *
+		    g->n[0] + cell_of(u, g->lo[0], g->scale[0], g->n[0]);
+		out->list[lev] = lb->entries + lb->start[cell];
+		out->n[lev] = lb->start[cell + 1] - lb->start[cell];
+	}
 	return 0;
 }
 
@@ -495,14 +545,14 @@ direction_lists(const struct lightbuf_type *lb, const double d[3],
  */
 int
 lightbuf_lists(const struct lightbuf_type *lb, const vec_t *p,
-    const int32_t **list, int *n, const int32_t **wide, int *nwide)
+    lb_lists_t *out)
 {
 	double d[3];
 
 	d[0] = p->x - lb->at.x;
 	d[1] = p->y - lb->at.y;
 	d[2] = p->z - lb->at.z;
-	return direction_lists(lb, d, list, n, wide, nwide);
+	return direction_lists(lb, d, out);
 }
 
 /*
@@ -512,8 +562,7 @@ lightbuf_lists(const struct lightbuf_type *lb, const vec_t *p,
  */
 int
 lightbuf_ray_lists(const struct lightbuf_type *lb, const vec_t *base,
-    const vec_t *dir, const int32_t **list, int *n,
-    const int32_t **wide, int *nwide)
+    const vec_t *dir, lb_lists_t *out)
 {
 	double d[3];
 
@@ -522,7 +571,14 @@ lightbuf_ray_lists(const struct lightbuf_type *lb, const vec_t *base,
 	d[0] = dir->x;
 	d[1] = dir->y;
 	d[2] = dir->z;
-	return direction_lists(lb, d, list, n, wide, nwide);
+	return direction_lists(lb, d, out);
+}
+
+/* The point a buffer is made for. */
+const vec_t *
+lightbuf_point(const struct lightbuf_type *lb)
+{
+	return &lb->at;
 }
 
 /* The memory a light buffer holds, in bytes; 0 for NULL. */

@@ -209,6 +209,18 @@ typedef struct object_kind {
 
 struct lightbuf_type;
 
+/* The grids of a light buffer's face: a fine one and a coarse one. */
+#define LB_LEVELS 2
+
+/*
+ * The lists of objects a ray may meet, as a light buffer gives them
+ * (lightbuf.c): one per grid, and the objects of every direction.
+ */
+typedef struct lb_lists {
+	const int32_t *list[LB_LEVELS + 1];
+	int n[LB_LEVELS + 1];
+} lb_lists_t;
+
 /* A light: a point light, or a spotlight or projector with a test of its own. */
 typedef struct light_type {
 	char name[NAME_LEN + 1];

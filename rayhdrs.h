@@ -154,10 +154,10 @@ void lightbuf_build(model_t *m);
 struct lightbuf_type *lightbuf_make(const model_t *m, const vec_t *at);
 void lightbuf_free(struct lightbuf_type *lb);
 int lightbuf_lists(const struct lightbuf_type *lb, const vec_t *p,
-    const int32_t **list, int *n, const int32_t **wide, int *nwide);
+    lb_lists_t *out);
 int lightbuf_ray_lists(const struct lightbuf_type *lb, const vec_t *base,
-    const vec_t *dir, const int32_t **list, int *n,
-    const int32_t **wide, int *nwide);
+    const vec_t *dir, lb_lists_t *out);
+const vec_t *lightbuf_point(const struct lightbuf_type *lb);
 size_t lightbuf_bytes(const struct lightbuf_type *lb);
 
 /* raytrace.c */

@@ -796,17 +796,26 @@ test_bvh(void)
 
 /* Is object obj in the lists? */
 static int
-listed(const int32_t *list, int n, const int32_t *wide, int nwide, int obj)
+listed(const lb_lists_t *lists, int obj)
 {
-	int k;
+	int k, i;
 
-	for (k = 0; k < n; k++)
-		if (list[k] == obj)
-			return 1;
-	for (k = 0; k < nwide; k++)
-		if (wide[k] == obj)
-			return 1;
+	for (k = 0; k <= LB_LEVELS; k++)
+		for (i = 0; i < lists->n[k]; i++)
+			if (lists->list[k][i] == obj)
+				return 1;
 	return 0;
+}
+
+/* How many entries the lists hold. */
+static int
+lists_length(const lb_lists_t *lists)
+{
+	int k, n = 0;
+
+	for (k = 0; k <= LB_LEVELS; k++)
+		n += lists->n[k];
+	return n;
 }
 
 /*
@@ -818,17 +827,17 @@ static int
 shadow_left_out(model_t *m, const struct lightbuf_type *lb, const vec_t *at,
     const vec_t *p, const object_t *self, int *checked, long *length)
 {
-	const int32_t *list, *wide;
+	lb_lists_t lists;
 	vec_t to, ldir, base;
 	double dist;
-	int n, nwide, k, out = 0;
+	int k, out = 0;
 
 	vec_diff(p, at, &to);
 	dist = vec_len(&to);
 	vec_scale(1 / dist, &to, &ldir);
-	if (lightbuf_lists(lb, p, &list, &n, &wide, &nwide) < 0)
+	if (lightbuf_lists(lb, p, &lists) < 0)
 		return 0;
-	*length += n + nwide;
+	*length += lists_length(&lists);
 	for (k = 0; k < m->nobj; k++) {
 		object_t *obj = &m->objv[k];
 		double t;
@@ -839,7 +848,7 @@ shadow_left_out(model_t *m, const struct lightbuf_type *lb, const vec_t *at,
 		t = obj->hits(&base, &ldir, obj);
 		if (t > 0 && t < dist) {
 			(*checked)++;
-			if (!listed(list, n, wide, nwide, k))
+			if (!listed(&lists, k))
 				out = 1;
 		}
 	}
@@ -854,13 +863,13 @@ static int
 camera_left_out(model_t *m, const struct lightbuf_type *lb, const vec_t *dir,
     int *checked, long *length)
 {
-	const int32_t *list, *wide;
+	lb_lists_t lists;
 	vec_t base = m->cam->view_point;
-	int n, nwide, k, out = 0;
+	int k, out = 0;
 
-	if (lightbuf_ray_lists(lb, &base, dir, &list, &n, &wide, &nwide) < 0)
+	if (lightbuf_ray_lists(lb, &base, dir, &lists) < 0)
 		return 0;
-	*length += n + nwide;
+	*length += lists_length(&lists);
 	for (k = 0; k < m->nobj; k++) {
 		object_t *obj = &m->objv[k];
 		double t;
@@ -871,7 +880,7 @@ camera_left_out(model_t *m, const struct lightbuf_type *lb, const vec_t *dir,
 		t = obj->hits(&base, (vec_t *)dir, obj);
 		if (t > 0) {
 			(*checked)++;
-			if (!listed(list, n, wide, nwide, k))
+			if (!listed(&lists, k))
 				out = 1;
 		}
 	}
