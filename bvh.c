@@ -841,6 +841,18 @@ stores_nothing(const struct bvh_type *bvh, const object_t *obj,
 	return obj->planar && plane_misses(obj->priv, base, dir, HUGE_VAL);
 }
 
+/*
+ * The ball of object i that holds its hits, as floats (x, y, z, r), or
+ * NULL when it has none (lightbuf.c orders its lists by it).
+ */
+const float *
+bvh_ball(const struct bvh_type *bvh, int i)
+{
+	int k = bvh->slot[i];
+
+	return k >= 0 && bvh->balls[k][3] > 0 ? bvh->balls[k] : NULL;
+}
+
 /* stores_nothing, for the unit tests. */
 int
 bvh_stores_nothing(const model_t *m, const object_t *obj, const vec_t *base,
@@ -949,14 +961,18 @@ found(const struct nearest *best, int any, double far)
 }
 
 /*
- * Is the ball b surely farther than reach from the point "from": does
- * every point of it lie farther?  Not when it has no ball.
+ * Does the ball b lie farther than reach from the point "from", with
+ * room: by a millionth, more than the rounding of the list's order
+ * (lightbuf_key) and of the ray, so that every object after it in a list
+ * lies farther too?  Not when it has no ball.
  */
 static int
 ball_beyond(const float *b, const vec_t *from, double reach)
 {
 	double vx = b[0] - from->x, vy = b[1] - from->y, vz = b[2] - from->z;
-	double far = (reach + b[3]) * (1 + 1e-9);
+	double slack = 16 * DBL_EPSILON * (fabs(from->x) + fabs(from->y) +
+	    fabs(from->z) + reach);
+	double far = (reach + slack) * (1 + 1e-6) + b[3];
 
 	return b[3] > 0 && vx * vx + vy * vy + vz * vz > far * far;
 }

@@ -1,27 +1,32 @@
 /*
  * lightbuf.c - light buffers (Haines and Greenberg, "The Light Buffer: a
- * shadow-testing accelerator", 1986): for each light, the objects seen in
- * each direction from it.  A shadow ray from p towards the light is
- * stopped only by an object that holds a point of the segment from p to
- * the light (within the rounding of the ray), and every point of that
- * segment is seen from the light in p's direction.  So a shadow ray tests
- * the objects listed for p's direction, nearer to the light than p,
- * instead of walking the hierarchy (bvh_any in bvh.c).
+ * shadow-testing accelerator", 1986): for a point, the objects seen in each
+ * direction from it.  Each light has one, and so has the viewpoint.
  *
- * The directions are the six faces of a cube about the light: a direction
+ * A shadow ray from p towards a light is stopped only by an object that
+ * holds a point of the segment from p to the light (within the rounding of
+ * the ray), and every point of that segment is seen from the light in p's
+ * direction.  A camera ray's points are all seen from the viewpoint in the
+ * ray's own direction.  So such a ray tests the objects listed for its
+ * direction instead of walking the hierarchy (bvh_any and bvh_closest in
+ * bvh.c), nearest to the point first, until they lie beyond its reach.
+ *
+ * The directions are the six faces of a cube about the point: a direction
  * d whose largest component in magnitude is on axis a, of sign s, lies on
  * face (a, s) at u = d_b / |d_a|, v = d_c / |d_a|, where b and c are the
  * other two axes.  Each face has a grid over the rectangle its objects
- * cover.  An object is listed in every cell its ball may cover: the ball
- * of its box (bvh.c), widened by how far a computed ray may stray from the
- * exact segment.  Each list is sorted by how near the ball comes to the
- * light.  Everything is conservative by a margin far above the rounding
- * of the lookup: a cell may list an object that no ray of it meets, but
- * never leaves out one that a ray of it may hit.
+ * cover, and a coarser one for the objects too wide for it.  An object is
+ * listed in every cell its ball may cover: the ball of its box (bvh.c),
+ * widened by how far a computed ray may stray from the exact one.  Every
+ * list is sorted by how near the ball comes to the point.  Everything is
+ * conservative by a margin far above the rounding of the lookup: a cell
+ * may list an object that no ray of it meets, but never leaves out one
+ * that a ray of it may hit.
  *
- * The buffers are made only where shadow rays may stop at the first
- * occluder (nothing in the scene is transparent), and only when there are
- * enough objects for the hierarchy to be the slower way.
+ * The lights' buffers are made only where shadow rays may stop at the
+ * first occluder (nothing in the scene is transparent); all of them only
+ * when there are enough objects for the hierarchy to be the slower way,
+ * and only while the hierarchy and the buffers fit the memory budget.
  */
 #include <float.h>
 #include <math.h>
@@ -46,7 +51,7 @@
  */
 #define LB_WIDE		64
 #define LB_COARSE	8
-/* A light whose lists would hold more entries per object has no buffer. */
+/* A point whose lists would hold more entries per object has no buffer. */
 #define LB_ENTRIES	32
 /* Scenes with fewer bounded objects have no buffers: the walk is as quick. */
 #define LB_MIN_OBJECTS	8
@@ -61,7 +66,7 @@ struct lb_grid {
 };
 
 struct lightbuf_type {
-	vec_t at;		/* the light's location */
+	vec_t at;		/* the point: a light's location, or the viewpoint */
 	struct lb_grid grid[6][LB_LEVELS];	/* per face, fine and coarse */
 	int32_t *start;		/* per cell, where its list begins; one more */
 	int32_t *entries;	/* the cells' lists of objects, cell after cell */
@@ -150,15 +155,35 @@ face_rect(int f, const vec_t *q, double r, double rect[4])
 }
 
 /*
+ * The key of the lists' order: no hit point of the object lies nearer to
+ * at than it.  For an object with a ball in the hierarchy (ball, or NULL)
+ * it is the ball's distance, which bvh.c's ball_beyond can tell again:
+ * once a ball lies beyond a ray's reach, the objects after it do too.
+ * Else dist - r, of the ball object_extent makes.
+ */
+static float
+lightbuf_key(const float *ball, const vec_t *at, double dist, double r)
+{
+	if (ball) {
+		double vx = ball[0] - at->x, vy = ball[1] - at->y;
+		double vz = ball[2] - at->z;
+
+		dist = sqrt(vx * vx + vy * vy + vz * vz);
+		r = ball[3];
+	}
+	return float_below((dist - r) * (1 - 1e-9));
+}
+
+/*
  * The ball that holds every hit point of obj for a base within reach, as
- * seen from at, widened by how far a computed shadow ray strays from the
- * exact segment (the rounding of its direction and hit point, which the
- * slack of bvh_slack covers with room).  Fills o; 0 when the object has
- * no box.
+ * seen from at, widened by how far a computed ray strays from the exact
+ * one (the rounding of its direction and hit point, which the slack of
+ * bvh_slack covers with room); its ball in the hierarchy is ball, or
+ * NULL.  Fills o; 0 when the object has no box.
  */
 static int
-object_extent(const object_t *obj, double reach, const vec_t *at,
-    struct lb_obj *o)
+object_extent(const object_t *obj, const float *ball, double reach,
+    const vec_t *at, struct lb_obj *o)
 {
 	box_t box;
 	vec_t c, q;
@@ -176,7 +201,7 @@ object_extent(const object_t *obj, double reach, const vec_t *at,
 	vec_diff(at, &c, &q);
 	dist = vec_len(&q);
 	memset(o, 0, sizeof(*o));
-	o->near = float_below((dist - r) * (1 - 1e-9));
+	o->near = lightbuf_key(ball, at, dist, r);
 	if (!(dist > 2 * r)) {
 		o->always = 1;	/* the light is in it, or near */
 		return 1;
@@ -184,6 +209,13 @@ object_extent(const object_t *obj, double reach, const vec_t *at,
 	for (f = 0; f < 6; f++)
 		o->on[f] = face_rect(f, &q, r, o->rect[f]);
 	return 1;
+}
+
+/* Cells per unit for n cells over [lo, hi]; 0 when it is a point (one cell). */
+static double
+grid_scale(int n, double lo, double hi)
+{
+	return hi > lo ? n / (hi - lo) : 0;
 }
 
 /* The cell of coordinate u on a grid side from lo, scale cells a unit, n cells. */
@@ -249,7 +281,7 @@ face_grid(struct lb_grid *fc, int f, const struct lb_obj *o, int nobj)
 	fc->n[0] = (int)fmin(LB_SIDE, fmax(1, ceil(sqrt(cells * w / h))));
 	fc->n[1] = (int)fmin(LB_SIDE, fmax(1, ceil(cells / fc->n[0])));
 	for (k = 0; k < 2; k++)
-		fc->scale[k] = fc->n[k] / (fc->hi[k] - fc->lo[k]);
+		fc->scale[k] = grid_scale(fc->n[k], fc->lo[k], fc->hi[k]);
 	return 1;
 }
 
@@ -319,8 +351,8 @@ coarse_grid(struct lb_grid *coarse, const struct lb_grid *fine)
 	*coarse = *fine;
 	for (k = 0; k < 2; k++) {
 		coarse->n[k] = (fine->n[k] + LB_COARSE - 1) / LB_COARSE;
-		coarse->scale[k] = coarse->n[k] / (coarse->hi[k] -
-		    coarse->lo[k]);
+		coarse->scale[k] = grid_scale(coarse->n[k], coarse->lo[k],
+		    coarse->hi[k]);
 	}
 }
 
@@ -382,7 +414,7 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
 	fill_cells(lb, o, order, nobj, lb->start, NULL);
 	for (c = 0; c < lb->ncells; c++) {
 		lb->start[c + 1] += lb->start[c];
-		if (lb->start[c + 1] > LB_ENTRIES * nobj + 1024)
+		if (lb->start[c + 1] > (long long)LB_ENTRIES * nobj + 1024)
 			return -1;
 	}
 	lb->nentries = (size_t)lb->start[lb->ncells];
@@ -429,7 +461,8 @@ lightbuf_make(const model_t *m, const vec_t *at)
 		goto done;
 	lb->at = *at;
 	for (i = 0; i < m->nobj; i++) {
-		object_extent(&m->objv[i], reach, at, &o[i]);
+		object_extent(&m->objv[i], bvh_ball(m->bvh, i), reach, at,
+		    &o[i]);
 		key[i].near = o[i].near;
 		key[i].obj = i;
 	}

@@ -142,6 +142,7 @@ int bvh_box_test(const box_t *b, const vec_t *base, const vec_t *dir,
     double far);
 int bvh_check(const model_t *m);
 double bvh_reach(const struct bvh_type *bvh);
+const float *bvh_ball(const struct bvh_type *bvh, int i);
 int bvh_stores_nothing(const model_t *m, const object_t *obj,
     const vec_t *base, const vec_t *dir);
 object_t *bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
