@@ -17,6 +17,9 @@
 #include "rayhdrs.h"
 #include "vector.h"
 
+/* The cache line, as far as two threads' writes must stay apart (with room). */
+#define CACHE_LINE	128
+
 /*
  * The colour of pixel (x, y) into *pix.  With samples > 1 the samples lie
  * at (x + u - 0.5, y + v - 0.5), u and v drawn from g in that order for
@@ -115,33 +118,54 @@ render_rows(struct render *r, model_t *m, progress_t *prog)
 	}
 }
 
-/* Free a tracer made by tracer_copy (its objects and marks too). */
+/* Free a tracer made by tracer_copy (its objects and marks too); NULL is fine. */
 static void
 tracer_free(model_t *t)
 {
+	if (t == NULL)
+		return;
 	free(t->objv);
 	free(t->mark);
 	free(t);
 }
 
 /*
+ * A block of at least size bytes that shares no cache line with another:
+ * the threads write their tracers at every ray, and a line that two of
+ * them write in turn moves between the cores at each write.  NULL when out
+ * of memory.
+ */
+static void *
+alloc_lines(size_t size)
+{
+	size_t rounded = (size + CACHE_LINE - 1) / CACHE_LINE * CACHE_LINE;
+	void *p;
+
+	if (posix_memalign(&p, CACHE_LINE, rounded ? rounded : CACHE_LINE) != 0)
+		return NULL;
+	return p;
+}
+
+/*
  * A tracer of its own for a thread: the model with a copy of the objects,
- * whose hit points the thread's rays change, and marks of its own.
+ * whose hit points the thread's rays change, and marks of its own, each
+ * on cache lines of its own.
  */
 static model_t *
 tracer_copy(const model_t *m)
 {
-	model_t *t = malloc(sizeof(*t));
+	model_t *t = alloc_lines(sizeof(*t));
 
 	if (t == NULL)
 		return NULL;
 	*t = *m;
-	t->objv = malloc((size_t)m->nobj * sizeof(object_t) + 1);
-	t->mark = calloc((size_t)m->nobj + 1, sizeof(unsigned));
+	t->objv = alloc_lines((size_t)m->nobj * sizeof(object_t));
+	t->mark = alloc_lines(((size_t)m->nobj + 1) * sizeof(unsigned));
 	if (t->objv == NULL || t->mark == NULL) {
 		tracer_free(t);
 		return NULL;
 	}
+	memset(t->mark, 0, ((size_t)m->nobj + 1) * sizeof(unsigned));
 	memcpy(t->objv, m->objv, (size_t)m->nobj * sizeof(object_t));
 	t->scan = 0;
 	t->nlive = 0;
@@ -201,6 +225,7 @@ make_image(model_t *m, const render_opts_t *opts)
 	struct render r;
 	progress_t prog;
 	struct worker w[MAX_THREADS];
+	model_t *mine = NULL;
 	int i, n = opts->threads < 1 ? 1 : opts->threads, started = 0, rc = 0;
 	int done;
 
@@ -219,7 +244,11 @@ make_image(model_t *m, const render_opts_t *opts)
 		free(r.rows);
 		return -1;
 	}
-	for (i = 0; i < n - 1; i++) {
+	/* With other threads, this one traces a copy too (see alloc_lines). */
+	mine = n > 1 ? tracer_copy(m) : m;
+	if (mine == NULL)
+		rc = -1;
+	for (i = 0; rc == 0 && i < n - 1; i++) {
 		w[i].r = &r;
 		w[i].tracer = tracer_copy(m);
 		if (w[i].tracer == NULL) {
@@ -234,7 +263,7 @@ make_image(model_t *m, const render_opts_t *opts)
 	}
 	progress_start(&prog, opts->progress, m->cam->pixel_dim[1]);
 	if (rc == 0)
-		render_rows(&r, m, &prog);
+		render_rows(&r, mine, &prog);
 	else
 		while (next_row(&r, 0, &done) >= 0)
 			;	/* take every row left: the others stop */
@@ -242,6 +271,8 @@ make_image(model_t *m, const render_opts_t *opts)
 		pthread_join(w[i].tid, NULL);
 		tracer_free(w[i].tracer);
 	}
+	if (mine != m)
+		tracer_free(mine);
 	progress_end(&prog);
 	pthread_mutex_destroy(&r.lock);
 	free(r.rows);

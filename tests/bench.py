@@ -11,8 +11,10 @@ binaries (c-ray-mt 1.1 and c-ray-fast, built outside this project), each of
 them renders the same anchor scene in turn with ray, one thread, and the
 ratios are printed: ray's CPU time over c-ray's.  CRAY_FAST_SCENES names a
 folder of the anchor scenes converted for c-ray-fast (its camera reads the
-fov that c-ray 1.1 ignores), default the anchors' own c-ray files.
-Benchmarks print figures; they pass or fail nothing.
+fov that c-ray 1.1 ignores), default the anchors' own c-ray files.  When
+RAY_BEFORE names another ray binary (an earlier release, say), it renders the
+instructor's set in turn with this one.  Benchmarks print figures; they pass
+or fail nothing.
 """
 import os
 import statistics
@@ -30,6 +32,7 @@ RUNS = int(os.environ.get('BENCH_RUNS', '3'))
 CRAY_MT = os.environ.get('CRAY_MT')
 CRAY_FAST = os.environ.get('CRAY_FAST')
 CRAY_FAST_SCENES = os.environ.get('CRAY_FAST_SCENES', os.path.join(ANCHORS, 'c-ray'))
+RAY_BEFORE = os.environ.get('RAY_BEFORE')
 
 # The anchor scenes: name, c-ray file, size.
 SCENES = [('sphfract', 'sphfract', '800x600'), ('spheres-100', 'spheres-100.scn', '320x240'),
@@ -108,14 +111,19 @@ def bench_mp3():
         jobs += [(dirpath, f) for f in sorted(files)
                  if f.endswith('.txt') and os.path.exists(os.path.join(dirpath, f[:-4] + '.ppm'))]
     images = os.path.join(MP3, 'files', 'images')
-    for label, args in (('default threads', []), ('-t 1', ['-t', '1']), ('-l', ['-l'])):
-        walls = []
-        for _ in range(RUNS):
+    configs = [('default threads', RAY, []), ('-t 1', RAY, ['-t', '1']), ('-l', RAY, ['-l'])]
+    if RAY_BEFORE:
+        configs.append(('RAY_BEFORE', RAY_BEFORE, []))
+    walls = {label: [] for label, _, _ in configs}
+    for _ in range(RUNS):
+        for label, binary, args in configs:
             start = time.perf_counter()
             for dirpath, f in jobs:
-                run([RAY, '-s', '-I', images] + args + [f, '/dev/null'], cwd=dirpath)
-            walls.append(time.perf_counter() - start)
-        print('mp3 reference set, %d scenes, %-15s %8.3f s wall' % (len(jobs), label, statistics.median(walls)))
+                run([binary, '-s', '-I', images] + args + [f, '/dev/null'], cwd=dirpath)
+            walls[label].append(time.perf_counter() - start)
+    for label, _, _ in configs:
+        print('mp3 reference set, %d scenes, %-15s %8.3f s wall' %
+              (len(jobs), label, statistics.median(walls[label])))
 
 
 def main():
