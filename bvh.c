@@ -547,34 +547,40 @@ bvh_covers(const struct bvh_type *bvh, const vec_t *base)
 	    base->z >= r->lo.z && base->z <= r->hi.z;
 }
 
-/*
- * Prepare the ray for box tests.  A direction component of (nearly) zero
- * gets an inverse of +-1e300, not an infinity: 0 * inf would be a NaN.
- * The box then holds the ray's slab for all t it can matter for, as every
- * hit point lies inside a box by its slack: a ray exactly on a face meets
- * no hit point there.
- */
+/* Prepare the ray for ball tests. */
 static void
 bray_init(struct bray *r, const vec_t *base, const vec_t *dir)
 {
-	int i;
-
 	r->o[0] = base->x;
 	r->o[1] = base->y;
 	r->o[2] = base->z;
 	r->d[0] = dir->x;
 	r->d[1] = dir->y;
 	r->d[2] = dir->z;
+	r->dd = vec_dot(dir, dir);
+	r->len = sqrt(r->dd);
+	r->omargin = 8 * DBL_EPSILON * (fabs(r->o[0]) + fabs(r->o[1]) +
+	    fabs(r->o[2])) * r->len;
+}
+
+/*
+ * Prepare the ray for box tests too (only a walk needs them).  A direction
+ * component of (nearly) zero gets an inverse of +-1e300, not an infinity:
+ * 0 * inf would be a NaN.  The box then holds the ray's slab for all t it
+ * can matter for, as every hit point lies inside a box by its slack: a ray
+ * exactly on a face meets no hit point there.
+ */
+static void
+bray_inverse(struct bray *r)
+{
+	int i;
+
 	for (i = 0; i < 3; i++) {
 		if (fabs(r->d[i]) > 1e-300)
 			r->inv[i] = 1 / r->d[i];
 		else
 			r->inv[i] = signbit(r->d[i]) ? -1e300 : 1e300;
 	}
-	r->dd = vec_dot(dir, dir);
-	r->len = sqrt(r->dd);
-	r->omargin = 8 * DBL_EPSILON * (fabs(r->o[0]) + fabs(r->o[1]) +
-	    fabs(r->o[2])) * r->len;
 }
 
 /*
@@ -722,6 +728,7 @@ bvh_box_test(const box_t *b, const vec_t *base, const vec_t *dir, double far)
 	node_set_box(&n, 0, b);
 	node_set_box(&n, 1, b);
 	bray_init(&r, base, dir);
+	bray_inverse(&r);
 	return children_hit(&n, &r, far, near) == 3;
 }
 
@@ -1013,7 +1020,7 @@ scan_list(model_t *m, const int32_t *list, int n, const vec_t *from,
  * distance, and are dropped when the best is nearer by then.
  */
 static void
-walk(model_t *m, const struct bray *r, vec_t *base, vec_t *dir,
+walk(model_t *m, struct bray *r, vec_t *base, vec_t *dir,
     object_t *skip, struct nearest *best, int any, double far)
 {
 	const struct bvh_type *bvh = m->bvh;
@@ -1022,7 +1029,10 @@ walk(model_t *m, const struct bray *r, vec_t *base, vec_t *dir,
 	int sp = 0, c, mask, first;
 	int32_t node;
 
-	if (bvh->nitems == 0 || !box_hit(&bvh->root_box, r, far, &near[0]))
+	if (bvh->nitems == 0)
+		return;
+	bray_inverse(r);
+	if (!box_hit(&bvh->root_box, r, far, &near[0]))
 		return;
 	if (bvh->root_count > 0) {
 		scan_leaf(m, bvh->root, bvh->root_count, r, base, dir, skip,

@@ -95,15 +95,16 @@ object_tint(object_t *obj, drgb_t *tint)
 /*
  * The nearest object from start along ldir, as find_closest_object finds
  * it; or, where nothing in the scene is transparent and the hierarchy is
- * used, any object nearer than remaining: every such object shadows, so
- * the answer is the same and the search stops at the first (through the
- * light's buffer, when it has one).
+ * used (more than LINEAR_OBJECTS objects), any object nearer than
+ * remaining: every such object shadows, so the answer is the same and the
+ * search stops at the first (through the light's buffer, when it has one).
  */
 static object_t *
 find_occluder(model_t *m, light_t *lt, vec_t *start, vec_t *ldir,
     object_t *skip, double remaining, double *close)
 {
-	if (!m->linear && !m->has_transparent && bvh_covers(m->bvh, start))
+	if (!m->linear && !m->has_transparent && m->nobj > LINEAR_OBJECTS &&
+	    bvh_covers(m->bvh, start))
 		return bvh_any(m, lt->buf, start, ldir, skip, remaining, close);
 	return find_closest_object(m, start, ldir, skip, close);
 }

@@ -64,6 +64,12 @@
 #define MAX_WORK        100000L
 /* ... or, in a larger scene, this many rays with their shadow rays. */
 #define MAX_WORK_RAYS   64
+/*
+ * Scenes of at most this many objects are traced by the linear scan: there
+ * the hierarchy's bookkeeping costs more than the tests it saves (6 to 16 %
+ * on the instructor's scenes, which hold 1 to 4).
+ */
+#define LINEAR_OBJECTS  4
 /* Largest scene file, in bytes. */
 #define MAX_SCENE_BYTES (64L * 1024 * 1024)
 /* Most samples per pixel that -a accepts. */

@@ -22,7 +22,7 @@ find_closest_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
 	double mindist = 0;
 	int i;
 
-	if (!m->linear && bvh_covers(m->bvh, base))
+	if (!m->linear && m->nobj > LINEAR_OBJECTS && bvh_covers(m->bvh, base))
 		return bvh_closest(m, base, dir, last_hit, dist);
 	for (i = 0; i < m->nobj; i++) {
 		object_t *obj = &m->objv[i];
