@@ -635,7 +635,7 @@ static int
 plane_misses(const plane_t *p, const vec_t *base, const vec_t *dir,
     double far)
 {
-	double nd = vec_dot(&p->normal, dir), np = vec_dot(&p->normal, &p->point);
+	double nd = vec_dot(&p->normal, dir), np = p->ndotp;
 	double nb = vec_dot(&p->normal, base), num = np - nb;
 	double err = 16 * DBL_EPSILON * (fabs(np) + fabs(nb)) + 1e-300;
 	double derr = 16 * DBL_EPSILON;

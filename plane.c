@@ -18,7 +18,7 @@ plane_distance(const plane_t *p, const vec_t *base, const vec_t *dir)
 
 	if (ndotd == 0)
 		return -1;
-	t = (vec_dot(&p->normal, &p->point) - vec_dot(&p->normal, base)) / ndotd;
+	t = (p->ndotp - vec_dot(&p->normal, base)) / ndotd;
 	return t > 0 ? t : -1;
 }
 
@@ -45,12 +45,24 @@ plane_hits(vec_t *base, vec_t *dir, object_t *obj)
 	return t;
 }
 
+/*
+ * Set p to the plane through point with the given normal, made a unit
+ * vector.  normal . point is kept: vec_dot returns a double, so the value
+ * kept is the one plane_distance would compute at every call.
+ */
+void
+plane_set(plane_t *p, const vec_t *normal, const vec_t *point)
+{
+	vec_unit(normal, &p->normal);
+	p->point = *point;
+	p->ndotp = vec_dot(&p->normal, &p->point);
+}
+
 /* Fill p from the attributes: the normal is made a unit vector. */
 void
 plane_init(plane_t *p, attrs_t *a)
 {
-	vec_unit(&a->v[A_NORMAL], &p->normal);
-	p->point = a->v[A_POINT];
+	plane_set(p, &a->v[A_NORMAL], &a->v[A_POINT]);
 }
 
 /* Print the plane part of a plane-like object's dump. */

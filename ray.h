@@ -190,6 +190,7 @@ typedef struct object_type {
 typedef struct plane_type {
 	vec_t normal;		/* unit */
 	vec_t point;
+	double ndotp;		/* normal . point: a constant of plane_distance */
 } plane_t;
 
 /* A plane with axes: fplane, tiled_plane with xdir, texplane, projector. */

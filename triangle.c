@@ -91,8 +91,7 @@ triangle_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 		tr->v[0] = a->v[A_VERTEX1];
 		tr->v[1] = a->v[A_VERTEX2];
 		tr->v[2] = a->v[A_VERTEX3];
-		vec_unit(&n, &tr->plane.normal);
-		tr->plane.point = tr->v[0];
+		plane_set(&tr->plane, &n, &tr->v[0]);
 	}
 	return object_add(m, name, &triangle_kind, a, tr, s);
 }
