@@ -167,6 +167,25 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 	return 0;
 }
 
+/* The glint's halfway direction at hit for a ray from base: unit(unit(hit - base) + ldir). */
+static void
+glint_dir(const vec_t *hit, const vec_t *base, const vec_t *ldir, vec_t *h)
+{
+	vec_t v;
+
+	vec_diff(hit, base, &v);
+	vec_unit(&v, &v);
+	vec_sum(&v, ldir, h);
+	vec_unit(h, h);
+}
+
+/* Do a and b hold the same bits? */
+static int
+same_vec(const vec_t *a, const vec_t *b)
+{
+	return memcmp(a, b, sizeof(*a)) == 0;
+}
+
 /*
  * Add the light lt's contribution at the hit point of obj to *pix: the
  * diffuse term, and the glint when the material is shiny.  base is where
@@ -178,9 +197,11 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 void
 illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 {
-	vec_t *hit = &obj->hitloc, *n = &obj->normal, to_light, ldir, v, h;
+	vec_t *hit = &obj->hitloc, *n = &obj->normal, to_light, ldir, h;
+	vec_t hit0, base0;
 	double dist, cosine, spec;
 	drgb_t emiss, diff, term, glint;
+	int shiny = obj->mat->shininess != 0;
 
 	vec_diff(hit, &lt->location, &to_light);
 	dist = vec_len(&to_light);
@@ -204,6 +225,17 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	}
 	if (m->log)
 		pixtrace_light(m, lt, dist, cosine, LIGHT_FACES);
+	/*
+	 * The glint's direction is computed before the shadow test, whose work
+	 * it then overlaps (5 % of sphfract), and kept only if the test left
+	 * the hit point and the base as they were: the glint reads the base
+	 * as the shadow test leaves it (RULES.md).
+	 */
+	if (shiny) {
+		hit0 = *hit;
+		base0 = *base;
+		glint_dir(hit, base, &ldir, &h);
+	}
 	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist))
 		return;
 	if (!(dist > 0)) {
@@ -216,16 +248,14 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	vec_mult(&diff, &emiss, &term);
 	vec_scale(cosine / dist, &term, &term);
 	vec_sum(pix, &term, pix);
-	if (obj->mat->shininess == 0) {
+	if (!shiny) {
 		if (m->log)
 			pixtrace_lit(m, &diff, &emiss, dist, &term, NULL, 0,
 			    pix);
 		return;
 	}
-	vec_diff(hit, base, &v);
-	vec_unit(&v, &v);
-	vec_sum(&v, &ldir, &h);
-	vec_unit(&h, &h);
+	if (!same_vec(&hit0, hit) || !same_vec(&base0, base))
+		glint_dir(hit, base, &ldir, &h);
 	spec = pow(vec_dot(&h, n), obj->mat->shininess);
 	vec_scale(spec, &obj->mat->specular, &glint);
 	vec_mult(&emiss, &glint, &glint);
