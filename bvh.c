@@ -36,6 +36,7 @@
 
 #include "ray.h"
 #include "rayhdrs.h"
+#include "rayfuncs.h"
 #include "vector.h"
 
 /* Bins of the surface area heuristic. */
@@ -181,13 +182,6 @@ box_area(const box_t *b)
 	return dx * dy + dy * dz + dz * dx;
 }
 
-/* Coordinate axis (0, 1, 2) of v. */
-static double
-axis_of(const vec_t *v, int axis)
-{
-	return axis == 0 ? v->x : axis == 1 ? v->y : v->z;
-}
-
 /* The float just below (or, up != 0, above) the double v. */
 static float
 round_out(double v, int up)
@@ -224,35 +218,18 @@ round_box(box_t *b)
 	vec_set(&b->hi, n.hi[0][0], n.hi[1][0], n.hi[2][0]);
 }
 
-/* An item and its key, for the median split. */
-struct keyed {
-	double key;
-	int item;
-};
-
-/* Order keyed items by key, then by item (a total order: qsort is not stable). */
-static int
-keyed_cmp(const void *a, const void *b)
-{
-	const struct keyed *p = a, *q = b;
-
-	if (p->key != q->key)
-		return p->key < q->key ? -1 : 1;
-	return p->item - q->item;
-}
-
 /* Split items[first .. first+count) at the median along axis; 0 when out of memory. */
 static int
 split_median(struct build *b, int first, int count, int axis)
 {
-	struct keyed *k = malloc((size_t)count * sizeof(*k));
+	keyed_t *k = malloc((size_t)count * sizeof(*k));
 	int i;
 
 	if (k == NULL)
 		return 0;
 	for (i = 0; i < count; i++) {
 		k[i].item = b->items[first + i];
-		k[i].key = axis_of(&b->centre[k[i].item], axis);
+		k[i].key = vec_axis(&b->centre[k[i].item], axis);
 	}
 	qsort(k, (size_t)count, sizeof(*k), keyed_cmp);
 	for (i = 0; i < count; i++)
@@ -281,7 +258,8 @@ centre_axis(struct build *b, int first, int count, box_t *cb)
 		box_add(cb, &b->centre[b->items[first + i]]);
 	if (cb->hi.y - cb->lo.y > cb->hi.x - cb->lo.x)
 		axis = 1;
-	if (cb->hi.z - cb->lo.z > axis_of(&cb->hi, axis) - axis_of(&cb->lo, axis))
+	if (cb->hi.z - cb->lo.z > vec_axis(&cb->hi, axis) -
+	    vec_axis(&cb->lo, axis))
 		axis = 2;
 	return axis;
 }
@@ -300,8 +278,8 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 	int n[BVH_BINS], right_n[BVH_BINS], i, j, best = -1, left;
 	double ext, lo, cost, bestcost, right_area[BVH_BINS];
 
-	lo = axis_of(&cb->lo, axis);
-	ext = axis_of(&cb->hi, axis) - lo;
+	lo = vec_axis(&cb->lo, axis);
+	ext = vec_axis(&cb->hi, axis) - lo;
 	if (!(ext > 0))
 		return 0;	/* every centre in one place: a leaf */
 	for (i = 0; i < BVH_BINS; i++) {
@@ -311,7 +289,7 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 	for (i = 0; i < count; i++) {
 		int it = b->items[first + i];
 
-		j = bin_of(axis_of(&b->centre[it], axis), lo, ext);
+		j = bin_of(vec_axis(&b->centre[it], axis), lo, ext);
 		n[j]++;
 		box_join(&bins[j], &b->boxes[it]);
 	}
@@ -339,7 +317,7 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 	if (best < 0)
 		return count <= BVH_LEAF ? 0 : -1;
 	for (i = first, j = first + count - 1; i <= j;) {
-		if (bin_of(axis_of(&b->centre[b->items[i]], axis), lo, ext) <=
+		if (bin_of(vec_axis(&b->centre[b->items[i]], axis), lo, ext) <=
 		    best) {
 			i++;
 		} else {
@@ -627,8 +605,9 @@ ball_outside(const float *b, const struct bray *r, double limit)
 /*
  * Does the ray surely meet the plane of p behind its base, or beyond far,
  * or not at all?  Then plane_hits returns -1 before it stores anything,
- * or a distance greater than far (never, when far is HUGE_VAL).  The numerator and the denominator of t
- * are computed as plane_distance computes them, to within 16 eps of their
+ * or a distance greater than far (never, when far is HUGE_VAL).  The
+ * numerator and the denominator of t are computed as plane_distance
+ * computes them (N.P is its own constant), to within 16 eps of their
  * terms, and only a clear margin decides.
  */
 static int
@@ -938,7 +917,7 @@ scan_object(model_t *m, int i, const float *ball, const struct bray *r,
 	object_t *obj = &m->objv[i];
 	double limit = best->obj && best->t < far ? best->t : far;
 
-	/* The ball first: it lies with the caller's list, the object does not. */
+	/* The ball first: it lies with the caller's list, not the object. */
 	if (ball_outside(ball, r, limit) || m->mark[i] == m->scan ||
 	    obj == skip)
 		return;
@@ -1003,7 +982,8 @@ scan_list(model_t *m, const int32_t *list, int n, const vec_t *from,
 
 	for (k = 0; k < n; k++) {
 		const float *ball = bvh->balls[bvh->slot[list[k]]];
-		double reach = any ? far : best->obj ? best->t * r->len : HUGE_VAL;
+		double reach = any ? far : best->obj ? best->t * r->len :
+		    HUGE_VAL;
 
 		if (ball_beyond(ball, from, reach))
 			return;

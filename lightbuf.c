@@ -36,11 +36,12 @@
 
 #include "ray.h"
 #include "rayhdrs.h"
+#include "rayfuncs.h"
 #include "vector.h"
 
 /* Face coordinates are widened by this: the lookup rounds by a few eps. */
 #define LB_MARGIN	1e-7
-/* The cells of a face's grid, per object on the face (more cost memory, not time). */
+/* The cells of a face's grid, per object on it (more cost memory, not time). */
 #define LB_CELLS	0.5
 /* The most cells a side of a face's grid has. */
 #define LB_SIDE		2048
@@ -83,13 +84,6 @@ struct lb_obj {
 	int level[6];		/* the grid it is listed in */
 	double rect[6][4];	/* u lo, u hi, v lo, v hi */
 };
-
-/* Coordinate axis (0, 1, 2) of v. */
-static double
-axis_of(const vec_t *v, int axis)
-{
-	return axis == 0 ? v->x : axis == 1 ? v->y : v->z;
-}
 
 /* The float nearest below v, and 0 below 0. */
 static float
@@ -135,14 +129,14 @@ static int
 face_rect(int f, const vec_t *q, double r, double rect[4])
 {
 	int a = f / 2, b = (a + 1) % 3, c = (a + 2) % 3, i;
-	double s = f % 2 ? -1 : 1, qa = s * axis_of(q, a);
+	double s = f % 2 ? -1 : 1, qa = s * vec_axis(q, a);
 
 	if (!(qa + r > 0))
 		return 0;	/* all of it behind the face */
 	for (i = 0; i < 2; i++) {
 		double *lo = &rect[2 * i], *hi = &rect[2 * i + 1];
 
-		if (!tangent_range(qa, axis_of(q, i ? c : b), r, lo, hi)) {
+		if (!tangent_range(qa, vec_axis(q, i ? c : b), r, lo, hi)) {
 			*lo = -HUGE_VAL;
 			*hi = HUGE_VAL;
 		}
@@ -218,7 +212,7 @@ grid_scale(int n, double lo, double hi)
 	return hi > lo ? n / (hi - lo) : 0;
 }
 
-/* The cell of coordinate u on a grid side from lo, scale cells a unit, n cells. */
+/* The cell of coordinate u on a grid side from lo, of scale cells a unit, n. */
 static int
 cell_of(double u, double lo, double scale, int n)
 {
@@ -285,23 +279,6 @@ face_grid(struct lb_grid *fc, int f, const struct lb_obj *o, int nobj)
 	return 1;
 }
 
-/* An object while a buffer is made, for sorting the objects by near. */
-struct keyed {
-	float near;
-	int32_t obj;
-};
-
-/* Order keyed objects by near, then by index (a total order). */
-static int
-keyed_cmp(const void *a, const void *b)
-{
-	const struct keyed *p = a, *q = b;
-
-	if (p->near != q->near)
-		return p->near < q->near ? -1 : 1;
-	return p->obj - q->obj;
-}
-
 /*
  * Count the entries of each cell in count[cell + 1] (put == NULL), or put
  * them at put[cell], which moves on.  The objects come in the order of
@@ -314,7 +291,8 @@ fill_cells(struct lightbuf_type *lb, const struct lb_obj *o,
 	int f, k, u, v, c[4];
 
 	for (f = 0; f < 6 * LB_LEVELS; f++) {
-		const struct lb_grid *fc = &lb->grid[f / LB_LEVELS][f % LB_LEVELS];
+		const struct lb_grid *fc = &lb->grid[f / LB_LEVELS][f %
+		    LB_LEVELS];
 
 		if (fc->first < 0)
 			continue;
@@ -452,7 +430,7 @@ lightbuf_make(const model_t *m, const vec_t *at)
 {
 	struct lightbuf_type *lb = calloc(1, sizeof(*lb));
 	struct lb_obj *o = calloc((size_t)m->nobj + 1, sizeof(*o));
-	struct keyed *key = malloc((size_t)m->nobj * sizeof(*key) + 1);
+	keyed_t *key = malloc((size_t)m->nobj * sizeof(*key) + 1);
 	int32_t *order = malloc((size_t)m->nobj * sizeof(*order) + 1);
 	double reach = bvh_reach(m->bvh);
 	int i, rc = -1;
@@ -463,12 +441,12 @@ lightbuf_make(const model_t *m, const vec_t *at)
 	for (i = 0; i < m->nobj; i++) {
 		object_extent(&m->objv[i], bvh_ball(m->bvh, i), reach, at,
 		    &o[i]);
-		key[i].near = o[i].near;
-		key[i].obj = i;
+		key[i].key = o[i].near;
+		key[i].item = i;
 	}
 	qsort(key, (size_t)m->nobj, sizeof(*key), keyed_cmp);
 	for (i = 0; i < m->nobj; i++)
-		order[i] = key[i].obj;
+		order[i] = key[i].item;
 	rc = make_lists(lb, o, order, m->nobj);
 done:
 	free(o);

@@ -31,6 +31,13 @@ vec_sqrt(double x)
 #endif
 }
 
+/* Coordinate axis (0, 1, 2) of v. */
+static inline double
+vec_axis(const vec_t *v, int axis)
+{
+	return axis == 0 ? v->x : axis == 1 ? v->y : v->z;
+}
+
 /* The dot product, summed left to right. */
 static inline double
 vec_dot(const vec_t *a, const vec_t *b)
