@@ -993,6 +993,19 @@ scan_list(model_t *m, const int32_t *list, int n, const vec_t *from,
 	}
 }
 
+/* scan_list for each of a light buffer's lists, while the search goes on. */
+static void
+scan_lists(model_t *m, const lb_lists_t *lists, const vec_t *from,
+    const struct bray *r, vec_t *base, vec_t *dir, object_t *skip,
+    struct nearest *best, int any, double far)
+{
+	int k;
+
+	for (k = 0; k <= LB_LEVELS && !found(best, any, far); k++)
+		scan_list(m, lists->list[k], lists->n[k], from, r, base, dir,
+		    skip, best, any, far);
+}
+
 /*
  * Walk the hierarchy, nearer child first, for hits nearer than far (and
  * than the best so far); with any != 0 stop at the first.  Leaves are
@@ -1077,18 +1090,15 @@ bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip, double *dist)
 	struct nearest best = {NULL, 0};
 	lb_lists_t lists;
 	struct bray r;
-	int k;
 
 	bray_init(&r, base, dir);
 	scan_begin(m, &r, base, dir, skip, &best);
 	if (skip == NULL && m->viewbuf && lightbuf_ray_lists(m->viewbuf, base,
-	    dir, &lists) == 0) {
-		for (k = 0; k <= LB_LEVELS; k++)
-			scan_list(m, lists.list[k], lists.n[k], base, &r, base,
-			    dir, NULL, &best, 0, HUGE_VAL);
-	} else {
+	    dir, &lists) == 0)
+		scan_lists(m, &lists, base, &r, base, dir, NULL, &best, 0,
+		    HUGE_VAL);
+	else
 		walk(m, &r, base, dir, skip, &best, 0, HUGE_VAL);
-	}
 	scan_side(m, base, dir, skip, &best, 0, HUGE_VAL);
 	*dist = best.t;
 	return best.obj;
@@ -1108,7 +1118,6 @@ bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base, vec_t *dir,
 	struct nearest best = {NULL, 0};
 	lb_lists_t lists;
 	struct bray r;
-	int k;
 
 	bray_init(&r, base, dir);
 	scan_begin(m, &r, base, dir, skip, &best);
@@ -1117,10 +1126,8 @@ bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base, vec_t *dir,
 	if (found(&best, 1, maxdist)) {
 		/* done */
 	} else if (lb && lightbuf_lists(lb, base, &lists) == 0) {
-		for (k = 0; k <= LB_LEVELS && !found(&best, 1, maxdist); k++)
-			scan_list(m, lists.list[k], lists.n[k],
-			    lightbuf_point(lb), &r, base, dir, skip, &best, 1,
-			    maxdist);
+		scan_lists(m, &lists, lightbuf_point(lb), &r, base, dir, skip,
+		    &best, 1, maxdist);
 	} else {
 		walk(m, &r, base, dir, skip, &best, 1, maxdist);
 	}
