@@ -272,7 +272,8 @@ face_grid(struct lb_grid *fc, int f, const struct lb_obj *o, int nobj)
 	cells = LB_CELLS * count;
 	w = fc->hi[0] - fc->lo[0];
 	h = fc->hi[1] - fc->lo[1];
-	fc->n[0] = (int)fmin(LB_SIDE, fmax(1, ceil(sqrt(cells * w / h))));
+	fc->n[0] = (int)fmin(LB_SIDE, fmax(1, ceil(sqrt(cells * w /
+	    fmax(h, DBL_MIN)))));
 	fc->n[1] = (int)fmin(LB_SIDE, fmax(1, ceil(cells / fc->n[0])));
 	for (k = 0; k < 2; k++)
 		fc->scale[k] = grid_scale(fc->n[k], fc->lo[k], fc->hi[k]);
