@@ -1123,13 +1123,12 @@ bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base, vec_t *dir,
 	scan_begin(m, &r, base, dir, skip, &best);
 	if (!found(&best, 1, maxdist))
 		scan_side(m, base, dir, skip, &best, 1, maxdist);
-	if (found(&best, 1, maxdist)) {
-		/* done */
-	} else if (lb && lightbuf_lists(lb, base, &lists) == 0) {
-		scan_lists(m, &lists, lightbuf_point(lb), &r, base, dir, skip,
-		    &best, 1, maxdist);
-	} else {
-		walk(m, &r, base, dir, skip, &best, 1, maxdist);
+	if (!found(&best, 1, maxdist)) {
+		if (lb && lightbuf_lists(lb, base, &lists) == 0)
+			scan_lists(m, &lists, lightbuf_point(lb), &r, base, dir,
+			    skip, &best, 1, maxdist);
+		else
+			walk(m, &r, base, dir, skip, &best, 1, maxdist);
 	}
 	*dist = best.t;
 	return best.obj;

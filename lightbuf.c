@@ -73,7 +73,7 @@ struct lightbuf_type {
 	int32_t *entries;	/* the cells' lists of objects, cell after cell */
 	int32_t *always;	/* the objects of every direction */
 	int nalways;
-	size_t nentries, ncells;
+	size_t ncells;
 };
 
 /* An object while the buffer is made: its rectangle on each face. */
@@ -396,8 +396,8 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
 		if (lb->start[c + 1] > (long long)LB_ENTRIES * nobj + 1024)
 			return -1;
 	}
-	lb->nentries = (size_t)lb->start[lb->ncells];
-	lb->entries = malloc(lb->nentries * sizeof(int32_t) + 1);
+	lb->entries = malloc((size_t)lb->start[lb->ncells] * sizeof(int32_t) +
+	    1);
 	put = malloc(lb->ncells * sizeof(int32_t) + 1);
 	if (lb->entries == NULL || put == NULL) {
 		free(put);
@@ -600,5 +600,6 @@ lightbuf_bytes(const struct lightbuf_type *lb)
 	if (lb == NULL)
 		return 0;
 	return sizeof(*lb) + (lb->ncells + 1) * sizeof(int32_t) +
-	    (lb->nentries + (size_t)lb->nalways) * sizeof(int32_t);
+	    ((size_t)lb->start[lb->ncells] + (size_t)lb->nalways) *
+	    sizeof(int32_t);
 }

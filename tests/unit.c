@@ -640,6 +640,28 @@ stored_anyway(model_t *m, object_t *obj, vec_t *base, vec_t *dir,
 	    memcmp(&obj->normal, &mark, sizeof(mark)) != 0;
 }
 
+/* What test_bvh counts of its rays. */
+struct probe {
+	int hits, missed, stored, culled;
+};
+
+/*
+ * Try the ray from base along dir on obj, whose box is b: a hit must meet
+ * the box, and a test skipped as storing nothing must store nothing.
+ */
+static void
+probe_ray(model_t *m, object_t *obj, const box_t *b, vec_t *base, vec_t *dir,
+    struct probe *p)
+{
+	if (stored_anyway(m, obj, base, dir, &p->culled))
+		p->stored++;
+	if (obj->hits(base, dir, obj) > 0) {
+		p->hits++;
+		if (!bvh_box_test(b, base, dir, HUGE_VAL))
+			p->missed++;
+	}
+}
+
 /*
  * The hierarchy: its build (every bounded object in exactly one leaf,
  * every box inside the one above it, the planes on the side), the box test
@@ -656,7 +678,8 @@ test_bvh(void)
 	model_t *m;
 	char text[65536];
 	size_t len;
-	int i, k, hits = 0, missed = 0, stored = 0, culled = 0;
+	struct probe p = {0, 0, 0, 0};
+	int i, k;
 
 	vec_set(&base, -1, 0.5, 0.5);
 	vec_set(&dir, 1, 0, 0);
@@ -724,8 +747,6 @@ test_bvh(void)
 			continue;
 		obj->bounds(obj, bvh_reach(m->bvh), &b);
 		for (i = 0; i < 400; i++) {
-			double t;
-
 			vec_set(&base, uniform(&seed, -3, 11), uniform(&seed,
 			    -3, 9), uniform(&seed, -12, 6));
 			vec_set(&aim, uniform(&seed, b.lo.x, b.hi.x),
@@ -737,27 +758,21 @@ test_bvh(void)
 			vec_unit(&to, &dir);
 			if (i % 2)
 				dir.y = -dir.y;	/* rays that miss too */
-			if (stored_anyway(m, obj, &base, &dir, &culled))
-				stored++;
-			t = obj->hits(&base, &dir, obj);
-			if (t > 0) {
-				hits++;
-				if (!bvh_box_test(&b, &base, &dir, HUGE_VAL))
-					missed++;
-			}
+			probe_ray(m, obj, &b, &base, &dir, &p);
 		}
 	}
-	check(culled > 1000 && stored == 0, "bvh: a test skipped as storing "
-	    "nothing stores nothing", stored ? "it stored" : "too few skipped",
-	    "none stored");
-	check(hits > 1000 && missed == 0, "bvh: every hit meets its object's "
-	    "box", missed ? "a box missed" : "too few hits", "none missed");
+	check(p.culled > 1000 && p.stored == 0, "bvh: a test skipped as "
+	    "storing nothing stores nothing", p.stored ? "it stored" :
+	    "too few skipped", "none stored");
+	check(p.hits > 1000 && p.missed == 0, "bvh: every hit meets its "
+	    "object's box", p.missed ? "a box missed" : "too few hits",
+	    "none missed");
 	/*
 	 * Grazing rays, across each axis just inside the rim of each sphere
 	 * (from the scene's own numbers, not its box): they meet the sphere
 	 * where its box is tightest.
 	 */
-	hits = missed = stored = 0;
+	memset(&p, 0, sizeof(p));
 	for (k = 0; k < 300; k++) {
 		object_t *obj = &m->objv[5 + k];
 		double *a;
@@ -774,19 +789,13 @@ test_bvh(void)
 			vec_set(&dir, across == 0, across == 1, across == 2);
 			vec_scale(-30, &dir, &to);
 			vec_sum(&aim, &to, &base);
-			if (stored_anyway(m, obj, &base, &dir, &culled))
-				stored++;
-			if (obj->hits(&base, &dir, obj) > 0) {
-				hits++;
-				if (!bvh_box_test(&b, &base, &dir, HUGE_VAL))
-					missed++;
-			}
+			probe_ray(m, obj, &b, &base, &dir, &p);
 		}
 	}
-	check(hits > 500 && missed == 0, "bvh: every grazing hit meets its "
-	    "object's box", missed ? "a box missed" : "too few hits",
+	check(p.hits > 500 && p.missed == 0, "bvh: every grazing hit meets its "
+	    "object's box", p.missed ? "a box missed" : "too few hits",
 	    "none missed");
-	check(stored == 0, "bvh: no grazing test skipped as storing nothing "
+	check(p.stored == 0, "bvh: no grazing test skipped as storing nothing "
 	    "stores", "it stored", "none stored");
 	check(bvh_bytes(m->bvh) + lightbuf_bytes(m->viewbuf) <= 100 *
 	    (size_t)m->nobj, "bvh: at most 100 bytes per object, the "
