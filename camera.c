@@ -5,6 +5,7 @@
  * screen z = 0, with no half-pixel offset (SPEC 1); y = 0 is the bottom row
  * of the picture, so it is stored in image row H - 1 - y.
  */
+#include <assert.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -58,6 +59,15 @@ const entity_t camera_entity = {
 	camera_make
 };
 
+/* The world point of screen point (x, y), on the screen z = 0. */
+static void
+camera_screen(const camera_t *cam, double x, double y, vec_t *world)
+{
+	world->x = cam->world_dim[0] * x / (cam->pixel_dim[0] - 1);
+	world->y = cam->world_dim[1] * y / (cam->pixel_dim[1] - 1);
+	world->z = 0;
+}
+
 /* Allocate the pixel map; -1 when out of memory. */
 int
 camera_alloc_pixmap(camera_t *cam)
@@ -69,17 +79,66 @@ camera_alloc_pixmap(camera_t *cam)
 	return cam->pixmap ? 0 : -1;
 }
 
+/*
+ * Fill the tables of the screen's x of each column and y of each row,
+ * which every ray through a pixel's corner (no anti-aliasing) would
+ * compute again: camera_pixel_dir reads them.  -1 when out of memory.
+ */
+int
+camera_screen_tables(camera_t *cam)
+{
+	vec_t world;
+	int i;
+
+	free(cam->screen_x);
+	free(cam->screen_y);
+	cam->screen_x = malloc((size_t)cam->pixel_dim[0] * sizeof(double));
+	cam->screen_y = malloc((size_t)cam->pixel_dim[1] * sizeof(double));
+	if (!cam->screen_x || !cam->screen_y)
+		return -1;
+	for (i = 0; i < cam->pixel_dim[0]; i++) {
+		camera_screen(cam, i, 0, &world);
+		cam->screen_x[i] = world.x;
+	}
+	for (i = 0; i < cam->pixel_dim[1]; i++) {
+		camera_screen(cam, 0, i, &world);
+		cam->screen_y[i] = world.y;
+	}
+	return 0;
+}
+
+/* dir = the unit direction from the viewpoint to the screen point world. */
+static void
+camera_aim(const camera_t *cam, const vec_t *world, vec_t *dir)
+{
+	vec_diff(&cam->view_point, world, dir);
+	vec_unit(dir, dir);
+}
+
 /* The unit direction from the viewpoint through screen point (x, y). */
 void
 camera_getdir(camera_t *cam, double x, double y, vec_t *dir)
 {
 	vec_t world;
 
-	world.x = cam->world_dim[0] * x / (cam->pixel_dim[0] - 1);
-	world.y = cam->world_dim[1] * y / (cam->pixel_dim[1] - 1);
+	camera_screen(cam, x, y, &world);
+	camera_aim(cam, &world, dir);
+}
+
+/*
+ * camera_getdir for the corner of pixel (x, y), from the tables of
+ * camera_screen_tables (the same numbers, without the two divisions).
+ */
+void
+camera_pixel_dir(const camera_t *cam, int x, int y, vec_t *dir)
+{
+	vec_t world;
+
+	assert(cam->screen_x != NULL && cam->screen_y != NULL);
+	world.x = cam->screen_x[x];
+	world.y = cam->screen_y[y];
 	world.z = 0;
-	vec_diff(&cam->view_point, &world, dir);
-	vec_unit(dir, dir);
+	camera_aim(cam, &world, dir);
 }
 
 /* One colour channel as a byte, by the quantisation rule q (SPEC 2). */
@@ -156,5 +215,7 @@ camera_free(camera_t *cam)
 	if (cam == NULL)
 		return;
 	free(cam->pixmap);
+	free(cam->screen_x);
+	free(cam->screen_y);
 	free(cam);
 }

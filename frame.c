@@ -56,13 +56,23 @@ frame_coords(const frame_t *f, const vec_t *h, vec_t *r)
 	frame_local(f, &d, r);
 }
 
-/* Is the world point h inside the rectangle (0..w, 0..h from the point)? */
+/*
+ * Is the world point h inside the rectangle (0..w, 0..h from the point)?
+ * r->x and r->y get h's plane coordinates as frame_coords computes them;
+ * r->z, which no caller reads, is not computed, nor r->y when r->x is
+ * already outside (a third of an fplane test's arithmetic).
+ */
 int
 frame_inside(const frame_t *f, const vec_t *h, vec_t *r)
 {
-	frame_coords(f, h, r);
-	return r->x >= 0 && r->x <= f->dims[0] && r->y >= 0 &&
-	    r->y <= f->dims[1];
+	vec_t d;
+
+	vec_diff(&f->plane.point, h, &d);
+	r->x = vec_dot(&f->row[0], &d);
+	if (!(r->x >= 0 && r->x <= f->dims[0]))
+		return 0;
+	r->y = vec_dot(&f->row[1], &d);
+	return r->y >= 0 && r->y <= f->dims[1];
 }
 
 /* Print dimensions, xdir, projected and (when matrix) the rotation. */

@@ -35,7 +35,7 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 
 	vec_set(pix, 0, 0, 0);
 	if (opts->samples <= 1) {
-		camera_getdir(cam, x, y, &dir);
+		camera_pixel_dir(cam, x, y, &dir);
 		if (m->log)
 			pixtrace_ray(m, 0, "camera", &cam->view_point, &dir, 0);
 		ray_trace(m, &cam->view_point, &dir, pix, 0, NULL);
@@ -231,7 +231,7 @@ make_image(model_t *m, const render_opts_t *opts)
 
 	if (n > MAX_THREADS)
 		n = MAX_THREADS;
-	if (camera_alloc_pixmap(m->cam) < 0)
+	if (camera_alloc_pixmap(m->cam) < 0 || camera_screen_tables(m->cam) < 0)
 		return -1;
 	r.m = m;
 	r.opts = opts;

@@ -197,7 +197,7 @@ same_vec(const vec_t *a, const vec_t *b)
 void
 illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 {
-	vec_t *hit = &obj->hitloc, *n = &obj->normal, to_light, ldir, h;
+	vec_t *hit = &obj->hitloc, *n = object_normal(obj), to_light, ldir, h;
 	vec_t hit0, base0;
 	double dist, cosine, spec;
 	drgb_t emiss, diff, term, glint;
@@ -256,6 +256,8 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	}
 	if (!same_vec(&hit0, hit) || !same_vec(&base0, base))
 		glint_dir(hit, base, &ldir, &h);
+	/* The shadow test may have tested obj again (through glass). */
+	n = object_normal(obj);
 	spec = pow(vec_dot(&h, n), obj->mat->shininess);
 	vec_scale(spec, &obj->mat->specular, &glint);
 	vec_mult(&emiss, &glint, &glint);

@@ -271,6 +271,8 @@ trace_pixel(struct args *a, model_t *m)
 	}
 	if (!a->silent)
 		model_dump(stderr, m);
+	if (camera_screen_tables(m->cam) < 0)
+		return fail("out of memory");
 	if (pixtrace_pixel(m, (int)a->px, (int)a->py, &a->opts, a->full,
 	    a->scene, stdout) < 0)
 		return fail("cannot write to standard output");

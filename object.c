@@ -51,7 +51,25 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	obj->cost = kind->cost;
 	obj->bounds = kind->bounds;
 	obj->planar = kind->planar;
+	obj->normal_due = NULL;
 	return 0;
+}
+
+/*
+ * The unit normal at obj's hit point.  A sphere's test leaves it due, to
+ * be made here from the hit point: most tests are of objects whose normal
+ * is never read (shadow rays, objects that are not the nearest), and the
+ * normal is a function of the hit point alone, so it comes out as the
+ * test would have made it.
+ */
+vec_t *
+object_normal(object_t *obj)
+{
+	if (obj->normal_due) {
+		obj->normal_due(obj);
+		obj->normal_due = NULL;
+	}
+	return &obj->normal;
 }
 
 /* Print the first lines of an object's dump: its type, name and material. */

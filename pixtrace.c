@@ -142,7 +142,7 @@ pixtrace_nothing(model_t *m, int depth)
 
 /* The ray hits obj at dist; its ambient colour there is *ambient. */
 void
-pixtrace_hit(model_t *m, int depth, const object_t *obj, double dist,
+pixtrace_hit(model_t *m, int depth, object_t *obj, double dist,
     const drgb_t *ambient)
 {
 	struct pixtrace_type *t = m->log;
@@ -153,7 +153,7 @@ pixtrace_hit(model_t *m, int depth, const object_t *obj, double dist,
 	num(t, dist);
 	fputs(": point ", t->out);
 	vec(t, &obj->hitloc);
-	vec_end(t, " normal ", &obj->normal);
+	vec_end(t, " normal ", object_normal(obj));
 	line(t, depth + 1);
 	vec_end(t, "ambient ", ambient);
 }

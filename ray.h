@@ -120,6 +120,8 @@ typedef struct camera_type {
 	double world_dim[2];	/* X and Y in world units */
 	vec_t view_point;
 	irgb_t *pixmap;		/* W * H pixels, top row first */
+	double *screen_x;	/* the screen's world x of each column */
+	double *screen_y;	/* and world y of each row (camera_screen) */
 } camera_t;
 
 /* A surface's reflectivities. */
@@ -168,7 +170,12 @@ typedef struct object_type {
 	double (*hits)(vec_t *base, vec_t *dir, struct object_type *obj);
 	void *priv;		/* the kind's own data, freed with free() */
 	vec_t hitloc;		/* the last hit point */
-	vec_t normal;		/* the unit normal there */
+	vec_t normal;		/* the unit normal there: read it with object_normal */
+	/*
+	 * Set by a hits function that leaves the normal to be made from
+	 * hitloc when it is first read (object_normal), else NULL.
+	 */
+	void (*normal_due)(struct object_type *obj);
 	material_t *mat;
 	int index;		/* its place in the file, from 0 */
 	int planar;		/* priv begins with a plane_t that hits go through */

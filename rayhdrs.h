@@ -34,7 +34,9 @@ void list_free(list_t *list, void (*release)(void *));
 /* camera.c */
 extern const entity_t camera_entity;
 int camera_alloc_pixmap(camera_t *cam);
+int camera_screen_tables(camera_t *cam);
 void camera_getdir(camera_t *cam, double x, double y, vec_t *dir);
+void camera_pixel_dir(const camera_t *cam, int x, int y, vec_t *dir);
 unsigned char quantise(double v, quant_t q);
 void camera_store_pixel(camera_t *cam, int x, int y, drgb_t *pix, quant_t q);
 int camera_write_image(camera_t *cam, FILE *out);
@@ -50,6 +52,7 @@ void material_dump(FILE *out, material_t *mat);
 int object_add(model_t *m, const char *name,
     const object_kind_t *kind, attrs_t *a, void *priv, scan_t *s);
 void object_dump_head(FILE *out, object_t *obj);
+vec_t *object_normal(object_t *obj);
 void object_free(void *item);
 
 /* sphere.c */
@@ -207,7 +210,7 @@ void pixtrace_ray(model_t *m, int depth, const char *kind, const vec_t *base,
     const vec_t *dir, double total_dist) COLD;
 void pixtrace_cut(model_t *m, int depth, double total_dist) COLD;
 void pixtrace_nothing(model_t *m, int depth) COLD;
-void pixtrace_hit(model_t *m, int depth, const object_t *obj, double dist,
+void pixtrace_hit(model_t *m, int depth, object_t *obj, double dist,
     const drgb_t *ambient) COLD;
 void pixtrace_light(model_t *m, const light_t *lt, double dist, double cosine,
     light_step_t step) COLD;

@@ -103,7 +103,7 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	    obj->mat->specular.z != 0) {
 		drgb_t spec = {0, 0, 0};
 
-		vec_reflect(&obj->normal, dir, &refdir);
+		vec_reflect(object_normal(obj), dir, &refdir);
 		if (m->log)
 			pixtrace_ray(m, depth + 1, "reflection", &obj->hitloc,
 			    &refdir, total_dist);

@@ -15,11 +15,22 @@ typedef struct sphere_type {
 	double radius;
 } sphere_t;
 
+/* The normal at the sphere's hit point, unit(hitloc - center): due since sphere_hits. */
+static void
+sphere_normal(object_t *obj)
+{
+	sphere_t *sp = obj->priv;
+
+	vec_diff(&sp->center, &obj->hitloc, &obj->normal);
+	vec_unit(&obj->normal, &obj->normal);
+}
+
 /*
  * The distance from base along the unit vector dir to where the ray enters
  * the sphere, or -1: a miss, a tangent, or an entry point at z > 0.  The
  * hit point and normal are stored whenever the ray meets the sphere, even
- * when the z test then rejects it (RULES.md: the images depend on that).
+ * when the z test then rejects it (RULES.md: the images depend on that);
+ * the normal is left due, made when it is read (object_normal).
  */
 double
 sphere_hits(vec_t *base, vec_t *dir, object_t *obj)
@@ -39,8 +50,7 @@ sphere_hits(vec_t *base, vec_t *dir, object_t *obj)
 	vec_scale(t, dir, &h);
 	vec_sum(&h, base, &h);
 	obj->hitloc = h;
-	vec_diff(&sp->center, &h, &obj->normal);
-	vec_unit(&obj->normal, &obj->normal);
+	obj->normal_due = sphere_normal;
 	if (h.z > 0)
 		return -1;
 	return t;

@@ -635,9 +635,10 @@ stored_anyway(model_t *m, object_t *obj, vec_t *base, vec_t *dir,
 	(*skipped)++;
 	obj->hitloc = mark;
 	obj->normal = mark;
+	obj->normal_due = NULL;
 	t = obj->hits(base, dir, obj);
 	return t > 0 || memcmp(&obj->hitloc, &mark, sizeof(mark)) != 0 ||
-	    memcmp(&obj->normal, &mark, sizeof(mark)) != 0;
+	    memcmp(object_normal(obj), &mark, sizeof(mark)) != 0;
 }
 
 /* What test_bvh counts of its rays. */
