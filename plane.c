@@ -10,15 +10,22 @@
 #include "rayfuncs.h"
 #include "vector.h"
 
-/* The distance from base along dir to the plane p, or -1: parallel or behind. */
+/*
+ * The distance from base along dir to the plane p, or -1: parallel or
+ * behind.  The signs of N.P - N.base (as exact as its terms: the
+ * difference of two doubles is zero only when they are equal) and of
+ * N.dir tell the second without the division.
+ */
 double
 plane_distance(const plane_t *p, const vec_t *base, const vec_t *dir)
 {
-	double ndotd = vec_dot(&p->normal, dir), t;
+	double ndotd = vec_dot(&p->normal, dir);
+	double ndotb = vec_dot(&p->normal, base), t;
 
-	if (ndotd == 0)
+	if (!(p->ndotp > ndotb && ndotd > 0) &&
+	    !(p->ndotp < ndotb && ndotd < 0))
 		return -1;
-	t = (p->ndotp - vec_dot(&p->normal, base)) / ndotd;
+	t = (p->ndotp - ndotb) / ndotd;
 	return t > 0 ? t : -1;
 }
 
