@@ -45,7 +45,7 @@ ALL_CFLAGS = $(STRICT) $(CFLAGS) $(ARITH_FLAGS)
 SSE_OK := $(shell echo 'int x;' | $(CC) -mfpmath=sse -msse2 -x c -c -o /dev/null - \
             2>/dev/null && $(CC) -dumpmachine 2>/dev/null | grep -q '^x86_64' && echo yes)
 BVH_FLAGS = $(if $(SSE_OK),-mfpmath=sse -msse2)
-$(P)bvh.o $(P)lightbuf.o: ARITH_FLAGS := $(ARITH_FLAGS) $(BVH_FLAGS)
+$(P)bvh.o $(P)lightbuf.o $(P)cull.o: ARITH_FLAGS := $(ARITH_FLAGS) $(BVH_FLAGS)
 # The test runner expects the arithmetic the makefile chose.
 export RAY_ARITH := $(ARITH)
 # Where objects and programs go: empty for the top folder (the course's
@@ -62,7 +62,7 @@ MANPAGES = ray.1 ppmdiff.1
 LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          spotlight.c projector.c sphere.c plane.c tplane.c frame.c \
          fplane.c texplane.c triangle.c revsurf.c texture.c ppmread.c \
-         raytrace.c bvh.c lightbuf.c random.c image.c fileid.c png.c \
+         raytrace.c bvh.c lightbuf.c cull.c random.c image.c fileid.c png.c \
          pixtrace.c progress.c
 LIBOBJ = $(LIBSRC:%.c=$(P)%.o)
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h

@@ -51,6 +51,7 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	obj->cost = kind->cost;
 	obj->bounds = kind->bounds;
 	obj->planar = kind->planar;
+	obj->misses = kind->misses;
 	obj->normal_due = NULL;
 	return 0;
 }

@@ -188,10 +188,23 @@ typedef struct object_type {
 	 * NULL for an unbounded object (bvh.c).
 	 */
 	void (*bounds)(struct object_type *obj, double reach, box_t *box);
+	/*
+	 * Does the ray from base along dir surely miss, so that hits would
+	 * return -1 and store nothing?  A quick test in plain double
+	 * arithmetic (cull.c), asked first outside ray -l; NULL: none.
+	 */
+	int (*misses)(const vec_t *base, const vec_t *dir,
+	    const struct object_type *obj);
 	void (*dumper)(FILE *out, struct object_type *obj);
 	const char *type;	/* "sphere", "plane", ... as the log prints it */
 	char name[NAME_LEN + 1];
 } object_t;
+
+/* The geometry of a sphere. */
+typedef struct sphere_type {
+	vec_t center;
+	double radius;
+} sphere_t;
 
 /* The geometry of a plane; plane-like kinds keep it first in their data. */
 typedef struct plane_type {
@@ -219,6 +232,8 @@ typedef struct object_kind {
 	/* The object's box (see object_t); NULL: unbounded. */
 	void (*bounds)(object_t *obj, double reach, box_t *box);
 	int planar;		/* priv begins with a plane_t (plane.c) */
+	/* Does the ray surely miss, hits storing nothing?  NULL: no such test. */
+	int (*misses)(const vec_t *base, const vec_t *dir, const object_t *obj);
 } object_kind_t;
 
 struct lightbuf_type;

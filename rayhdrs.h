@@ -48,6 +48,9 @@ extern const entity_t material_entity;
 material_t *material_find(model_t *m, const char *name);
 void material_dump(FILE *out, material_t *mat);
 
+/* cull.c */
+int sphere_misses(const vec_t *base, const vec_t *dir, const object_t *obj);
+
 /* object.c */
 int object_add(model_t *m, const char *name,
     const object_kind_t *kind, attrs_t *a, void *priv, scan_t *s);

@@ -31,6 +31,8 @@ find_closest_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
 		if (obj == last_hit)
 			continue;
 		m->work_left -= obj->cost;
+		if (!m->linear && obj->misses && obj->misses(base, dir, obj))
+			continue;	/* the test would store nothing (cull.c) */
 		t = obj->hits(base, dir, obj);
 		if (t > 0 && (closest == NULL || t < mindist)) {
 			closest = obj;

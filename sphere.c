@@ -10,11 +10,6 @@
 #include "rayfuncs.h"
 #include "vector.h"
 
-typedef struct sphere_type {
-	vec_t center;
-	double radius;
-} sphere_t;
-
 /* The normal at the sphere's hit point, unit(hitloc - center): due since sphere_hits. */
 static void
 sphere_normal(object_t *obj)
@@ -88,7 +83,8 @@ sphere_bounds(object_t *obj, double reach, box_t *box)
 }
 
 static const object_kind_t sphere_kind = {
-	"sphere", sphere_hits, sphere_dump, NULL, NULL, 1, sphere_bounds, 0
+	"sphere", sphere_hits, sphere_dump, NULL, NULL, 1, sphere_bounds, 0,
+	sphere_misses
 };
 
 /* Make a sphere entity. */

@@ -6,6 +6,7 @@
  *
  * Prints one line per failure and "unit: N passed, M failed".
  */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -639,6 +640,85 @@ stored_anyway(model_t *m, object_t *obj, vec_t *base, vec_t *dir,
 	t = obj->hits(base, dir, obj);
 	return t > 0 || memcmp(&obj->hitloc, &mark, sizeof(mark)) != 0 ||
 	    memcmp(object_normal(obj), &mark, sizeof(mark)) != 0;
+}
+
+/* A random unit vector, and in *perp a unit vector across it. */
+static void
+random_axes(unsigned long *seed, vec_t *d, vec_t *perp)
+{
+	vec_t any;
+
+	do
+		vec_set(d, uniform(seed, -1, 1), uniform(seed, -1, 1),
+		    uniform(seed, -1, 1));
+	while (vec_len(d) < 0.1);
+	vec_unit(d, d);
+	vec_set(&any, d->y, d->z, -d->x);	/* not along d */
+	vec_cross(d, &any, perp);
+	vec_unit(perp, perp);
+}
+
+/*
+ * The spheres' quick test (cull.c): whenever it says a ray misses,
+ * sphere_hits returns -1 and stores nothing.  The rays graze the spheres,
+ * passing within some ulps of their radius (where the two arithmetics
+ * disagree on the rounding), and at a hundredth outside, which the test
+ * must call misses for the spheres that are not tiny beside their
+ * distance, or it would save nothing (for a tiny one the rounding of
+ * |V|^2 - (V.d)^2 may exceed a hundredth of r^2, and no answer is right).
+ */
+static void
+test_cull(void)
+{
+	static const char *spheres[] = {
+		"center 4 3 -5 radius 2", "center 1000 -2000 -3000 radius 0.001",
+		"center 0.001 0.002 -0.003 radius 1e-5", "center 5 5 -5 radius 1e4",
+	};
+	vec_t mark = {12345, -6789, 4242}, d, perp, at, base;
+	unsigned long seed = 777;
+	char text[512], got[64];
+	int k, i, claimed = 0, wrong = 0, clear = 0, clear_claimed = 0;
+
+	for (k = 0; k < 4; k++) {
+		model_t *m;
+		object_t *obj;
+		sphere_t *sp;
+
+		snprintf(text, sizeof(text), CAM "material g { diffuse 1 1 1 } "
+		    "sphere s { material g %s }", spheres[k]);
+		m = load(text);
+		obj = nth_object(m, 0);
+		sp = obj->priv;
+		for (i = 0; i < 20000; i++) {
+			int far = i % 4 == 0, big = sp->radius >= 1;
+			double s = far ? 1.01 : 1 + (double)(i % 129 - 64) *
+			    DBL_EPSILON;
+			double back = uniform(&seed, 1, 50) * (sp->radius + 1);
+
+			random_axes(&seed, &d, &perp);
+			vec_scale(sp->radius * s, &perp, &at);
+			vec_sum(&sp->center, &at, &at);
+			vec_scale(-back, &d, &base);
+			vec_sum(&at, &base, &base);
+			clear += far && big;
+			if (!sphere_misses(&base, &d, obj))
+				continue;
+			claimed++;
+			clear_claimed += far && big;
+			obj->hitloc = mark;
+			obj->normal_due = NULL;
+			if (obj->hits(&base, &d, obj) != -1 ||
+			    memcmp(&obj->hitloc, &mark, sizeof(mark)) != 0)
+				wrong++;
+		}
+		model_free(m);
+	}
+	snprintf(got, sizeof(got), "%d of %d", wrong, claimed);
+	check(wrong == 0, "cull: sphere_misses only where sphere_hits stores "
+	    "nothing", got, "0");
+	snprintf(got, sizeof(got), "%d of %d", clear_claimed, clear);
+	check(clear_claimed == clear, "cull: rays a hundredth outside a sphere "
+	    "are misses", got, "all");
 }
 
 /* What test_bvh counts of its rays. */
@@ -1295,6 +1375,7 @@ main(int argc, char **argv)
 	test_texture();
 	test_projector();
 	test_arith();
+	test_cull();
 	test_bvh();
 	test_lightbuf();
 	test_png();
