@@ -88,7 +88,8 @@ struct build {
 
 /*
  * A ray prepared for box and ball tests: base, inverse and direction,
- * |dir|^2 and |dir|, and the rounding of a hit point from t (ball_outside).
+ * |dir|^2, |dir| or a little more, and the rounding of a hit point from t
+ * (ball_outside).
  */
 struct bray {
 	double o[3], inv[3], d[3], dd, len, omargin;
@@ -536,7 +537,12 @@ bray_init(struct bray *r, const vec_t *base, const vec_t *dir)
 	r->d[1] = dir->y;
 	r->d[2] = dir->z;
 	r->dd = vec_dot(dir, dir);
-	r->len = sqrt(r->dd);
+	/*
+	 * Every test reads len as a bound from above, and (dd + 1) / 2 >=
+	 * sqrt(dd), the more tightly the nearer dd is to 1, as it is for the
+	 * unit vectors that rays follow; 4 eps covers its three roundings.
+	 */
+	r->len = 0.5 * (r->dd + 1) * (1 + 4 * DBL_EPSILON);
 	r->omargin = 8 * DBL_EPSILON * (fabs(r->o[0]) + fabs(r->o[1]) +
 	    fabs(r->o[2])) * r->len;
 }
@@ -562,10 +568,12 @@ bray_inverse(struct bray *r)
 }
 
 /*
- * Does the ray's line surely miss the ball b (x, y, z, r)?  Its distance
- * to the centre is computed with an error below 4 eps |v|^2, so 32 eps
- * leaves room: a sphere's hits function then finds disc <= 0 and returns
- * before it stores anything (sphere_bounds gives the ball).
+ * Does the ray's line surely miss the ball b (x, y, z, r)?  Its squared
+ * distance to the centre times |d|^2, |v|^2 |d|^2 - (v.d)^2, is computed
+ * with an error below 4 eps |v|^2 |d|^2, so 32 eps leaves room: a
+ * sphere's hits function then finds disc <= 0 and returns before it
+ * stores anything (sphere_bounds gives the ball).  (Multiplied by |d|^2
+ * rather than divided by it: a division is slower than the rest.)
  */
 static int
 ball_misses(const float *b, const struct bray *r)
@@ -575,7 +583,8 @@ ball_misses(const float *b, const struct bray *r)
 	double vd = vx * r->d[0] + vy * r->d[1] + vz * r->d[2];
 	double rr = (double)b[3] * b[3];
 
-	return b[3] > 0 && vv - vd * vd / r->dd > rr + 32 * DBL_EPSILON * vv;
+	return b[3] > 0 && vv * r->dd - vd * vd > (rr + 32 * DBL_EPSILON * vv) *
+	    r->dd;
 }
 
 /*
@@ -623,7 +632,8 @@ plane_misses(const plane_t *p, const vec_t *base, const vec_t *dir,
 		return 1;	/* behind the base */
 	if (fabs(nd) <= derr || fabs(num) <= err)
 		return 0;
-	return (fabs(num) - err) / (fabs(nd) + derr) > far * (1 + 1e-9);
+	/* (|num| - err) / (|nd| + derr) > far, without the division. */
+	return fabs(num) - err > far * (1 + 1e-9) * (fabs(nd) + derr);
 }
 
 /* Does the ray meet the box b between 0 and far?  *near gets where it enters. */

@@ -167,23 +167,33 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 	return 0;
 }
 
-/* The glint's halfway direction at hit for a ray from base: unit(unit(hit - base) + ldir). */
-static void
-glint_dir(const vec_t *hit, const vec_t *base, const vec_t *ldir, vec_t *h)
-{
-	vec_t v;
-
-	vec_diff(hit, base, &v);
-	vec_unit(&v, &v);
-	vec_sum(&v, ldir, h);
-	vec_unit(h, h);
-}
-
 /* Do a and b hold the same bits? */
 static int
 same_vec(const vec_t *a, const vec_t *b)
 {
 	return memcmp(a, b, sizeof(*a)) == 0;
+}
+
+/*
+ * The glint's halfway direction at hit for a ray from base,
+ * unit(unit(hit - base) + ldir).  unit(hit - base) is made again only for
+ * another hit point or base than the last (m->view): the lights of a hit
+ * point share it.
+ */
+static void
+glint_dir(model_t *m, const vec_t *hit, const vec_t *base, const vec_t *ldir,
+    vec_t *h)
+{
+	if (!m->view.valid || !same_vec(&m->view.hit, hit) ||
+	    !same_vec(&m->view.base, base)) {
+		m->view.hit = *hit;
+		m->view.base = *base;
+		vec_diff(hit, base, &m->view.dir);
+		vec_unit(&m->view.dir, &m->view.dir);
+		m->view.valid = 1;
+	}
+	vec_sum(&m->view.dir, ldir, h);
+	vec_unit(h, h);
 }
 
 /*
@@ -234,7 +244,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	if (shiny) {
 		hit0 = *hit;
 		base0 = *base;
-		glint_dir(hit, base, &ldir, &h);
+		glint_dir(m, hit, base, &ldir, &h);
 	}
 	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist))
 		return;
@@ -255,7 +265,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 		return;
 	}
 	if (!same_vec(&hit0, hit) || !same_vec(&base0, base))
-		glint_dir(hit, base, &ldir, &h);
+		glint_dir(m, hit, base, &ldir, &h);
 	/* The shadow test may have tested obj again (through glass). */
 	n = object_normal(obj);
 	spec = pow(vec_dot(&h, n), obj->mat->shininess);

@@ -291,6 +291,15 @@ typedef struct model_type {
 	int nlive;
 	/* Where the rays are told as they are traced (ray -p), or NULL. */
 	struct pixtrace_type *log;
+	/*
+	 * The glint's view direction unit(hit - base), with the hit point and
+	 * the base it was made from (light.c): every light of a hit point
+	 * needs it, and it depends on those two alone.
+	 */
+	struct {
+		vec_t hit, base, dir;
+		int valid;
+	} view;
 } model_t;
 
 /* What a light does at a hit point, as a pixel's trace tells it (pixtrace.c). */
