@@ -15,6 +15,13 @@ fov that c-ray 1.1 ignores), default the anchors' own c-ray files.  When
 RAY_BEFORE names another ray binary (an earlier release, say), it renders the
 instructor's set in turn with this one.  Benchmarks print figures; they pass
 or fail nothing.
+
+The runs of one thread (ray -t 1, -l, the peers, RAY_BEFORE) are pinned to
+one CPU, the fastest of a short calibration (or BENCH_CPU): the two vCPUs
+of this project's machine differ in speed by up to half, and a program that
+lands on the slow one in one run and on the fast one in the next makes any
+ratio of runs taken in turn a matter of luck.  Runs of more threads are not
+pinned.
 """
 import os
 import statistics
@@ -40,13 +47,26 @@ SCENES = [('sphfract', 'sphfract', '800x600'), ('spheres-100', 'spheres-100.scn'
           ('spheres-10000', 'spheres-10000.scn', '320x240')]
 
 
-def run(cmd, cwd=None):
-    """(user seconds, wall seconds, peak KiB) of one run of cmd.  The peak is
-    GNU time's (the child's own, not the forked Python's) when there is one."""
+# The CPU that runs of one thread are pinned to (pinned()), or None.
+PIN = None
+
+
+def pinned():
+    """A function that pins the child to PIN (subprocess's preexec_fn), or None."""
+    if PIN is None:
+        return None
+    return lambda: os.sched_setaffinity(0, {PIN})
+
+
+def run(cmd, cwd=None, pin=False):
+    """(user seconds, wall seconds, peak KiB) of one run of cmd, pinned to
+    PIN when pin is set.  The peak is GNU time's (the child's own, not the
+    forked Python's) when there is one."""
     with tempfile.NamedTemporaryFile('r') as peak:
         wrap = ['/usr/bin/time', '-f', '%M', '-o', peak.name] if os.path.exists('/usr/bin/time') else []
         start = time.perf_counter()
-        p = subprocess.Popen(wrap + cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        p = subprocess.Popen(wrap + cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                             preexec_fn=pinned() if pin else None)
         _, status, usage = os.wait4(p.pid, 0)
         wall = time.perf_counter() - start
         if status != 0:
@@ -58,6 +78,32 @@ def run(cmd, cwd=None):
 
 def median(runs, i):
     return statistics.median(r[i] for r in runs)
+
+
+def choose_cpu():
+    """Set PIN to BENCH_CPU, or to the CPU where spheres-100 renders fastest
+    (the best of 3 runs on each), and say so."""
+    global PIN
+    if not hasattr(os, 'sched_setaffinity'):
+        print('(no sched_setaffinity: runs are not pinned)')
+        return
+    cpus = sorted(os.sched_getaffinity(0))
+    if os.environ.get('BENCH_CPU'):
+        PIN = int(os.environ['BENCH_CPU'])
+        print('runs of one thread pinned to CPU %d (BENCH_CPU)' % PIN)
+        return
+    scene = os.path.join(ANCHORS, 'spheres-100.txt')
+    if len(cpus) < 2 or not os.path.exists(scene):
+        PIN = cpus[0]
+        print('runs of one thread pinned to CPU %d' % PIN)
+        return
+    best = {}
+    for cpu in cpus:
+        PIN = cpu
+        best[cpu] = min(run([RAY, '-s', '-t', '1', scene, '/dev/null'], pin=True)[0] for _ in range(3))
+    PIN = min(cpus, key=lambda c: best[c])
+    print('runs of one thread pinned to CPU %d, the fastest (spheres-100: %s)' %
+          (PIN, ', '.join('CPU %d %.3f s' % (c, best[c]) for c in cpus)))
 
 
 def hierarchy_bytes(scene):
@@ -75,17 +121,17 @@ def bench_anchors():
         scene = os.path.join(ANCHORS, name + '.txt')
         ours, peers = [], {}
         for _ in range(RUNS):
-            ours.append(run([RAY, '-s', '-t', '1', scene, '/dev/null']))
+            ours.append(run([RAY, '-s', '-t', '1', scene, '/dev/null'], pin=True))
             if CRAY_MT:
                 peers.setdefault('c-ray-mt', []).append(run(
                     [CRAY_MT, '-t', '1', '-s', size, '-i', os.path.join(ANCHORS, 'c-ray', cfile),
-                     '-o', '/dev/null']))
+                     '-o', '/dev/null'], pin=True))
             if CRAY_FAST:
                 fscene = os.path.join(CRAY_FAST_SCENES, cfile)
                 if not os.path.exists(fscene):
                     fscene += '.scn'
                 peers.setdefault('c-ray-fast', []).append(run(
-                    [CRAY_FAST, '-t', '1', '-s', size, '-i', fscene, '-o', '/dev/null']))
+                    [CRAY_FAST, '-t', '1', '-s', size, '-i', fscene, '-o', '/dev/null'], pin=True))
         user = median(ours, 0)
         users[name] = user
         text = '  '.join('%s %.3f (%.2f)' % (k, median(v, 0), user / median(v, 0)) for k, v in peers.items())
@@ -96,12 +142,15 @@ def bench_anchors():
         print('growth: spheres-10000 costs %.2f times spheres-100' %
               (users['spheres-10000'] / users['spheres-100']))
     scene = os.path.join(ANCHORS, 'sphfract.txt')
-    one, two = [], []
+    one, two, free = [], [], []
     for _ in range(RUNS):
-        one.append(run([RAY, '-s', '-t', '1', scene, '/dev/null']))
+        one.append(run([RAY, '-s', '-t', '1', scene, '/dev/null'], pin=True))
         two.append(run([RAY, '-s', '-t', '2', scene, '/dev/null']))
-    print('sphfract -t 2: %.3f s wall, %.2f times faster than -t 1 (%.3f s wall)' %
-          (median(two, 1), median(one, 1) / median(two, 1), median(one, 1)))
+        free.append(run([RAY, '-s', '-t', '1', scene, '/dev/null']))
+    print('sphfract -t 2: %.3f s wall, %.2f times faster than -t 1 on the fastest CPU (%.3f s wall), '
+          '%.2f times faster than -t 1 not pinned (%.3f s wall)' %
+          (median(two, 1), median(one, 1) / median(two, 1), median(one, 1),
+           median(free, 1) / median(two, 1), median(free, 1)))
 
 
 def bench_mp3():
@@ -111,23 +160,27 @@ def bench_mp3():
         jobs += [(dirpath, f) for f in sorted(files)
                  if f.endswith('.txt') and os.path.exists(os.path.join(dirpath, f[:-4] + '.ppm'))]
     images = os.path.join(MP3, 'files', 'images')
-    configs = [('default threads', RAY, []), ('-t 1', RAY, ['-t', '1']), ('-l', RAY, ['-l'])]
+    # label, binary, arguments, pinned (one thread)
+    configs = [('default threads', RAY, [], False), ('-t 1', RAY, ['-t', '1'], True),
+               ('-l', RAY, ['-l'], True)]
     if RAY_BEFORE:
-        configs.append(('RAY_BEFORE', RAY_BEFORE, []))
-    walls = {label: [] for label, _, _ in configs}
+        configs += [('RAY_BEFORE', RAY_BEFORE, [], True), ('RAY_BEFORE free', RAY_BEFORE, [], False)]
+    walls = {label: [] for label, _, _, _ in configs}
     for _ in range(RUNS):
-        for label, binary, args in configs:
+        for label, binary, args, pin in configs:
             start = time.perf_counter()
             for dirpath, f in jobs:
-                run([binary, '-s', '-I', images] + args + [f, '/dev/null'], cwd=dirpath)
+                run([binary, '-s', '-I', images] + args + [f, '/dev/null'], cwd=dirpath, pin=pin)
             walls[label].append(time.perf_counter() - start)
-    for label, _, _ in configs:
-        print('mp3 reference set, %d scenes, %-15s %8.3f s wall' %
-              (len(jobs), label, statistics.median(walls[label])))
+    for label, _, _, pin in configs:
+        print('mp3 reference set, %d scenes, %-15s %8.3f s wall%s' %
+              (len(jobs), label, statistics.median(walls[label]),
+               ' (pinned)' if pin and PIN is not None else ''))
 
 
 def main():
     print('ray benchmark: medians of %d runs (%s)' % (RUNS, os.uname().machine))
+    choose_cpu()
     if os.path.isdir(ANCHORS):
         bench_anchors()
     else:
