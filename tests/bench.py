@@ -115,27 +115,35 @@ def hierarchy_bytes(scene):
 
 
 def bench_anchors():
+    """Each round renders every scene with ray and the peers in turn, so
+    that a change in the machine's speed during the bench touches every
+    figure alike (the growth compares two scenes)."""
     print('%-26s %9s %9s %8s  %s' % ('scene, -t 1', 'user s', 'wall s', 'peak MiB', 'peers (CPU s, ray / peer)'))
     users = {}
-    for name, cfile, size in SCENES:
-        scene = os.path.join(ANCHORS, name + '.txt')
-        ours, peers = [], {}
-        for _ in range(RUNS):
-            ours.append(run([RAY, '-s', '-t', '1', scene, '/dev/null'], pin=True))
+    ours = {name: [] for name, _, _ in SCENES}
+    peers = {name: {} for name, _, _ in SCENES}
+    for _ in range(RUNS):
+        for name, cfile, size in SCENES:
+            scene = os.path.join(ANCHORS, name + '.txt')
+            ours[name].append(run([RAY, '-s', '-t', '1', scene, '/dev/null'], pin=True))
             if CRAY_MT:
-                peers.setdefault('c-ray-mt', []).append(run(
+                peers[name].setdefault('c-ray-mt', []).append(run(
                     [CRAY_MT, '-t', '1', '-s', size, '-i', os.path.join(ANCHORS, 'c-ray', cfile),
                      '-o', '/dev/null'], pin=True))
             if CRAY_FAST:
                 fscene = os.path.join(CRAY_FAST_SCENES, cfile)
                 if not os.path.exists(fscene):
                     fscene += '.scn'
-                peers.setdefault('c-ray-fast', []).append(run(
+                peers[name].setdefault('c-ray-fast', []).append(run(
                     [CRAY_FAST, '-t', '1', '-s', size, '-i', fscene, '-o', '/dev/null'], pin=True))
-        user = median(ours, 0)
+    for name, cfile, size in SCENES:
+        scene = os.path.join(ANCHORS, name + '.txt')
+        user = median(ours[name], 0)
         users[name] = user
-        text = '  '.join('%s %.3f (%.2f)' % (k, median(v, 0), user / median(v, 0)) for k, v in peers.items())
-        print('%-26s %9.3f %9.3f %8.1f  %s' % (name, user, median(ours, 1), median(ours, 2) / 1024, text))
+        text = '  '.join('%s %.3f (%.2f)' % (k, median(v, 0), user / median(v, 0))
+                         for k, v in peers[name].items())
+        print('%-26s %9.3f %9.3f %8.1f  %s' % (name, user, median(ours[name], 1),
+                                             median(ours[name], 2) / 1024, text))
         if name == 'spheres-10000':
             print('%-26s %s' % ('  hierarchy', hierarchy_bytes(scene)))
     if 'spheres-100' in users:
