@@ -120,6 +120,7 @@ typedef struct camera_type {
 	double world_dim[2];	/* X and Y in world units */
 	vec_t view_point;
 	irgb_t *pixmap;		/* W * H pixels, top row first */
+	size_t pixmap_bytes;	/* its size when it is mapped, else 0 (camera.c) */
 	double *screen_x;	/* the screen's world x of each column */
 	double *screen_y;	/* and world y of each row (camera_screen) */
 } camera_t;
