@@ -10,7 +10,7 @@
 #include "rayfuncs.h"
 #include "vector.h"
 
-/* The normal at the sphere's hit point, unit(hitloc - center): due since sphere_hits. */
+/* The normal at the sphere's hit point, unit(hitloc - center) (object_normal). */
 static void
 sphere_normal(object_t *obj)
 {
