@@ -139,6 +139,15 @@ revsurf_hits(vec_t *base, vec_t *dir, object_t *obj)
 	b = tc;
 	while (b - a > REV_BRACKET) {
 		mid = (a + b) / 2;
+		/*
+		 * Far along a ray almost parallel to the axis, a and b can be
+		 * neighbouring doubles more than REV_BRACKET apart: mid is one
+		 * of them, and the bracket would never shrink.  The step that
+		 * follows would either end the loop with t = mid, which the
+		 * break gives too, or change nothing for ever.
+		 */
+		if (mid <= a || mid >= b)
+			break;
 		gm = gap(rs, &q, mid);
 		if (opposite(ga, gm)) {
 			b = mid;

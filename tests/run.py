@@ -1545,8 +1545,13 @@ def test_fuzz():
                 paths = ['tests/bad']      # valgrind: the hand-written ones
             count = sum(len([f for f in os.listdir(os.path.join(ROOT, p)) if not f.startswith('.')
                              and os.path.isfile(os.path.join(ROOT, p, f))]) for p in paths)
-            p = subprocess.run(WRAP + [replay] + paths, cwd=ROOT, stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE)
+            try:
+                # A finding that hangs again must fail here, not stall the suite.
+                p = subprocess.run(WRAP + [replay] + paths, cwd=ROOT, stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, timeout=900)
+            except subprocess.TimeoutExpired:
+                result(False, 'fuzz harness replays %s' % what, 'no end after 900 s')
+                continue
             out = p.stdout.decode()
             result(p.returncode == 0 and out == 'replayed %d inputs\n' % count,
                    'fuzz harness replays %s' % what,
