@@ -611,31 +611,6 @@ ball_outside(const float *b, const struct bray *r, double limit)
 	    margin;
 }
 
-/*
- * Does the ray surely meet the plane of p behind its base, or beyond far,
- * or not at all?  Then plane_hits returns -1 before it stores anything,
- * or a distance greater than far (never, when far is HUGE_VAL).  The
- * numerator and the denominator of t are computed as plane_distance
- * computes them (N.P is its own constant), to within 16 eps of their
- * terms, and only a clear margin decides.
- */
-static int
-plane_misses(const plane_t *p, const vec_t *base, const vec_t *dir,
-    double far)
-{
-	double nd = vec_dot(&p->normal, dir), np = p->ndotp;
-	double nb = vec_dot(&p->normal, base), num = np - nb;
-	double err = 16 * DBL_EPSILON * (fabs(np) + fabs(nb)) + 1e-300;
-	double derr = 16 * DBL_EPSILON;
-
-	if ((num > err && nd < -derr) || (num < -err && nd > derr))
-		return 1;	/* behind the base */
-	if (fabs(nd) <= derr || fabs(num) <= err)
-		return 0;
-	/* (|num| - err) / (|nd| + derr) > far, without the division. */
-	return fabs(num) - err > far * (1 + 1e-9) * (fabs(nd) + derr);
-}
-
 /* Does the ray meet the box b between 0 and far?  *near gets where it enters. */
 static int
 box_hit(const box_t *b, const struct bray *r, double far, double *near)
@@ -834,7 +809,7 @@ stores_nothing(const struct bvh_type *bvh, const object_t *obj,
 
 	if (k >= 0 && ball_misses(bvh->balls[k], r))
 		return 1;
-	return obj->planar && plane_misses(obj->priv, base, dir, HUGE_VAL);
+	return obj->planar && plane_misses(obj->priv, base, dir);
 }
 
 /*
@@ -905,7 +880,7 @@ scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 		double limit = best->obj && best->t < far ? best->t : far;
 
 		if (obj == skip || m->mark[obj->index] == m->scan ||
-		    (obj->planar && plane_misses(obj->priv, base, dir, limit)))
+		    (obj->rejects && obj->rejects(base, dir, obj, limit)))
 			continue;
 		try_object(best, obj, base, dir);
 		if (any && best->obj && best->t < far)
@@ -931,7 +906,7 @@ scan_object(model_t *m, int i, const float *ball, const struct bray *r,
 	if (ball_outside(ball, r, limit) || m->mark[i] == m->scan ||
 	    obj == skip)
 		return;
-	if (obj->planar && plane_misses(obj->priv, base, dir, limit))
+	if (obj->planar && obj->rejects(base, dir, obj, limit))
 		return;
 	try_object(best, obj, base, dir);
 }

@@ -106,7 +106,9 @@ find_occluder(model_t *m, light_t *lt, vec_t *start, vec_t *ldir,
 	if (!m->linear && !m->has_transparent && m->nobj > LINEAR_OBJECTS &&
 	    bvh_covers(m->bvh, start))
 		return bvh_any(m, lt->buf, start, ldir, skip, remaining, close);
-	return find_closest_object(m, start, ldir, skip, close);
+	/* The trace of a pixel tells of the nearest, even beyond the light. */
+	return find_nearer_object(m, start, ldir, skip, m->log ? HUGE_VAL :
+	    remaining, close);
 }
 
 /*

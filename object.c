@@ -52,6 +52,7 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	obj->bounds = kind->bounds;
 	obj->planar = kind->planar;
 	obj->misses = kind->misses;
+	obj->rejects = kind->rejects;
 	obj->normal_due = NULL;
 	return 0;
 }

@@ -92,7 +92,8 @@ plane_dump(FILE *out, object_t *obj)
 }
 
 static const object_kind_t plane_kind = {
-	"plane", plane_hits, plane_dump, NULL, NULL, 1, NULL, 1, NULL	/* unbounded */
+	"plane", plane_hits, plane_dump, NULL, NULL, 1, NULL, 1,	/* unbounded */
+	planar_misses, planar_rejects
 };
 
 /* Make a plane entity. */

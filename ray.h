@@ -196,6 +196,14 @@ typedef struct object_type {
 	 */
 	int (*misses)(const vec_t *base, const vec_t *dir,
 	    const struct object_type *obj);
+	/*
+	 * Does hits surely return -1 or a distance greater than limit, though
+	 * it may store a hit point?  Asked instead of misses (which it
+	 * includes) of an object that is not live (cull.c); NULL: none.
+	 */
+	int (*rejects)(const vec_t *base, const vec_t *dir,
+	    const struct object_type *obj, double limit);
+	int live;		/* rays being traced that leave from its hit point */
 	void (*dumper)(FILE *out, struct object_type *obj);
 	const char *type;	/* "sphere", "plane", ... as the log prints it */
 	char name[NAME_LEN + 1];
@@ -235,6 +243,9 @@ typedef struct object_kind {
 	int planar;		/* priv begins with a plane_t (plane.c) */
 	/* Does the ray surely miss, hits storing nothing?  NULL: no such test. */
 	int (*misses)(const vec_t *base, const vec_t *dir, const object_t *obj);
+	/* Does hits surely return no distance up to limit?  NULL: no test. */
+	int (*rejects)(const vec_t *base, const vec_t *dir, const object_t *obj,
+	    double limit);
 } object_kind_t;
 
 struct lightbuf_type;

@@ -50,6 +50,12 @@ void material_dump(FILE *out, material_t *mat);
 
 /* cull.c */
 int sphere_misses(const vec_t *base, const vec_t *dir, const object_t *obj);
+int plane_misses(const plane_t *p, const vec_t *base, const vec_t *dir);
+int planar_misses(const vec_t *base, const vec_t *dir, const object_t *obj);
+int planar_rejects(const vec_t *base, const vec_t *dir, const object_t *obj,
+    double limit);
+int fplane_rejects(const vec_t *base, const vec_t *dir, const object_t *obj,
+    double limit);
 
 /* object.c */
 int object_add(model_t *m, const char *name,
@@ -171,6 +177,8 @@ size_t lightbuf_bytes(const struct lightbuf_type *lb);
 /* raytrace.c */
 object_t *find_closest_object(model_t *m, vec_t *base, vec_t *dir,
     object_t *last_hit, double *dist);
+object_t *find_nearer_object(model_t *m, vec_t *base, vec_t *dir,
+    object_t *last_hit, double far, double *dist);
 void ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix,
     double total_dist, object_t *last_hit);
 

@@ -1,10 +1,30 @@
 /*
  * raytrace.c - following a ray through the scene (SPEC 5, RULES.md).
  */
+#include <math.h>
+
 #include "ray.h"
 #include "rayhdrs.h"
 #include "rayfuncs.h"
 #include "vector.h"
+
+/*
+ * May the test of obj be skipped, for a ray whose nearest hit so far lies
+ * at limit?  Outside ray -l, when the quick test of cull.c says that it
+ * would store nothing, or, for an object whose state is not read later
+ * (not live: see bvh.c), that it would find no hit up to limit (which
+ * includes the first).
+ */
+static int
+skippable(const model_t *m, const object_t *obj, const vec_t *base,
+    const vec_t *dir, double limit)
+{
+	if (m->linear)
+		return 0;
+	if (!obj->live && obj->rejects)
+		return obj->rejects(base, dir, obj, limit);
+	return obj->misses && obj->misses(base, dir, obj);
+}
 
 /*
  * The object nearest to base along dir, skipping last_hit, with its
@@ -17,6 +37,18 @@
 object_t *
 find_closest_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
     double *dist)
+{
+	return find_nearer_object(m, base, dir, last_hit, HUGE_VAL, dist);
+}
+
+/*
+ * find_closest_object for a ray that only needs to know of hits nearer
+ * than far (a shadow ray): when the nearest lies farther, another object
+ * farther than far, or NULL, may be found in its place.
+ */
+object_t *
+find_nearer_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
+    double far, double *dist)
 {
 	object_t *closest = NULL;
 	double mindist = 0;
@@ -31,8 +63,8 @@ find_closest_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
 		if (obj == last_hit)
 			continue;
 		m->work_left -= obj->cost;
-		if (!m->linear && obj->misses && obj->misses(base, dir, obj))
-			continue;	/* the test would store nothing (cull.c) */
+		if (skippable(m, obj, base, dir, closest ? mindist : far))
+			continue;
 		t = obj->hits(base, dir, obj);
 		if (t > 0 && (closest == NULL || t < mindist)) {
 			closest = obj;
@@ -74,6 +106,7 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 		return;
 	}
 	m->live[m->nlive++] = obj;	/* its hit point is read until we return */
+	obj->live++;
 	obj->getamb(obj, &thisray);
 	if (m->log)
 		pixtrace_hit(m, depth, obj, dist, &thisray);
@@ -120,6 +153,7 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	vec_sum(pix, &thisray, pix);
 	if (m->log)
 		pixtrace_gives(m, depth, &thisray);
+	obj->live--;
 	m->nlive--;
 }
 

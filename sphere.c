@@ -84,7 +84,7 @@ sphere_bounds(object_t *obj, double reach, box_t *box)
 
 static const object_kind_t sphere_kind = {
 	"sphere", sphere_hits, sphere_dump, NULL, NULL, 1, sphere_bounds, 0,
-	sphere_misses
+	sphere_misses, NULL
 };
 
 /* Make a sphere entity. */

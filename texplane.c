@@ -61,7 +61,7 @@ texplane_dump(FILE *out, object_t *obj)
 
 static const object_kind_t texplane_kind = {
 	"texplane", fplane_hits, texplane_dump, texplane_getamb,
-	texplane_getdiff, 1, fplane_bounds, 1, NULL
+	texplane_getdiff, 1, fplane_bounds, 1, planar_misses, fplane_rejects
 };
 
 /* Make a texplane entity. */

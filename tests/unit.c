@@ -721,6 +721,145 @@ test_cull(void)
 	    "are misses", got, "all");
 }
 
+/* What test_plane_culls counts: claims, wrong claims, clear cases claimed. */
+struct cull_count {
+	int claimed, wrong, clear, clear_claimed;
+};
+
+/*
+ * Ask the plane culls of cull.c about the ray from base along dir, with
+ * limit; clear says the answer must be "rejects".  A claimed miss must
+ * store nothing, a claimed reject must find no distance in (0, limit].
+ */
+static void
+plane_cull_case(object_t *obj, vec_t *base, vec_t *dir, double limit,
+    int clear, struct cull_count *c)
+{
+	vec_t mark = {12345, -6789, 4242};
+	double t;
+
+	c->clear += clear;
+	if (obj->misses(base, dir, obj)) {
+		c->claimed++;
+		obj->hitloc = mark;
+		if (obj->hits(base, dir, obj) != -1 ||
+		    memcmp(&obj->hitloc, &mark, sizeof(mark)) != 0)
+			c->wrong++;
+	}
+	if (!obj->rejects(base, dir, obj, limit))
+		return;
+	c->claimed++;
+	c->clear_claimed += clear;
+	t = obj->hits(base, dir, obj);
+	if (t > 0 && t <= limit)
+		c->wrong++;
+}
+
+/*
+ * The planes' quick tests (cull.c) near every edge of their answers: hit
+ * points within some ulps of z = PLANE_Z_TOL and of a rectangle's sides,
+ * limits within some ulps of the distance, and bases almost on the plane
+ * far from the origin, where N.base is the difference of large terms.
+ * Every claim must hold, and the clear cases (a hundredth beyond an edge)
+ * must be claimed.
+ */
+static void
+test_plane_culls(void)
+{
+	static const char *objs[] = {
+		"plane p { material g normal 0.3 -0.7 0.2 point 1 2 -3 }",
+		"plane p { material g normal 1 1 0 point 0 0 0 }",
+		"fplane f { material g normal 0.2 0.5 1 point 1 -2 -4 "
+		    "xdir 1 0 0 dimensions 4 3 }",
+		"fplane f { material g normal -0.6 0.1 0.8 point 300 -200 -50 "
+		    "xdir 0 1 1 dimensions 0.001 2000 }",
+		"tiled_plane t { material g altmaterial g normal 0.1 1 0.3 "
+		    "point 0 -1 0 dimension 1 1 }",
+	};
+	unsigned long seed = 4711;
+	struct cull_count c = {0, 0, 0, 0};
+	char text[512], got[64];
+	int k, i;
+
+	for (k = 0; k < 5; k++) {
+		model_t *m;
+		object_t *obj;
+		const plane_t *p;
+		vec_t n, e1, e2, h, d, base, perp;
+
+		snprintf(text, sizeof(text), CAM "material g { diffuse 1 1 1 } "
+		    "%s", objs[k]);
+		m = load(text);
+		obj = nth_object(m, 0);
+		p = obj->priv;
+		n = p->normal;
+		random_axes(&seed, &e1, &e2);
+		vec_cross(&n, &e1, &e1);
+		vec_unit(&e1, &e1);
+		vec_cross(&n, &e1, &e2);
+		for (i = 0; i < 20000; i++) {
+			int kind = i % 4, off = i % 129 - 64, clear = 0;
+			double s = 1 + off * DBL_EPSILON, back, limit = HUGE_VAL;
+
+			random_axes(&seed, &d, &perp);
+			if (vec_dot(&d, &n) > 0)
+				vec_scale(-1, &d, &d);
+			if (i % 8 < 2)	/* away from the plane (never clear) */
+				vec_scale(-1, &d, &d);
+			back = uniform(&seed, 0.5, 50);
+			if (kind == 0 && obj->bounds) {
+				/* At a side of the rectangle, or a hundredth out. */
+				const frame_t *f = obj->priv;
+				double w = f->dims[0], v = f->dims[1], u;
+
+				clear = i % 16 == 4;
+				u = clear ? -0.01 * w : i % 3 ? w * s : off *
+				    DBL_EPSILON * w;
+				vec_scale(u, &f->row[0], &h);
+				vec_scale(uniform(&seed, 0, v), &f->row[1], &e1);
+				vec_sum(&h, &e1, &h);
+				vec_sum(&h, &p->point, &h);
+			} else if (kind == 0 || kind == 1) {
+				/* At z = PLANE_Z_TOL, or above it. */
+				double z;
+
+				clear = i % 16 == 4 || i % 16 == 5;
+				z = clear ? 0.5 : PLANE_Z_TOL * s;
+				vec_scale(uniform(&seed, -5, 5), &e1, &h);
+				vec_sum(&h, &p->point, &h);
+				h.y = (p->ndotp - n.x * h.x - n.z * z) / n.y;
+				h.z = z;
+			} else if (kind == 2) {
+				/* A limit within some ulps of the distance. */
+				vec_scale(uniform(&seed, -5, 5), &e1, &h);
+				vec_sum(&h, &p->point, &h);
+				h.z = -fabs(h.z) - 1;
+				h.y = (p->ndotp - n.x * h.x - n.z * h.z) / n.y;
+				limit = back * s;
+				if (i % 16 == 6) {
+					limit = back / 2;
+					clear = 1;
+				}
+			} else {
+				/* A base almost on the plane, far away. */
+				vec_scale(uniform(&seed, -1, 1) * 1e6, &e1, &h);
+				vec_sum(&h, &p->point, &h);
+				back = off * 1e-12;
+			}
+			vec_scale(-back, &d, &base);
+			vec_sum(&h, &base, &base);
+			plane_cull_case(obj, &base, &d, limit, clear, &c);
+		}
+		model_free(m);
+	}
+	snprintf(got, sizeof(got), "%d of %d", c.wrong, c.claimed);
+	check(c.wrong == 0, "cull: plane misses and rejects claim only what "
+	    "the hits functions do", got, "0");
+	snprintf(got, sizeof(got), "%d of %d", c.clear_claimed, c.clear);
+	check(c.clear_claimed == c.clear, "cull: a hundredth past an edge is "
+	    "rejected", got, "all");
+}
+
 /* What test_bvh counts of its rays. */
 struct probe {
 	int hits, missed, stored, culled;
@@ -1376,6 +1515,7 @@ main(int argc, char **argv)
 	test_projector();
 	test_arith();
 	test_cull();
+	test_plane_culls();
 	test_bvh();
 	test_lightbuf();
 	test_png();
