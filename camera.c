@@ -133,30 +133,45 @@ camera_alloc_pixmap(camera_t *cam)
 	return cam->pixmap ? 0 : -1;
 }
 
+/* Keep the component d of a camera ray's direction, and its square. */
+static void
+aim_set(struct aim *a, double d)
+{
+	a->d = d;
+	a->dd = d * d;	/* unrounded where the arithmetic is x87 (double_t) */
+}
+
 /*
- * Fill the tables of the screen's x of each column and y of each row,
- * which every ray through a pixel's corner (no anti-aliasing) would
- * compute again: camera_pixel_dir reads them.  -1 when out of memory.
+ * Fill the tables of the camera ray's direction, world - viewpoint, for
+ * each column (its x) and each row (its y), and its z: every ray through
+ * a pixel's corner (no anti-aliasing) would compute them again, and the
+ * squares of its length too.  camera_pixel_dir reads them.  -1 when out
+ * of memory.
  */
 int
 camera_screen_tables(camera_t *cam)
 {
-	vec_t world;
+	vec_t world, d;
 	int i;
 
-	free(cam->screen_x);
-	free(cam->screen_y);
-	cam->screen_x = malloc((size_t)cam->pixel_dim[0] * sizeof(double));
-	cam->screen_y = malloc((size_t)cam->pixel_dim[1] * sizeof(double));
-	if (!cam->screen_x || !cam->screen_y)
+	free(cam->aim_x);
+	free(cam->aim_y);
+	cam->aim_x = malloc((size_t)cam->pixel_dim[0] * sizeof(struct aim));
+	cam->aim_y = malloc((size_t)cam->pixel_dim[1] * sizeof(struct aim));
+	if (!cam->aim_x || !cam->aim_y)
 		return -1;
+	camera_screen(cam, 0, 0, &world);
+	vec_diff(&cam->view_point, &world, &d);
+	aim_set(&cam->aim_z, d.z);
 	for (i = 0; i < cam->pixel_dim[0]; i++) {
 		camera_screen(cam, i, 0, &world);
-		cam->screen_x[i] = world.x;
+		vec_diff(&cam->view_point, &world, &d);
+		aim_set(&cam->aim_x[i], d.x);
 	}
 	for (i = 0; i < cam->pixel_dim[1]; i++) {
 		camera_screen(cam, 0, i, &world);
-		cam->screen_y[i] = world.y;
+		vec_diff(&cam->view_point, &world, &d);
+		aim_set(&cam->aim_y[i], d.y);
 	}
 	return 0;
 }
@@ -181,18 +196,22 @@ camera_getdir(camera_t *cam, double x, double y, vec_t *dir)
 
 /*
  * camera_getdir for the corner of pixel (x, y), from the tables of
- * camera_screen_tables (the same numbers, without the two divisions).
+ * camera_screen_tables: vec_unit of the same difference, its dot product
+ * with itself summed from the same squares in the same order, so the same
+ * numbers come out without the two divisions, the three differences and
+ * the three products.
  */
 void
 camera_pixel_dir(const camera_t *cam, int x, int y, vec_t *dir)
 {
-	vec_t world;
+	const struct aim *ax = &cam->aim_x[x], *ay = &cam->aim_y[y];
+	double len;
 
-	assert(cam->screen_x != NULL && cam->screen_y != NULL);
-	world.x = cam->screen_x[x];
-	world.y = cam->screen_y[y];
-	world.z = 0;
-	camera_aim(cam, &world, dir);
+	assert(cam->aim_x != NULL && cam->aim_y != NULL);
+	vec_set(dir, ax->d, ay->d, cam->aim_z.d);
+	len = vec_sqrt(ax->dd + ay->dd + cam->aim_z.dd);
+	if (len != 0)
+		vec_scale(1 / len, dir, dir);
 }
 
 /* One colour channel as a byte, by the quantisation rule q (SPEC 2). */
@@ -269,7 +288,7 @@ camera_free(camera_t *cam)
 	if (cam == NULL)
 		return;
 	pixels_free(cam);
-	free(cam->screen_x);
-	free(cam->screen_y);
+	free(cam->aim_x);
+	free(cam->aim_y);
 	free(cam);
 }

@@ -105,24 +105,31 @@ span_behind(const struct plane_span *s)
 }
 
 /*
- * The t that plane_distance computes lies within *dt of *t, when both
- * signs are sure and the errors are at most half the values: else 0.
- * With num and nd off by at most nerr and derr, t is off by at most
+ * Are both signs sure, and the errors at most half the values?  Then the
+ * plane is met in front of the base (span_behind being false), at a t
+ * that span_t bounds.
+ */
+static inline int
+span_sure(const struct plane_span *s)
+{
+	return fabs(s->num) > 2 * s->nerr && fabs(s->nd) > 2 * s->derr &&
+	    (s->num > 0) == (s->nd > 0);
+}
+
+/*
+ * For a sure span: the t that plane_distance computes lies within *dt of
+ * *t.  With num and nd off by at most nerr and derr, t is off by at most
  * (nerr + t derr) / (|nd| - derr) <= 2 (nerr + t derr) / |nd|; the x87
  * divides in 64 bits and rounds to a double, and 4 eps covers that and
  * the roundings here.
  */
-static inline int
+static inline void
 span_t(const struct plane_span *s, double *t, double *dt)
 {
-	double num = fabs(s->num), nd = fabs(s->nd);
+	double inv = 1 / fabs(s->nd);
 
-	if (!(num > 2 * s->nerr && nd > 2 * s->derr) ||
-	    (s->num > 0) != (s->nd > 0))
-		return 0;
-	*t = num / nd;
-	*dt = 2 * (s->nerr + *t * s->derr) / nd + 4 * DBL_EPSILON * *t;
-	return *dt < HUGE_VAL;
+	*t = fabs(s->num) * inv;
+	*dt = 2 * (s->nerr + *t * s->derr) * inv + 4 * DBL_EPSILON * *t;
 }
 
 /*
@@ -197,7 +204,9 @@ span_outside(const frame_t *f, const vec_t *base, const vec_t *dir,
 /*
  * Does plane_hits surely return -1, or a distance greater than limit, for
  * the plane p: behind, beyond limit, or a hit point past PLANE_Z_TOL?  Or,
- * when f is not NULL, is the hit point surely outside its rectangle?
+ * when f is not NULL, is the hit point surely outside its rectangle?  The
+ * cheap questions first: the hierarchy asks this of every unbounded plane
+ * for every ray.
  */
 static int
 plane_rejects(const plane_t *p, const frame_t *f, const vec_t *base,
@@ -209,10 +218,20 @@ plane_rejects(const plane_t *p, const frame_t *f, const vec_t *base,
 	plane_span(p, base, dir, &s);
 	if (span_behind(&s))
 		return 1;
-	if (!span_t(&s, &t, &dt))
+	if (!span_sure(&s))
 		return 0;
-	if (t - dt > limit ||
-	    span_coord(base, dir, 2, t, dt, &err) - err > PLANE_Z_TOL)
+	/* (|num| - nerr) / (|nd| + derr) > limit, without the division. */
+	if (fabs(s.num) - s.nerr > limit * (fabs(s.nd) + s.derr) *
+	    (1 + 4 * DBL_EPSILON))
+		return 1;
+	/*
+	 * Going down from at most PLANE_Z_TOL, the hit point's z stays there
+	 * (H.z = round(round(t dir.z) + base.z), with t dir.z <= 0).
+	 */
+	if (f == NULL && !(dir->z > 0 || base->z > PLANE_Z_TOL))
+		return 0;
+	span_t(&s, &t, &dt);
+	if (span_coord(base, dir, 2, t, dt, &err) - err > PLANE_Z_TOL)
 		return 1;
 	return f && span_outside(f, base, dir, t, dt);
 }

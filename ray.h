@@ -31,6 +31,7 @@
 #ifndef RAY_H
 #define RAY_H
 
+#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 
@@ -114,6 +115,16 @@ typedef struct list_type {
 } list_t;
 
 /* The camera: the screen and the eye. */
+/*
+ * One component d of a camera ray's direction, world - viewpoint, and its
+ * square as the dot product of the direction with itself computes it
+ * (double_t: in the x87's 64-bit register where the arithmetic is x87).
+ */
+struct aim {
+	double d;
+	double_t dd;
+};
+
 typedef struct camera_type {
 	char name[NAME_LEN + 1];
 	int pixel_dim[2];	/* W and H in pixels */
@@ -121,8 +132,11 @@ typedef struct camera_type {
 	vec_t view_point;
 	irgb_t *pixmap;		/* W * H pixels, top row first */
 	size_t pixmap_bytes;	/* its size when it is mapped, else 0 (camera.c) */
-	double *screen_x;	/* the screen's world x of each column */
-	double *screen_y;	/* and world y of each row (camera_screen) */
+	/*
+	 * Per column and per row, the camera ray's direction before it is
+	 * made a unit vector (camera_screen_tables): its x, y and z.
+	 */
+	struct aim *aim_x, *aim_y, aim_z;
 } camera_t;
 
 /* A surface's reflectivities. */
