@@ -79,7 +79,7 @@ fplane_frame(attrs_t *a, size_t size, scan_t *s)
 
 static const object_kind_t fplane_kind = {
 	"fplane", fplane_hits, fplane_dump, NULL, NULL, 1, fplane_bounds, 1,
-	planar_misses, fplane_rejects
+	planar_misses, fplane_rejects, plane_view
 };
 
 /* Make a finite plane entity. */

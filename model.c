@@ -408,8 +408,8 @@ model_new(void)
 /*
  * Put the loaded objects in one array in file order (m->objv, which the
  * list then points into), and build what tracing needs: the cost of a
- * scan, whether anything is transparent, the hierarchy and its marks, the
- * lights' buffers.
+ * scan, whether anything is transparent, what the objects keep for the
+ * camera's rays, the hierarchy and its marks, the lights' buffers.
  * -1 when out of memory.
  */
 static int
@@ -437,6 +437,9 @@ model_index(model_t *m)
 		if (m->objv[i].mat->transparency != 0)
 			m->has_transparent = 1;
 	}
+	for (i = 0; i < m->nobj; i++)
+		if (m->objv[i].view)
+			m->objv[i].view(&m->objv[i], &m->cam->view_point);
 	if (bvh_build(m) < 0)
 		return -1;
 	lightbuf_build(m);

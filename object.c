@@ -53,6 +53,7 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	obj->planar = kind->planar;
 	obj->misses = kind->misses;
 	obj->rejects = kind->rejects;
+	obj->view = kind->view;
 	obj->normal_due = NULL;
 	return 0;
 }

@@ -19,8 +19,12 @@
 double
 plane_distance(const plane_t *p, const vec_t *base, const vec_t *dir)
 {
-	double ndotd = vec_dot(&p->normal, dir);
-	double ndotb = vec_dot(&p->normal, base), t;
+	double ndotd = vec_dot(&p->normal, dir), ndotb, t;
+
+	if (base == p->view)
+		ndotb = p->view_ndotb;	/* a camera ray: see plane_view */
+	else
+		ndotb = vec_dot(&p->normal, base);
 
 	if (!(p->ndotp > ndotb && ndotd > 0) &&
 	    !(p->ndotp < ndotb && ndotd < 0))
@@ -63,6 +67,22 @@ plane_set(plane_t *p, const vec_t *normal, const vec_t *point)
 	vec_unit(normal, &p->normal);
 	p->point = *point;
 	p->ndotp = vec_dot(&p->normal, &p->point);
+	p->view = NULL;
+}
+
+/*
+ * Keep normal . view for the rays from view, the camera's viewpoint, which
+ * does not move: plane_distance takes it from here instead of computing
+ * the same double again.  Serves every planar kind (obj->priv begins with
+ * a plane_t).
+ */
+void
+plane_view(object_t *obj, const vec_t *view)
+{
+	plane_t *p = obj->priv;
+
+	p->view = view;
+	p->view_ndotb = vec_dot(&p->normal, view);
 }
 
 /* Fill p from the attributes: the normal is made a unit vector. */
@@ -93,7 +113,7 @@ plane_dump(FILE *out, object_t *obj)
 
 static const object_kind_t plane_kind = {
 	"plane", plane_hits, plane_dump, NULL, NULL, 1, NULL, 1,	/* unbounded */
-	planar_misses, planar_rejects
+	planar_misses, planar_rejects, plane_view
 };
 
 /* Make a plane entity. */

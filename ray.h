@@ -217,6 +217,8 @@ typedef struct object_type {
 	 */
 	int (*rejects)(const vec_t *base, const vec_t *dir,
 	    const struct object_type *obj, double limit);
+	/* Keep what hits computes from the base view alone; NULL: nothing. */
+	void (*view)(struct object_type *obj, const vec_t *view);
 	int live;		/* rays being traced that leave from its hit point */
 	void (*dumper)(FILE *out, struct object_type *obj);
 	const char *type;	/* "sphere", "plane", ... as the log prints it */
@@ -227,6 +229,13 @@ typedef struct object_type {
 typedef struct sphere_type {
 	vec_t center;
 	double radius;
+	/*
+	 * The camera's viewpoint, the base of every camera ray, and what
+	 * sphere_hits computes from it alone: vp = base - center, and c.
+	 */
+	const vec_t *view;
+	vec_t view_vp;
+	double view_c;
 } sphere_t;
 
 /* The geometry of a plane; plane-like kinds keep it first in their data. */
@@ -234,6 +243,8 @@ typedef struct plane_type {
 	vec_t normal;		/* unit */
 	vec_t point;
 	double ndotp;		/* normal . point: a constant of plane_distance */
+	const vec_t *view;	/* the camera's viewpoint, and normal . view */
+	double view_ndotb;
 } plane_t;
 
 /* A plane with axes: fplane, tiled_plane with xdir, texplane, projector. */
@@ -260,6 +271,8 @@ typedef struct object_kind {
 	/* Does hits surely return no distance up to limit?  NULL: no test. */
 	int (*rejects)(const vec_t *base, const vec_t *dir, const object_t *obj,
 	    double limit);
+	/* Keep what hits computes from the viewpoint alone; NULL: nothing. */
+	void (*view)(object_t *obj, const vec_t *view);
 } object_kind_t;
 
 struct lightbuf_type;

@@ -74,6 +74,7 @@ double plane_distance(const plane_t *p, const vec_t *base, const vec_t *dir);
 double plane_hits(vec_t *base, vec_t *dir, object_t *obj);
 void plane_set(plane_t *p, const vec_t *normal, const vec_t *point);
 void plane_init(plane_t *p, attrs_t *a);
+void plane_view(object_t *obj, const vec_t *view);
 void plane_dump_geometry(FILE *out, object_t *obj);
 
 /* tplane.c */

@@ -217,7 +217,7 @@ revsurf_dump(FILE *out, object_t *obj)
 static const object_kind_t revsurf_kind = {
 	"revsurf", revsurf_hits, revsurf_dump, NULL, NULL,
 	REV_COST,	/* about the calls of gap() in one test */
-	revsurf_bounds, 0, NULL, NULL
+	revsurf_bounds, 0, NULL, NULL, NULL
 };
 
 /* Make a surface of revolution entity. */

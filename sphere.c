@@ -34,10 +34,15 @@ sphere_hits(vec_t *base, vec_t *dir, object_t *obj)
 	vec_t vp, h;
 	double a, b, c, disc, t;
 
-	vec_diff(&sp->center, base, &vp);
+	if (base == sp->view) {
+		vp = sp->view_vp;	/* a camera ray: see sphere_view */
+		c = sp->view_c;
+	} else {
+		vec_diff(&sp->center, base, &vp);
+		c = vec_dot(&vp, &vp) - sp->radius * sp->radius;
+	}
 	a = vec_dot(dir, dir);
 	b = 2 * vec_dot(&vp, dir);
-	c = vec_dot(&vp, &vp) - sp->radius * sp->radius;
 	disc = b * b - 4 * a * c;
 	if (!(disc > 0))
 		return -1;
@@ -49,6 +54,22 @@ sphere_hits(vec_t *base, vec_t *dir, object_t *obj)
 	if (h.z > 0)
 		return -1;
 	return t;
+}
+
+/*
+ * Keep what sphere_hits computes from the base alone, for the rays from
+ * view, the camera's viewpoint, which does not move: the same expressions,
+ * so the same doubles.
+ */
+static void
+sphere_view(object_t *obj, const vec_t *view)
+{
+	sphere_t *sp = obj->priv;
+
+	sp->view = view;
+	vec_diff(&sp->center, view, &sp->view_vp);
+	sp->view_c = vec_dot(&sp->view_vp, &sp->view_vp) - sp->radius *
+	    sp->radius;
 }
 
 /* Print the sphere in the log's layout. */
@@ -84,7 +105,7 @@ sphere_bounds(object_t *obj, double reach, box_t *box)
 
 static const object_kind_t sphere_kind = {
 	"sphere", sphere_hits, sphere_dump, NULL, NULL, 1, sphere_bounds, 0,
-	sphere_misses, NULL
+	sphere_misses, NULL, sphere_view
 };
 
 /* Make a sphere entity. */
@@ -96,6 +117,7 @@ sphere_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 	if (sp) {
 		sp->center = a->v[A_CENTER];
 		sp->radius = a->v[A_RADIUS].x;
+		sp->view = NULL;
 	}
 	return object_add(m, name, &sphere_kind, a, sp, s);
 }

@@ -61,7 +61,8 @@ texplane_dump(FILE *out, object_t *obj)
 
 static const object_kind_t texplane_kind = {
 	"texplane", fplane_hits, texplane_dump, texplane_getamb,
-	texplane_getdiff, 1, fplane_bounds, 1, planar_misses, fplane_rejects
+	texplane_getdiff, 1, fplane_bounds, 1, planar_misses, fplane_rejects,
+	plane_view
 };
 
 /* Make a texplane entity. */

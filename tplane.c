@@ -73,7 +73,7 @@ tplane_dump(FILE *out, object_t *obj)
 
 static const object_kind_t tplane_kind = {
 	"tplane", plane_hits, tplane_dump, tplane_getamb, tplane_getdiff,
-	1, NULL, 1, planar_misses, planar_rejects	/* unbounded */
+	1, NULL, 1, planar_misses, planar_rejects, plane_view	/* unbounded */
 };
 
 /* Make a tiled plane in either form. */

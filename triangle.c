@@ -70,7 +70,7 @@ triangle_bounds(object_t *obj, double reach, box_t *box)
 
 static const object_kind_t triangle_kind = {
 	"triangle", triangle_hits, triangle_dump, NULL, NULL, 1,
-	triangle_bounds, 1, planar_misses, planar_rejects
+	triangle_bounds, 1, planar_misses, planar_rejects, plane_view
 };
 
 /* Make a triangle entity; 'normal' and 'point' are accepted and ignored. */

@@ -860,6 +860,53 @@ test_plane_culls(void)
 	    "rejected", got, "all");
 }
 
+/*
+ * What the spheres and the planar kinds keep for the camera's rays
+ * (sphere_view, plane_view): a ray from the viewpoint itself must give
+ * the same distance and hit point, bit for bit, as one from a copy of it.
+ */
+static void
+test_view_constants(void)
+{
+	model_t *m = load("camera c { pixeldim 20 10 worlddim 8 6 viewpoint "
+	    "4.1 3.3 5.7 } material g { diffuse 1 1 1 } "
+	    "sphere s { material g center 4 3 -5 radius 2 } "
+	    "sphere s2 { material g center 1.3 -0.2 -3.1 radius 0.7 } "
+	    "plane p { material g normal 0.3 -0.7 0.2 point 1 2 -3 } "
+	    "fplane f { material g normal 0.2 0.5 1 point 1 -2 -4 "
+	    "xdir 1 0 0 dimensions 4 3 } "
+	    "triangle t { material g vertex1 0 0 -2 vertex2 5 0 -3 "
+	    "vertex3 2 4 -2.5 }");
+	unsigned long seed = 99;
+	vec_t copy = m->cam->view_point, d, perp, h0;
+	int i, k, differ = 0, hits = 0;
+	char got[64];
+
+	for (i = 0; i < 2000; i++) {
+		/* Towards a point among the objects. */
+		vec_set(&perp, uniform(&seed, 0, 6), uniform(&seed, -1, 5),
+		    uniform(&seed, -6, -2));
+		vec_diff(&copy, &perp, &d);
+		vec_unit(&d, &d);
+		for (k = 0; k < m->nobj; k++) {
+			object_t *obj = &m->objv[k];
+			double t0 = obj->hits(&copy, &d, obj), t1;
+
+			h0 = obj->hitloc;
+			t1 = obj->hits(&m->cam->view_point, &d, obj);
+			hits += t1 > 0;
+			if (memcmp(&t0, &t1, sizeof(t0)) != 0 ||
+			    memcmp(&h0, &obj->hitloc, sizeof(h0)) != 0)
+				differ++;
+		}
+	}
+	snprintf(got, sizeof(got), "%d of %d tests (%d hits)", differ,
+	    2000 * m->nobj, hits);
+	check(differ == 0 && hits > 1000, "the viewpoint's constants give "
+	    "the bits of the full test", got, "0 differ, over 1000 hits");
+	model_free(m);
+}
+
 /* What test_bvh counts of its rays. */
 struct probe {
 	int hits, missed, stored, culled;
@@ -1516,6 +1563,7 @@ main(int argc, char **argv)
 	test_arith();
 	test_cull();
 	test_plane_culls();
+	test_view_constants();
 	test_bvh();
 	test_lightbuf();
 	test_png();
