@@ -173,21 +173,20 @@ tracer_copy(const model_t *m)
 	return t;
 }
 
-/* A thread of a render and its tracer. */
-struct worker {
-	pthread_t tid;
+/* What each thread of a render works with: the render, and its tracers. */
+struct job {
 	struct render *r;
-	model_t *tracer;
+	model_t **tracer;	/* per thread: the model, or a copy of it */
+	progress_t *prog;	/* the calling thread's (k = 0) */
 };
 
-/* A thread: render rows with its own tracer. */
-static void *
-render_thread(void *arg)
+/* A thread's part of a render (a crew job): rows, with its own tracer. */
+static void
+render_job(void *arg, int k)
 {
-	struct worker *w = arg;
+	struct job *j = arg;
 
-	render_rows(w->r, w->tracer, NULL);
-	return NULL;
+	render_rows(j->r, j->tracer[k], k == 0 ? j->prog : NULL);
 }
 
 /*
@@ -215,22 +214,18 @@ row_states(const camera_t *cam, int samples)
 }
 
 /*
- * Render the whole picture with opts->threads threads (the calling one
- * among them); -1 when out of memory.  A thread that cannot be started
- * leaves its rows to the others.
+ * Render the whole picture with the threads of the crew (NULL: this one
+ * alone); -1 when out of memory.
  */
 int
-make_image(model_t *m, const render_opts_t *opts)
+make_image(model_t *m, const render_opts_t *opts, crew_t *crew)
 {
 	struct render r;
 	progress_t prog;
-	struct worker w[MAX_THREADS];
-	model_t *mine = NULL;
-	int i, n = opts->threads < 1 ? 1 : opts->threads, started = 0, rc = 0;
-	int done;
+	struct job job;
+	model_t *tracer[MAX_THREADS];
+	int i, n = crew_size(crew), rc = 0;
 
-	if (n > MAX_THREADS)
-		n = MAX_THREADS;
 	if (camera_alloc_pixmap(m->cam) < 0 || camera_screen_tables(m->cam) < 0)
 		return -1;
 	r.m = m;
@@ -245,35 +240,22 @@ make_image(model_t *m, const render_opts_t *opts)
 		return -1;
 	}
 	/* With other threads, this one traces a copy too (see alloc_lines). */
-	mine = n > 1 ? tracer_copy(m) : m;
-	if (mine == NULL)
-		rc = -1;
-	for (i = 0; rc == 0 && i < n - 1; i++) {
-		w[i].r = &r;
-		w[i].tracer = tracer_copy(m);
-		if (w[i].tracer == NULL) {
+	for (i = 0; i < n; i++) {
+		tracer[i] = n > 1 ? tracer_copy(m) : m;
+		if (tracer[i] == NULL)
 			rc = -1;
-			break;
-		}
-		if (pthread_create(&w[i].tid, NULL, render_thread, &w[i]) != 0) {
-			tracer_free(w[i].tracer);
-			break;
-		}
-		started++;
 	}
-	progress_start(&prog, opts->progress, m->cam->pixel_dim[1]);
-	if (rc == 0)
-		render_rows(&r, mine, &prog);
-	else
-		while (next_row(&r, 0, &done) >= 0)
-			;	/* take every row left: the others stop */
-	for (i = 0; i < started; i++) {
-		pthread_join(w[i].tid, NULL);
-		tracer_free(w[i].tracer);
+	if (rc == 0) {
+		job.r = &r;
+		job.tracer = tracer;
+		job.prog = &prog;
+		progress_start(&prog, opts->progress, m->cam->pixel_dim[1]);
+		crew_run(crew, render_job, &job);
+		progress_end(&prog);
 	}
-	if (mine != m)
-		tracer_free(mine);
-	progress_end(&prog);
+	for (i = 0; i < n; i++)
+		if (tracer[i] != m)
+			tracer_free(tracer[i]);
 	pthread_mutex_destroy(&r.lock);
 	free(r.rows);
 	return rc;

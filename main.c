@@ -299,6 +299,7 @@ main(int argc, char **argv)
 	char err[ERR_LEN], dir[PATH_LEN + 1], *text = NULL;
 	struct args a;
 	model_t *m = NULL;
+	crew_t *crew = NULL;
 	size_t len;
 	int rc = 1;
 
@@ -316,6 +317,14 @@ main(int argc, char **argv)
 		fail(err);
 		goto done;
 	}
+	/*
+	 * The crew starts now, so that its warmers keep the processors awake
+	 * while the scene loads (crew.c), when each thread has a processor of
+	 * its own.
+	 */
+	if (!a.trace)
+		crew = crew_start(a.opts.threads, a.opts.threads <=
+		    online_processors());
 	if (model_read_file(a.scene, &text, &len, err) < 0) {
 		fail(err);
 		goto done;
@@ -339,7 +348,7 @@ main(int argc, char **argv)
 	if (!a.silent)
 		model_dump(stderr, m);
 	a.opts.progress = isatty(STDERR_FILENO);
-	if (make_image(m, &a.opts) < 0) {
+	if (make_image(m, &a.opts, crew) < 0) {
 		fail("out of memory for the image");
 		goto done;
 	}
@@ -349,6 +358,7 @@ main(int argc, char **argv)
 	}
 	rc = 0;
 done:
+	crew_stop(crew);
 	model_free(m);
 	free(text);
 	if (fclose(stdout) != 0 && rc == 0)

@@ -62,7 +62,8 @@ MANPAGES = ray.1 ppmdiff.1
 LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          spotlight.c projector.c sphere.c plane.c tplane.c frame.c \
          fplane.c texplane.c triangle.c revsurf.c texture.c ppmread.c \
-         raytrace.c bvh.c lightbuf.c cull.c random.c image.c fileid.c png.c \
+         raytrace.c bvh.c lightbuf.c cull.c random.c crew.c image.c fileid.c \
+         png.c \
          pixtrace.c progress.c
 LIBOBJ = $(LIBSRC:%.c=$(P)%.o)
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h

@@ -376,11 +376,14 @@ typedef struct progress_type {
 	int shown;		/* the length of that line; 0: none is shown */
 } progress_t;
 
+/* The helper threads of a render (crew.c). */
+typedef struct crew_type crew_t;
+
 /* How to render: the options of the command line. */
 typedef struct render_opts {
 	quant_t quant;
 	int samples;		/* anti-aliasing samples per pixel; 1: none */
-	int threads;		/* how many threads render */
+	int threads;		/* how many threads render (main.c starts the crew) */
 	int progress;		/* report the progress on standard error */
 } render_opts_t;
 

@@ -188,12 +188,18 @@ void rng_seed(rng_t *g, unsigned int seed);
 long rng_next(rng_t *g);
 void rng_skip(rng_t *g, unsigned long long n);
 
+/* crew.c */
+crew_t *crew_start(int threads, int spin);
+int crew_size(const crew_t *c);
+void crew_run(crew_t *c, void (*job)(void *arg, int k), void *arg);
+void crew_stop(crew_t *c);
+
 /* image.c */
 void pixel_colour(model_t *m, int x, int y, const render_opts_t *opts,
     rng_t *g, drgb_t *pix);
 void make_pixel(model_t *m, int x, int y, const render_opts_t *opts,
     rng_t *g);
-int make_image(model_t *m, const render_opts_t *opts);
+int make_image(model_t *m, const render_opts_t *opts, crew_t *crew);
 int image_write(camera_t *cam, const char *path, char *err);
 int image_check_terminal(const char *path, char *err);
 int image_check_inputs(const char *path, const char *scene, model_t *m,

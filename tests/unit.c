@@ -907,6 +907,42 @@ test_view_constants(void)
 	model_free(m);
 }
 
+/* A crew job for test_crew: count the calls of each thread number. */
+static void
+count_job(void *arg, int k)
+{
+	int *calls = arg;
+
+	calls[k]++;	/* each thread writes its own element */
+}
+
+/*
+ * The crew (crew.c): every thread of a render runs the job once, with its
+ * own number; no crew, or one thread, is the caller alone.
+ */
+static void
+test_crew(void)
+{
+	int calls[4] = {0, 0, 0, 0}, k, ok = 1;
+	crew_t *c = crew_start(3, 1);
+	char got[64];
+
+	crew_run(c, count_job, calls);
+	for (k = 0; k < 4; k++)
+		ok &= calls[k] == (k < 3);
+	snprintf(got, sizeof(got), "%d %d %d %d (size %d)", calls[0],
+	    calls[1], calls[2], calls[3], crew_size(c));
+	check(ok && crew_size(c) == 3, "crew: three threads run the job once "
+	    "each", got, "1 1 1 0 (size 3)");
+	crew_stop(c);
+	calls[0] = 0;
+	c = crew_start(1, 1);
+	crew_run(c, count_job, calls);
+	check(c == NULL && calls[0] == 1 && crew_size(c) == 1, "crew: one "
+	    "thread is the caller alone", c ? "a crew" : "none", "none");
+	crew_stop(c);
+}
+
 /* What test_bvh counts of its rays. */
 struct probe {
 	int hits, missed, stored, culled;
@@ -1564,6 +1600,7 @@ main(int argc, char **argv)
 	test_cull();
 	test_plane_culls();
 	test_view_constants();
+	test_crew();
 	test_bvh();
 	test_lightbuf();
 	test_png();

@@ -53,6 +53,7 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	render_opts_t opts;
 	model_t *m;
 	camera_t *cam;
+	crew_t *crew;
 	FILE *out;
 
 	text = malloc(size + 1);
@@ -77,7 +78,9 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 		opts.samples = (size & 1) ? 2 : 1;
 		opts.threads = (size & 2) ? 2 : 1;
 		m->linear = (size & 4) != 0;
-		make_image(m, &opts);
+		crew = crew_start(opts.threads, 0);
+		make_image(m, &opts, crew);
+		crew_stop(crew);
 	}
 	model_free(m);
 	free(text);
