@@ -214,6 +214,20 @@ camera_pixel_dir(const camera_t *cam, int x, int y, vec_t *dir)
 		vec_scale(1 / len, dir, dir);
 }
 
+/*
+ * camera_pixel_dir for every pixel of row y, into dirs: the rays do not
+ * depend on each other, so the processor overlaps their square roots and
+ * divisions, which a ray computed just before it is traced waits for.
+ */
+void
+camera_row_dirs(const camera_t *cam, int y, vec_t *dirs)
+{
+	int x;
+
+	for (x = 0; x < cam->pixel_dim[0]; x++)
+		camera_pixel_dir(cam, x, y, &dirs[x]);
+}
+
 /* One colour channel as a byte, by the quantisation rule q (SPEC 2). */
 unsigned char
 quantise(double v, quant_t q)

@@ -9,8 +9,8 @@
  *
  * - misses: hits would return -1 before it stores anything, so skipping
  *   it changes nothing.  Asked of every object.
- * - rejects: hits would return -1, or a distance of limit or more, though
- *   it may store a hit point first.  An object that is not the nearest of
+ * - rejects: hits would return -1, or a distance greater than limit,
+ *   though it may store a hit point first.  An object that is not the nearest of
  *   a scan is read later only if it is live (the hit point of a ray being
  *   traced, a base), so this is asked only of objects that are not.
  */

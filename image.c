@@ -97,25 +97,53 @@ next_row(struct render *r, int finished, int *done)
 }
 
 /*
+ * Render row y without anti-aliasing: the camera rays' directions first,
+ * all of them (camera_row_dirs), then each pixel as make_pixel would.
+ */
+static void
+render_plain_row(model_t *m, int y, const render_opts_t *opts, vec_t *dirs)
+{
+	camera_t *cam = m->cam;
+	drgb_t pix;
+	int x;
+
+	camera_row_dirs(cam, y, dirs);
+	for (x = 0; x < cam->pixel_dim[0]; x++) {
+		vec_set(&pix, 0, 0, 0);
+		ray_trace(m, &cam->view_point, &dirs[x], &pix, 0, NULL);
+		camera_store_pixel(cam, x, y, &pix, opts->quant);
+	}
+}
+
+/*
  * Render rows until none is left, with the tracer m (the model or a copy);
  * the calling thread reports the progress (prog), the others pass NULL.
+ * Without anti-aliasing (and a pixel's trace) a row's camera rays are
+ * made first, when there is memory for them.
  */
 static void
 render_rows(struct render *r, model_t *m, progress_t *prog)
 {
+	vec_t *dirs = NULL;
 	rng_t g;
 	int x, y, finished = 0, done;
 
+	if (r->opts->samples <= 1 && m->log == NULL)
+		dirs = malloc((size_t)m->cam->pixel_dim[0] * sizeof(*dirs));
 	memset(&g, 0, sizeof(g));
 	while ((y = next_row(r, finished, &done)) >= 0) {
 		if (prog)
 			progress_update(prog, done);
 		if (r->rows)
 			g = r->rows[y];
-		for (x = 0; x < m->cam->pixel_dim[0]; x++)
-			make_pixel(m, x, y, r->opts, &g);
+		if (dirs)
+			render_plain_row(m, y, r->opts, dirs);
+		else
+			for (x = 0; x < m->cam->pixel_dim[0]; x++)
+				make_pixel(m, x, y, r->opts, &g);
 		finished = 1;
 	}
+	free(dirs);
 }
 
 /* Free a tracer made by tracer_copy (its objects and marks too); NULL is fine. */

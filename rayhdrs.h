@@ -37,6 +37,7 @@ int camera_alloc_pixmap(camera_t *cam);
 int camera_screen_tables(camera_t *cam);
 void camera_getdir(camera_t *cam, double x, double y, vec_t *dir);
 void camera_pixel_dir(const camera_t *cam, int x, int y, vec_t *dir);
+void camera_row_dirs(const camera_t *cam, int y, vec_t *dirs);
 unsigned char quantise(double v, quant_t q);
 void camera_store_pixel(camera_t *cam, int x, int y, drgb_t *pix, quant_t q);
 int camera_write_image(camera_t *cam, FILE *out);
