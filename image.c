@@ -96,21 +96,31 @@ next_row(struct render *r, int finished, int *done)
 	return y;
 }
 
+/* A row's camera rays, made ahead of their traces (render_plain_row). */
+struct row {
+	vec_t *dirs;
+	first_hit_t *hits;
+};
+
 /*
  * Render row y without anti-aliasing: the camera rays' directions first,
- * all of them (camera_row_dirs), then each pixel as make_pixel would.
+ * all of them (camera_row_dirs), then their first scans (ray_first_hits),
+ * then each pixel as make_pixel would: the processor overlaps the work of
+ * rays that do not depend on each other.
  */
 static void
-render_plain_row(model_t *m, int y, const render_opts_t *opts, vec_t *dirs)
+render_plain_row(model_t *m, int y, const render_opts_t *opts, struct row *row)
 {
 	camera_t *cam = m->cam;
 	drgb_t pix;
-	int x;
+	int x, w = cam->pixel_dim[0];
 
-	camera_row_dirs(cam, y, dirs);
-	for (x = 0; x < cam->pixel_dim[0]; x++) {
+	camera_row_dirs(cam, y, row->dirs);
+	ray_first_hits(m, &cam->view_point, row->dirs, w, row->hits);
+	for (x = 0; x < w; x++) {
 		vec_set(&pix, 0, 0, 0);
-		ray_trace(m, &cam->view_point, &dirs[x], &pix, 0, NULL);
+		ray_trace_first(m, &cam->view_point, &row->dirs[x], &pix,
+		    &row->hits[x]);
 		camera_store_pixel(cam, x, y, &pix, opts->quant);
 	}
 }
@@ -118,32 +128,37 @@ render_plain_row(model_t *m, int y, const render_opts_t *opts, vec_t *dirs)
 /*
  * Render rows until none is left, with the tracer m (the model or a copy);
  * the calling thread reports the progress (prog), the others pass NULL.
- * Without anti-aliasing (and a pixel's trace) a row's camera rays are
- * made first, when there is memory for them.
+ * Without anti-aliasing (and a pixel's trace, and outside ray -l) a row's
+ * camera rays are made ahead, when there is memory for them.
  */
 static void
 render_rows(struct render *r, model_t *m, progress_t *prog)
 {
-	vec_t *dirs = NULL;
+	struct row row = {NULL, NULL};
+	size_t w = (size_t)m->cam->pixel_dim[0];
 	rng_t g;
-	int x, y, finished = 0, done;
+	int x, y, finished = 0, done, ahead = 0;
 
-	if (r->opts->samples <= 1 && m->log == NULL)
-		dirs = malloc((size_t)m->cam->pixel_dim[0] * sizeof(*dirs));
+	if (r->opts->samples <= 1 && m->log == NULL && !m->linear) {
+		row.dirs = malloc(w * sizeof(*row.dirs));
+		row.hits = malloc(w * sizeof(*row.hits));
+		ahead = row.dirs && row.hits;
+	}
 	memset(&g, 0, sizeof(g));
 	while ((y = next_row(r, finished, &done)) >= 0) {
 		if (prog)
 			progress_update(prog, done);
 		if (r->rows)
 			g = r->rows[y];
-		if (dirs)
-			render_plain_row(m, y, r->opts, dirs);
+		if (ahead)
+			render_plain_row(m, y, r->opts, &row);
 		else
 			for (x = 0; x < m->cam->pixel_dim[0]; x++)
 				make_pixel(m, x, y, r->opts, &g);
 		finished = 1;
 	}
-	free(dirs);
+	free(row.dirs);
+	free(row.hits);
 }
 
 /* Free a tracer made by tracer_copy (its objects and marks too); NULL is fine. */

@@ -376,6 +376,19 @@ typedef struct progress_type {
 	int shown;		/* the length of that line; 0: none is shown */
 } progress_t;
 
+/*
+ * The first scan of a camera ray, made ahead of its trace (raytrace.c):
+ * the object found (or NULL) at dist, what the scan left in it, and the
+ * work budget after it.
+ */
+typedef struct first_hit {
+	object_t *obj;
+	double dist;
+	vec_t hitloc, normal;
+	void (*normal_due)(object_t *obj);
+	long long work_left;
+} first_hit_t;
+
 /* The helper threads of a render (crew.c). */
 typedef struct crew_type crew_t;
 

@@ -183,6 +183,10 @@ object_t *find_nearer_object(model_t *m, vec_t *base, vec_t *dir,
     object_t *last_hit, double far, double *dist);
 void ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix,
     double total_dist, object_t *last_hit);
+void ray_first_hits(model_t *m, vec_t *base, const vec_t *dirs, int n,
+    first_hit_t *hits);
+void ray_trace_first(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix,
+    const first_hit_t *h);
 
 /* random.c */
 void rng_seed(rng_t *g, unsigned int seed);

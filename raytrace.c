@@ -75,6 +75,9 @@ find_nearer_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
 	return closest;
 }
 
+static void trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix,
+    double total_dist, object_t *obj, double dist, int depth);
+
 /*
  * ray_trace, with the depth of the recursion that MAX_DEPTH bounds; the
  * work of the whole camera ray is bounded by MAX_WORK (m->work_left): a
@@ -89,10 +92,7 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
     object_t *last_hit, int depth)
 {
 	object_t *obj;
-	drgb_t thisray, through, tint, unscaled;
-	vec_t refdir;
-	double dist, t;
-	link_t *l;
+	double dist;
 
 	if (total_dist > MAX_DIST || depth > MAX_DEPTH || m->work_left < 0) {
 		if (m->log)
@@ -105,6 +105,19 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 			pixtrace_nothing(m, depth);
 		return;
 	}
+	trace_hit(m, base, dir, pix, total_dist, obj, dist, depth);
+}
+
+/* The rest of trace, once the ray has hit obj at dist. */
+static void
+trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
+    object_t *obj, double dist, int depth)
+{
+	drgb_t thisray, through, tint, unscaled;
+	vec_t refdir;
+	double t;
+	link_t *l;
+
 	m->live[m->nlive++] = obj;	/* its hit point is read until we return */
 	obj->live++;
 	obj->getamb(obj, &thisray);
@@ -157,6 +170,15 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	m->nlive--;
 }
 
+/* The work budget of a camera ray (MAX_WORK, or more for a large scene). */
+static long long
+ray_budget(const model_t *m)
+{
+	if (m->ray_work > MAX_WORK / MAX_WORK_RAYS)
+		return MAX_WORK_RAYS * m->ray_work;
+	return MAX_WORK;
+}
+
 /*
  * Add to *pix the light that arrives at base from direction dir, after a
  * path of total_dist so far; last_hit is the object the ray leaves.  The
@@ -166,8 +188,50 @@ void
 ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
     object_t *last_hit)
 {
-	m->work_left = MAX_WORK;
-	if (m->ray_work > MAX_WORK / MAX_WORK_RAYS)
-		m->work_left = MAX_WORK_RAYS * m->ray_work;
+	m->work_left = ray_budget(m);
 	trace(m, base, dir, pix, total_dist, last_hit, 0);
+}
+
+/*
+ * The first scans of n camera rays from base, all made before any of the
+ * rays is traced (image.c), so that the processor overlaps them: for each,
+ * the object found, its distance, and what the scan left in that object
+ * (hit point, normal) and in the work budget.  A scan's answer depends on
+ * the base and the direction alone, and the only state of its objects read
+ * later is the nearest one's (nothing is live at a camera ray): so
+ * ray_trace_first, which puts that state back, traces as ray_trace would.
+ */
+void
+ray_first_hits(model_t *m, vec_t *base, const vec_t *dirs, int n,
+    first_hit_t *hits)
+{
+	int i;
+
+	for (i = 0; i < n; i++) {
+		first_hit_t *h = &hits[i];
+		vec_t dir = dirs[i];
+
+		m->work_left = ray_budget(m);
+		h->obj = find_closest_object(m, base, &dir, NULL, &h->dist);
+		h->work_left = m->work_left;
+		if (h->obj == NULL)
+			continue;
+		h->hitloc = h->obj->hitloc;
+		h->normal = h->obj->normal;
+		h->normal_due = h->obj->normal_due;
+	}
+}
+
+/* ray_trace of a camera ray from base along dir whose first scan is *h. */
+void
+ray_trace_first(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix,
+    const first_hit_t *h)
+{
+	m->work_left = h->work_left;
+	if (h->obj == NULL)
+		return;
+	h->obj->hitloc = h->hitloc;
+	h->obj->normal = h->normal;
+	h->obj->normal_due = h->normal_due;
+	trace_hit(m, base, dir, pix, 0, h->obj, h->dist, 0);
 }
