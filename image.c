@@ -128,37 +128,46 @@ render_plain_row(model_t *m, int y, const render_opts_t *opts, struct row *row)
 /*
  * Render rows until none is left, with the tracer m (the model or a copy);
  * the calling thread reports the progress (prog), the others pass NULL.
- * Without anti-aliasing (and a pixel's trace, and outside ray -l) a row's
- * camera rays are made ahead, when there is memory for them.
+ * A row's camera rays are made ahead when row has room for them.
  */
 static void
-render_rows(struct render *r, model_t *m, progress_t *prog)
+render_rows(struct render *r, model_t *m, struct row *row, progress_t *prog)
 {
-	struct row row = {NULL, NULL};
-	size_t w = (size_t)m->cam->pixel_dim[0];
 	rng_t g;
-	int x, y, finished = 0, done, ahead = 0;
+	int x, y, finished = 0, done;
 
-	if (r->opts->samples <= 1 && m->log == NULL && !m->linear) {
-		row.dirs = malloc(w * sizeof(*row.dirs));
-		row.hits = malloc(w * sizeof(*row.hits));
-		ahead = row.dirs && row.hits;
-	}
 	memset(&g, 0, sizeof(g));
 	while ((y = next_row(r, finished, &done)) >= 0) {
 		if (prog)
 			progress_update(prog, done);
 		if (r->rows)
 			g = r->rows[y];
-		if (ahead)
-			render_plain_row(m, y, r->opts, &row);
+		if (row->dirs && row->hits)
+			render_plain_row(m, y, r->opts, row);
 		else
 			for (x = 0; x < m->cam->pixel_dim[0]; x++)
 				make_pixel(m, x, y, r->opts, &g);
 		finished = 1;
 	}
-	free(row.dirs);
-	free(row.hits);
+}
+
+/*
+ * Room for a row's camera rays made ahead, without anti-aliasing (and a
+ * pixel's trace, and outside ray -l); else, or when out of memory, none.
+ * It is allocated here, not by the threads: a thread's first malloc
+ * makes it an arena of its own, three system calls and some page faults.
+ */
+static void
+row_alloc(const model_t *m, const render_opts_t *opts, struct row *row)
+{
+	size_t w = (size_t)m->cam->pixel_dim[0];
+
+	row->dirs = NULL;
+	row->hits = NULL;
+	if (opts->samples > 1 || m->log != NULL || m->linear)
+		return;
+	row->dirs = malloc(w * sizeof(*row->dirs));
+	row->hits = malloc(w * sizeof(*row->hits));
 }
 
 /* Free a tracer made by tracer_copy (its objects and marks too); NULL is fine. */
@@ -216,10 +225,11 @@ tracer_copy(const model_t *m)
 	return t;
 }
 
-/* What each thread of a render works with: the render, and its tracers. */
+/* What each thread of a render works with: the render, its tracers, rows. */
 struct job {
 	struct render *r;
 	model_t **tracer;	/* per thread: the model, or a copy of it */
+	struct row *row;	/* per thread */
 	progress_t *prog;	/* the calling thread's (k = 0) */
 };
 
@@ -229,7 +239,7 @@ render_job(void *arg, int k)
 {
 	struct job *j = arg;
 
-	render_rows(j->r, j->tracer[k], k == 0 ? j->prog : NULL);
+	render_rows(j->r, j->tracer[k], &j->row[k], k == 0 ? j->prog : NULL);
 }
 
 /*
@@ -267,6 +277,7 @@ make_image(model_t *m, const render_opts_t *opts, crew_t *crew)
 	progress_t prog;
 	struct job job;
 	model_t *tracer[MAX_THREADS];
+	struct row row[MAX_THREADS];
 	int i, n = crew_size(crew), rc = 0;
 
 	if (camera_alloc_pixmap(m->cam) < 0 || camera_screen_tables(m->cam) < 0)
@@ -287,18 +298,23 @@ make_image(model_t *m, const render_opts_t *opts, crew_t *crew)
 		tracer[i] = n > 1 ? tracer_copy(m) : m;
 		if (tracer[i] == NULL)
 			rc = -1;
+		row_alloc(m, opts, &row[i]);
 	}
 	if (rc == 0) {
 		job.r = &r;
 		job.tracer = tracer;
+		job.row = row;
 		job.prog = &prog;
 		progress_start(&prog, opts->progress, m->cam->pixel_dim[1]);
 		crew_run(crew, render_job, &job);
 		progress_end(&prog);
 	}
-	for (i = 0; i < n; i++)
+	for (i = 0; i < n; i++) {
 		if (tracer[i] != m)
 			tracer_free(tracer[i]);
+		free(row[i].dirs);
+		free(row[i].hits);
+	}
 	pthread_mutex_destroy(&r.lock);
 	free(r.rows);
 	return rc;

@@ -142,9 +142,14 @@ parse_pixel(struct args *a, const char *text)
 static int
 online_processors(void)
 {
-	long n = sysconf(_SC_NPROCESSORS_ONLN);
+	static int n;	/* asked once: the system reads a file for it */
 
-	return n < 1 ? 1 : n > MAX_THREADS ? MAX_THREADS : (int)n;
+	if (n == 0) {
+		long got = sysconf(_SC_NPROCESSORS_ONLN);
+
+		n = got < 1 ? 1 : got > MAX_THREADS ? MAX_THREADS : (int)got;
+	}
+	return n;
 }
 
 /* Parse the option opt, whose value is val (NULL at the end); 0 or 1 (error). */
