@@ -11,8 +11,9 @@
  * started first that spin until the render: they share the first
  * processor until a tick moves them).
  */
-#define _POSIX_C_SOURCE 200809L	/* clock_gettime */
+#define _POSIX_C_SOURCE 200809L	/* clock_gettime, sched_yield */
 #include <pthread.h>
+#include <sched.h>
 #include <stdlib.h>
 #include <time.h>
 
@@ -49,7 +50,12 @@ since(const struct timespec *t0)
 	    (double)(t.tv_nsec - t0->tv_nsec) / 1e6;
 }
 
-/* A warmer: spin until the render begins, or for CREW_WARM_MS. */
+/*
+ * A warmer: spin until the render begins, or for CREW_WARM_MS.  It yields
+ * at every turn: alone on its processor it goes on at once, and on the
+ * loading thread's it lets that run (sphfract's start took 2.4 to 6.9 ms
+ * without, 2.5 to 2.9 ms with).
+ */
 static void *
 warmer_main(void *arg)
 {
@@ -62,6 +68,7 @@ warmer_main(void *arg)
 		pthread_mutex_lock(&c->lock);
 		stop = c->stop;
 		pthread_mutex_unlock(&c->lock);
+		sched_yield();
 	}
 	return NULL;
 }
