@@ -198,6 +198,48 @@ glint_dir(model_t *m, const vec_t *hit, const vec_t *base, const vec_t *ldir,
 	vec_unit(h, h);
 }
 
+/* Is every coordinate of v no larger than DULL_COORD in size (and not NaN)? */
+static int
+vec_modest(const vec_t *v)
+{
+	return fabs(v->x) <= DULL_COORD && fabs(v->y) <= DULL_COORD &&
+	    fabs(v->z) <= DULL_COORD;
+}
+
+/*
+ * May obj's glints be left out where glint_is_zero says?  Not in ray -l,
+ * the course's arithmetic step by step, nor in a pixel's trace (m->log),
+ * which shows every glint.
+ */
+static int
+glint_may_be_zero(const model_t *m, const object_t *obj)
+{
+	return obj->mat->dull && !m->linear && !m->log;
+}
+
+/*
+ * Is the glint of a dull material (material.c) surely a zero, so that
+ * adding it would leave each channel of the pixel as it is (or turn -0
+ * into +0, the same byte)?  It is pow(h.n, shininess) 0 emiss, and h, made
+ * from unit(hit - base) and the unit vector to the light, is at most 1.25
+ * long (ray.h) when hit - base does not overflow: so it is when the
+ * emissivity is finite and the normal at most DULL_NORMAL long.  (A light
+ * direction that is not finite made the diffuse term NaN, and the pixel.)
+ */
+static int
+glint_is_zero(const model_t *m, object_t *obj, const vec_t *hit,
+    const vec_t *base, const drgb_t *emiss)
+{
+	const vec_t *n;
+
+	if (!glint_may_be_zero(m, obj))
+		return 0;
+	n = object_normal(obj);
+	return vec_modest(hit) && vec_modest(base) && isfinite(emiss->x) &&
+	    isfinite(emiss->y) && isfinite(emiss->z) &&
+	    vec_dot(n, n) <= DULL_NORMAL * DULL_NORMAL;
+}
+
 /*
  * Add the light lt's contribution at the hit point of obj to *pix: the
  * diffuse term, and the glint when the material is shiny.  base is where
@@ -213,7 +255,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	vec_t hit0, base0;
 	double dist, cosine, spec;
 	drgb_t emiss, diff, term, glint;
-	int shiny = obj->mat->shininess != 0;
+	int shiny = obj->mat->shininess != 0, ahead;
 
 	vec_diff(hit, &lt->location, &to_light);
 	dist = vec_len(&to_light);
@@ -243,7 +285,8 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	 * the hit point and the base as they were: the glint reads the base
 	 * as the shadow test leaves it (RULES.md).
 	 */
-	if (shiny) {
+	ahead = shiny && !glint_may_be_zero(m, obj);
+	if (ahead) {
 		hit0 = *hit;
 		base0 = *base;
 		glint_dir(m, hit, base, &ldir, &h);
@@ -260,13 +303,13 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	vec_mult(&diff, &emiss, &term);
 	vec_scale(cosine / dist, &term, &term);
 	vec_sum(pix, &term, pix);
-	if (!shiny) {
+	if (!shiny || glint_is_zero(m, obj, hit, base, &emiss)) {
 		if (m->log)
 			pixtrace_lit(m, &diff, &emiss, dist, &term, NULL, 0,
 			    pix);
 		return;
 	}
-	if (!same_vec(&hit0, hit) || !same_vec(&base0, base))
+	if (!ahead || !same_vec(&hit0, hit) || !same_vec(&base0, base))
 		glint_dir(m, hit, base, &ldir, &h);
 	/* The shadow test may have tested obj again (through glass). */
 	n = object_normal(obj);

@@ -2,12 +2,29 @@
  * material.c - materials: the reflectivities objects are made of.
  * Attributes not given are 0.
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "ray.h"
 #include "rayhdrs.h"
 #include "rayfuncs.h"
+
+/*
+ * May mat's glints be 0 (light.c, glint_is_zero)?  A glint is spec 0
+ * emiss when the specular reflectivity is 0; spec = pow(h.n, shininess) is
+ * finite for a bounded h.n when the shininess is a positive whole number
+ * up to DULL_SHININESS (a negative h.n to a fraction is NaN).
+ */
+static int
+material_dull(const material_t *mat)
+{
+	double s = mat->shininess;
+
+	return mat->specular.x == 0 && mat->specular.y == 0 &&
+	    mat->specular.z == 0 && s > 0 && s <= DULL_SHININESS &&
+	    s == floor(s);
+}
 
 /* Make a material; two materials may not share a name. */
 static int
@@ -28,6 +45,7 @@ material_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 	mat->spec_values = a->count[A_SPECULAR] == 3 ? 3 : 1;
 	mat->shininess = a->v[A_SHININESS].x;
 	mat->transparency = a->v[A_TRANSPARENCY].x;
+	mat->dull = material_dull(mat);
 	if (list_add(m->mats, mat) < 0) {
 		free(mat);
 		return scan_error(s, a->endline, "out of memory");

@@ -55,6 +55,17 @@
 #define MAX_PIXELS      16384
 /* Largest magnitude of any number in a scene. */
 #define MAX_COORD       1e6
+/*
+ * A glint of a material with no specular reflectivity is 0 (light.c) when
+ * its shininess is a whole number up to DULL_SHININESS, the normal is at
+ * most DULL_NORMAL long and no coordinate of the hit point or the base is
+ * larger than DULL_COORD: the halfway vector is then at most 1.25 long (a
+ * length from a subnormal square is that far off), and pow(h.n, shininess)
+ * at most 2.5^500 < 1e200, finite.
+ */
+#define DULL_SHININESS  500
+#define DULL_NORMAL     2
+#define DULL_COORD      1e300
 /* Smallest size (radius, dimensions, ...): keeps divisions by sizes finite. */
 #define MIN_SIZE        1e-6
 /*
@@ -148,6 +159,7 @@ typedef struct material_type {
 	int spec_values;	/* 1 or 3: how the scene wrote it */
 	double shininess;
 	double transparency;
+	int dull;		/* its glints are 0 where glint_is_zero says */
 } material_t;
 
 /* Which file a name is: its device and inode (fileid.c). */

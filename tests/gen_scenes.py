@@ -54,8 +54,9 @@ def material(r, i, opaque):
     if r.random() < 0.3 and not opaque:
         parts.append('transparency %g' % num(r, 0.2, 0.8))
     if r.random() < 0.4:
-        parts.append('shininess %g' % r.choice((5, 20, 50, 2.5)))
-        if not any(p.startswith('specular') for p in parts):
+        parts.append('shininess %g' % r.choice((5, 20, 50, 2.5, 3)))
+        # No specular: a dull material, whose glints are 0 (or NaN at 2.5).
+        if not any(p.startswith('specular') for p in parts) and r.random() < 0.6:
             parts.append('specular %s' % vec(r, 0.1, 0.8))
     return 'material m%d { %s }' % (i, '  '.join(parts))
 
