@@ -567,14 +567,16 @@ model_read_file(const char *path, char **text, size_t *len, char *err)
 		return -1;
 	}
 	do {
-		if (cap - n < 65536) {
+		if (n == cap) {	/* full: a small file is read with no realloc */
+			if (cap >= (size_t)MAX_SCENE_BYTES && getc(in) == EOF)
+				break;
 			if (cap >= (size_t)MAX_SCENE_BYTES) {
 				snprintf(err, ERR_LEN, "%s is larger than the "
 				    "%ld MiB limit", name,
 				    MAX_SCENE_BYTES / (1024 * 1024));
 				goto fail;
 			}
-			cap = cap ? 2 * cap : 65536 + 1;
+			cap = cap ? 2 * cap : 65536;
 			bigger = realloc(buf, cap + 1);
 			if (bigger == NULL) {
 				snprintf(err, ERR_LEN, "out of memory reading "
