@@ -218,7 +218,8 @@ tracer_copy(const model_t *m)
 		return NULL;
 	}
 	memset(t->mark, 0, ((size_t)m->nobj + 1) * sizeof(unsigned));
-	memcpy(t->objv, m->objv, (size_t)m->nobj * sizeof(object_t));
+	if (m->nobj > 0)	/* m->objv is NULL in a scene of no objects */
+		memcpy(t->objv, m->objv, (size_t)m->nobj * sizeof(object_t));
 	t->scan = 0;
 	t->nlive = 0;
 	t->log = NULL;

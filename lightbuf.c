@@ -184,6 +184,7 @@ object_extent(const object_t *obj, const float *ball, double reach,
 	double r, dist;
 	int f;
 
+	memset(o, 0, sizeof(*o));
 	if (obj->bounds == NULL)
 		return 0;
 	obj->bounds((object_t *)obj, reach, &box);
@@ -194,7 +195,6 @@ object_extent(const object_t *obj, const float *ball, double reach,
 	r = r * (1 + 1e-9) + 4 * bvh_slack(reach, &box);
 	vec_diff(at, &c, &q);
 	dist = vec_len(&q);
-	memset(o, 0, sizeof(*o));
 	o->near = lightbuf_key(ball, at, dist, r);
 	if (!(dist > 2 * r)) {
 		o->always = 1;	/* the light is in it, or near */
@@ -422,22 +422,51 @@ lightbuf_free(struct lightbuf_type *lb)
 }
 
 /*
- * The buffer of a point "at" (a light or the viewpoint) over the objects
- * of m (m->bvh made), or NULL when out of memory or when its lists would
- * be too long.
+ * What making a buffer needs for a while, per object: its extent from the
+ * point, and the objects sorted by it.  The buffers of a scene share one
+ * (each new page costs microseconds on this machine).
  */
-struct lightbuf_type *
-lightbuf_make(const model_t *m, const vec_t *at)
+struct lb_scratch {
+	struct lb_obj *o;
+	keyed_t *key;
+	int32_t *order;
+};
+
+/* Allocate sc for the objects of m; -1 when out of memory. */
+static int
+scratch_alloc(const model_t *m, struct lb_scratch *sc)
+{
+	sc->o = malloc(((size_t)m->nobj + 1) * sizeof(*sc->o));
+	sc->key = malloc((size_t)m->nobj * sizeof(*sc->key) + 1);
+	sc->order = malloc((size_t)m->nobj * sizeof(*sc->order) + 1);
+	return sc->o && sc->key && sc->order ? 0 : -1;
+}
+
+/* Free what scratch_alloc allocated (all of it, also when it failed). */
+static void
+scratch_free(struct lb_scratch *sc)
+{
+	free(sc->o);
+	free(sc->key);
+	free(sc->order);
+}
+
+/*
+ * The buffer of a point "at" (a light or the viewpoint) over the objects
+ * of m (m->bvh made), made in sc, or NULL when out of memory or when its
+ * lists would be too long.
+ */
+static struct lightbuf_type *
+make_buffer(const model_t *m, const vec_t *at, struct lb_scratch *sc)
 {
 	struct lightbuf_type *lb = calloc(1, sizeof(*lb));
-	struct lb_obj *o = calloc((size_t)m->nobj + 1, sizeof(*o));
-	keyed_t *key = malloc((size_t)m->nobj * sizeof(*key) + 1);
-	int32_t *order = malloc((size_t)m->nobj * sizeof(*order) + 1);
+	struct lb_obj *o = sc->o;
+	keyed_t *key = sc->key;
 	double reach = bvh_reach(m->bvh);
-	int i, rc = -1;
+	int i;
 
-	if (lb == NULL || o == NULL || key == NULL || order == NULL)
-		goto done;
+	if (lb == NULL)
+		return NULL;
 	lb->at = *at;
 	for (i = 0; i < m->nobj; i++) {
 		object_extent(&m->objv[i], bvh_ball(m->bvh, i), reach, at,
@@ -447,13 +476,8 @@ lightbuf_make(const model_t *m, const vec_t *at)
 	}
 	qsort(key, (size_t)m->nobj, sizeof(*key), keyed_cmp);
 	for (i = 0; i < m->nobj; i++)
-		order[i] = key[i].item;
-	rc = make_lists(lb, o, order, m->nobj);
-done:
-	free(o);
-	free(key);
-	free(order);
-	if (rc < 0) {
+		sc->order[i] = key[i].item;
+	if (make_lists(lb, o, sc->order, m->nobj) < 0) {
 		lightbuf_free(lb);
 		return NULL;
 	}
@@ -461,13 +485,31 @@ done:
 }
 
 /*
- * The buffer of the point at, if it fits in what is left of the budget,
- * *left bytes; else NULL.
+ * The buffer of a point "at" (a light or the viewpoint) over the objects
+ * of m (m->bvh made), or NULL when out of memory or when its lists would
+ * be too long.
+ */
+struct lightbuf_type *
+lightbuf_make(const model_t *m, const vec_t *at)
+{
+	struct lb_scratch sc;
+	struct lightbuf_type *lb = NULL;
+
+	if (scratch_alloc(m, &sc) == 0)
+		lb = make_buffer(m, at, &sc);
+	scratch_free(&sc);
+	return lb;
+}
+
+/*
+ * The buffer of the point at, made in sc, if it fits in what is left of
+ * the budget, *left bytes; else NULL.
  */
 static struct lightbuf_type *
-lightbuf_within(const model_t *m, const vec_t *at, size_t *left)
+lightbuf_within(const model_t *m, const vec_t *at, struct lb_scratch *sc,
+    size_t *left)
 {
-	struct lightbuf_type *lb = lightbuf_make(m, at);
+	struct lightbuf_type *lb = make_buffer(m, at, sc);
 
 	if (lb && lightbuf_bytes(lb) > *left) {
 		lightbuf_free(lb);
@@ -490,6 +532,7 @@ void
 lightbuf_build(model_t *m)
 {
 	size_t budget = (size_t)LB_BUDGET * (size_t)m->nobj, left;
+	struct lb_scratch sc;
 	link_t *l;
 	int i, n = 0;
 
@@ -499,14 +542,18 @@ lightbuf_build(model_t *m)
 	    bvh_bytes(m->bvh) >= budget)
 		return;
 	left = budget - bvh_bytes(m->bvh);
-	m->viewbuf = lightbuf_within(m, &m->cam->view_point, &left);
+	if (scratch_alloc(m, &sc) < 0)
+		goto done;
+	m->viewbuf = lightbuf_within(m, &m->cam->view_point, &sc, &left);
 	if (m->has_transparent)
-		return;
+		goto done;
 	for (l = m->lights->head; l; l = l->next) {
 		light_t *lt = l->item;
 
-		lt->buf = lightbuf_within(m, &lt->location, &left);
+		lt->buf = lightbuf_within(m, &lt->location, &sc, &left);
 	}
+done:
+	scratch_free(&sc);
 }
 
 /*

@@ -406,33 +406,22 @@ model_new(void)
 }
 
 /*
- * Put the loaded objects in one array in file order (m->objv, which the
- * list then points into), and build what tracing needs: the cost of a
- * scan, whether anything is transparent, what the objects keep for the
- * camera's rays, the hierarchy and its marks, the lights' buffers.
- * -1 when out of memory.
+ * List the loaded objects (m->objv, in file order) and build what tracing
+ * needs: the cost of a scan, whether anything is transparent, what the
+ * objects keep for the camera's rays, the hierarchy and its marks, the
+ * lights' buffers.  -1 when out of memory.
  */
 static int
 model_index(model_t *m)
 {
-	link_t *l;
-	int i = 0;
+	int i;
 
-	m->nobj = m->objs->count;
-	m->objv = calloc((size_t)m->nobj + 1, sizeof(object_t));
 	m->mark = calloc((size_t)m->nobj + 1, sizeof(unsigned));
-	if (m->objv == NULL || m->mark == NULL) {
-		free(m->objv);
-		m->objv = NULL;
+	if (m->mark == NULL)
 		return -1;
-	}
-	for (l = m->objs->head; l; l = l->next, i++) {
-		object_t *obj = l->item;
-
-		m->objv[i] = *obj;
-		m->objv[i].index = i;
-		free(obj);
-		l->item = &m->objv[i];
+	for (i = 0; i < m->nobj; i++) {
+		if (list_add(m->objs, &m->objv[i]) < 0)
+			return -1;
 		m->scan_cost += m->objv[i].cost;
 		if (m->objv[i].mat->transparency != 0)
 			m->has_transparent = 1;
@@ -451,10 +440,10 @@ static long long
 ray_work(model_t *m)
 {
 	long long work = 0;
-	link_t *l;
+	int i;
 
-	for (l = m->objs->head; l; l = l->next)
-		work += ((object_t *)l->item)->cost;
+	for (i = 0; i < m->nobj; i++)
+		work += m->objv[i].cost;
 	return work * (m->lights->count + 1);
 }
 
@@ -533,13 +522,9 @@ model_free(model_t *m)
 		return;
 	camera_free(m->cam);
 	list_free(m->mats, free);
-	if (m->objv) {
-		for (i = 0; i < m->nobj; i++)
-			free(m->objv[i].priv);
-		list_free(m->objs, NULL);
-	} else {
-		list_free(m->objs, object_free);
-	}
+	for (i = 0; i < m->nobj; i++)
+		free(m->objv[i].priv);
+	list_free(m->objs, NULL);
 	free(m->objv);
 	free(m->mark);
 	bvh_free(m->bvh);

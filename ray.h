@@ -323,13 +323,14 @@ struct pixtrace_type;
 typedef struct model_type {
 	camera_t *cam;
 	list_t *mats;
-	list_t *objs;		/* the objects in file order, for the dump */
+	list_t *objs;		/* the objects of objv, once loaded, as a list */
 	list_t *lights;
 	list_t *textures;
 	long long ray_work;	/* the work of one ray and its shadow rays */
 	long long work_left;	/* what the camera ray being traced may still cost */
 	object_t *objv;		/* the objects in file order: what rays change */
 	int nobj;
+	int objcap;		/* the slots of objv while it is loaded */
 	long scan_cost;		/* the work of testing every object once */
 	int has_transparent;	/* some object lets light through */
 	int linear;		/* trace with the course's linear scan */
