@@ -358,12 +358,13 @@ choose_levels(struct lb_grid *g, int f, struct lb_obj *o, int nobj)
 
 /*
  * Make the grids, count and fill their lists (the objects in the order of
- * order[]), and the list of every direction; -1 when out of memory or
- * when the lists would be too long (no buffer, then).
+ * order[]), and the list of every direction; -1 when out of memory, when
+ * the lists would be too long, or when the buffer would hold more than
+ * left bytes (no buffer, then: this is known before the lists are filled).
  */
 static int
 make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
-    int nobj)
+    int nobj, size_t left)
 {
 	int32_t *put;
 	size_t c;
@@ -396,6 +397,8 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
 		if (lb->start[c + 1] > (long long)LB_ENTRIES * nobj + 1024)
 			return -1;
 	}
+	if (lightbuf_bytes(lb) > left)
+		return -1;
 	lb->entries = malloc((size_t)lb->start[lb->ncells] * sizeof(int32_t) +
 	    1);
 	put = malloc(lb->ncells * sizeof(int32_t) + 1);
@@ -453,11 +456,12 @@ scratch_free(struct lb_scratch *sc)
 
 /*
  * The buffer of a point "at" (a light or the viewpoint) over the objects
- * of m (m->bvh made), made in sc, or NULL when out of memory or when its
- * lists would be too long.
+ * of m (m->bvh made), made in sc, or NULL when out of memory, when its
+ * lists would be too long or when it would hold more than left bytes.
  */
 static struct lightbuf_type *
-make_buffer(const model_t *m, const vec_t *at, struct lb_scratch *sc)
+make_buffer(const model_t *m, const vec_t *at, struct lb_scratch *sc,
+    size_t left)
 {
 	struct lightbuf_type *lb = calloc(1, sizeof(*lb));
 	struct lb_obj *o = sc->o;
@@ -477,7 +481,7 @@ make_buffer(const model_t *m, const vec_t *at, struct lb_scratch *sc)
 	qsort(key, (size_t)m->nobj, sizeof(*key), keyed_cmp);
 	for (i = 0; i < m->nobj; i++)
 		sc->order[i] = key[i].item;
-	if (make_lists(lb, o, sc->order, m->nobj) < 0) {
+	if (make_lists(lb, o, sc->order, m->nobj, left) < 0) {
 		lightbuf_free(lb);
 		return NULL;
 	}
@@ -496,7 +500,7 @@ lightbuf_make(const model_t *m, const vec_t *at)
 	struct lightbuf_type *lb = NULL;
 
 	if (scratch_alloc(m, &sc) == 0)
-		lb = make_buffer(m, at, &sc);
+		lb = make_buffer(m, at, &sc, SIZE_MAX);
 	scratch_free(&sc);
 	return lb;
 }
@@ -509,12 +513,8 @@ static struct lightbuf_type *
 lightbuf_within(const model_t *m, const vec_t *at, struct lb_scratch *sc,
     size_t *left)
 {
-	struct lightbuf_type *lb = make_buffer(m, at, sc);
+	struct lightbuf_type *lb = make_buffer(m, at, sc, *left);
 
-	if (lb && lightbuf_bytes(lb) > *left) {
-		lightbuf_free(lb);
-		return NULL;
-	}
 	if (lb)
 		*left -= lightbuf_bytes(lb);
 	return lb;

@@ -10,6 +10,29 @@
 #include "rayhdrs.h"
 #include "rayfuncs.h"
 
+/* The bucket of model_t.mat_hash for a material's name (FNV-1a). */
+static unsigned
+name_bucket(const char *name)
+{
+	unsigned long h = 2166136261UL;
+
+	for (; *name; name++)
+		h = ((h ^ (unsigned char)*name) * 16777619UL) & 0xffffffffUL;
+	return (unsigned)(h % MAT_HASH);
+}
+
+/* The material called name, or NULL. */
+material_t *
+material_find(model_t *m, const char *name)
+{
+	material_t *mat;
+
+	for (mat = m->mat_hash[name_bucket(name)]; mat; mat = mat->next_same)
+		if (same_word(mat->name, name))
+			return mat;
+	return NULL;
+}
+
 /*
  * May mat's glints be 0 (light.c, glint_is_zero)?  A glint is spec 0
  * emiss when the specular reflectivity is 0; spec = pow(h.n, shininess) is
@@ -50,6 +73,8 @@ material_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 		free(mat);
 		return scan_error(s, a->endline, "out of memory");
 	}
+	mat->next_same = m->mat_hash[name_bucket(mat->name)];
+	m->mat_hash[name_bucket(mat->name)] = mat;
 	return 0;
 }
 
@@ -60,21 +85,6 @@ const entity_t material_entity = {
 	0,
 	material_make
 };
-
-/* The material called name, or NULL. */
-material_t *
-material_find(model_t *m, const char *name)
-{
-	link_t *l;
-
-	for (l = m->mats->head; l; l = l->next) {
-		material_t *mat = l->item;
-
-		if (strcmp(mat->name, name) == 0)
-			return mat;
-	}
-	return NULL;
-}
 
 /* Print the material in the log's layout. */
 void

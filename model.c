@@ -105,7 +105,7 @@ find_entity(const char *word)
 	size_t i;
 
 	for (i = 0; i < NENTITIES; i++)
-		if (strcmp(entities[i]->keyword, word) == 0)
+		if (same_word(entities[i]->keyword, word))
 			return entities[i];
 	return NULL;
 }
@@ -117,7 +117,7 @@ find_attr(const entity_t *e, const char *word)
 	int i;
 
 	for (i = 0; i < A_COUNT; i++)
-		if ((e->allowed & ATTR(i)) && strcmp(attrdefs[i].name, word) == 0)
+		if ((e->allowed & ATTR(i)) && same_word(attrdefs[i].name, word))
 			return i;
 	return -1;
 }
@@ -262,6 +262,7 @@ read_values(model_t *m, scan_t *s, int attr, attrs_t *a)
 	const struct attrdef *d = &attrdefs[attr];
 	double v[3] = {0, 0, 0};
 	char word[PATH_LEN + 1];
+	material_t *mat;
 	int i, n = 0, line = s->tokline;
 
 	switch (d->shape) {
@@ -272,14 +273,15 @@ read_values(model_t *m, scan_t *s, int attr, attrs_t *a)
 	case V_MATERIAL:
 		if (read_word(s, attr, word, NAME_LEN + 1) < 0)
 			return -1;
-		if (attr == A_MATERIAL)
-			a->material = material_find(m, word);
-		else
-			a->altmaterial = material_find(m, word);
-		if (material_find(m, word) == NULL)
+		mat = material_find(m, word);
+		if (mat == NULL)
 			return scan_error(s, s->tokline, "material '%s' is not "
 			    "defined (a material must be defined before it is "
 			    "used)", word);
+		if (attr == A_MATERIAL)
+			a->material = mat;
+		else
+			a->altmaterial = mat;
 		return 0;
 	case V_TEXTURE:
 		if (read_word(s, attr, word, NAME_LEN + 1) < 0)

@@ -66,6 +66,8 @@
 #define DULL_SHININESS  500
 #define DULL_NORMAL     2
 #define DULL_COORD      1e300
+/* Buckets of the materials' names: a scene may have thousands of materials. */
+#define MAT_HASH        256
 /* Smallest size (radius, dimensions, ...): keeps divisions by sizes finite. */
 #define MIN_SIZE        1e-6
 /*
@@ -160,6 +162,7 @@ typedef struct material_type {
 	double shininess;
 	double transparency;
 	int dull;		/* its glints are 0 where glint_is_zero says */
+	struct material_type *next_same;	/* in its bucket of model_t.mat_hash */
 } material_t;
 
 /* Which file a name is: its device and inode (fileid.c). */
@@ -323,6 +326,7 @@ struct pixtrace_type;
 typedef struct model_type {
 	camera_t *cam;
 	list_t *mats;
+	material_t *mat_hash[MAT_HASH];	/* the materials by name (material.c) */
 	list_t *objs;		/* the objects of objv, once loaded, as a list */
 	list_t *lights;
 	list_t *textures;

@@ -7,7 +7,19 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 #include "ray.h"
+
+/*
+ * Are the words a and b the same?  The first letters tell most pairs
+ * apart without a call (a scene of ten thousand spheres looks up 40 000
+ * keywords and names).
+ */
+static inline int
+same_word(const char *a, const char *b)
+{
+	return a[0] == b[0] && strcmp(a, b) == 0;
+}
 
 /* pi, which C99's math.h does not name. */
 #define PI 3.14159265358979323846
