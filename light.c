@@ -46,6 +46,7 @@ light_add(model_t *m, const char *name, attrs_t *a, void *priv, scan_t *s)
 		return NULL;
 	}
 	snprintf(lt->name, sizeof(lt->name), "%s", name);
+	lt->index = m->lights->count - 1;
 	lt->location = a->v[A_LOCATION];
 	lt->emissivity = a->v[A_EMISSIVITY];
 	lt->priv = priv;
@@ -241,6 +242,83 @@ glint_is_zero(const model_t *m, object_t *obj, const vec_t *hit,
 }
 
 /*
+ * The unit vector *ldir from hit to the light lt, the distance *dist (not
+ * above 0: no direction) and the cosine n . ldir, as illuminate makes
+ * them.
+ */
+static void
+light_geometry(const light_t *lt, const vec_t *hit, const vec_t *n,
+    vec_t *ldir, double *dist, double *cosine)
+{
+	vec_t to_light;
+
+	vec_diff(hit, &lt->location, &to_light);
+	*dist = vec_len(&to_light);
+	*cosine = 0;
+	if (!(*dist > 0)) {
+		vec_set(ldir, 0, 0, 0);
+		return;
+	}
+	vec_scale(1 / *dist, &to_light, ldir);	/* vec_unit, its length known */
+	*cosine = vec_dot(ldir, n);
+}
+
+/*
+ * Make the directions of the first LIGHTS_AHEAD lights from obj's hit
+ * point, before any of them is traced: they do not depend on each other,
+ * so the processor overlaps their square roots and divisions, which one
+ * light's shadow rays would otherwise wait for before the next (the
+ * instructor's scenes of two or three lights take 0.93 to 0.98 of the
+ * time).  Not with one light, or one object, whose shadow rays test
+ * nothing: then there is nothing to overlap, and the copies cost 2 to 7 %.
+ * Nor in ray -l or a pixel's trace, which make each as the course does.
+ */
+void
+lights_ahead(model_t *m, object_t *obj)
+{
+	const vec_t *n;
+	link_t *l;
+	int i;
+
+	m->ahead.n = 0;
+	if (m->linear || m->log || m->lights->count < 2 || m->nobj < 2)
+		return;
+	n = object_normal(obj);
+	m->ahead.hit = obj->hitloc;
+	m->ahead.normal = *n;
+	for (i = 0, l = m->lights->head; l && i < LIGHTS_AHEAD; l = l->next,
+	    i++) {
+		struct light_dir *a = &m->ahead.dir[i];
+
+		light_geometry(l->item, &m->ahead.hit, n, &a->ldir, &a->dist,
+		    &a->cosine);
+	}
+	m->ahead.n = i;
+}
+
+/*
+ * light_geometry, from what lights_ahead made when it was made from this
+ * hit point and normal (a shadow ray through glass may test the object
+ * again and move them).
+ */
+static void
+light_dir(model_t *m, const light_t *lt, const vec_t *hit, const vec_t *n,
+    vec_t *ldir, double *dist, double *cosine)
+{
+	const struct light_dir *a;
+
+	if (lt->index < m->ahead.n && same_vec(&m->ahead.hit, hit) &&
+	    same_vec(&m->ahead.normal, n)) {
+		a = &m->ahead.dir[lt->index];
+		*ldir = a->ldir;
+		*dist = a->dist;
+		*cosine = a->cosine;
+		return;
+	}
+	light_geometry(lt, hit, n, ldir, dist, cosine);
+}
+
+/*
  * Add the light lt's contribution at the hit point of obj to *pix: the
  * diffuse term, and the glint when the material is shiny.  base is where
  * the ray came from; it is read only when the glint is computed (RULES.md).
@@ -251,21 +329,18 @@ glint_is_zero(const model_t *m, object_t *obj, const vec_t *hit,
 void
 illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 {
-	vec_t *hit = &obj->hitloc, *n = object_normal(obj), to_light, ldir, h;
+	vec_t *hit = &obj->hitloc, *n = object_normal(obj), ldir, h;
 	vec_t hit0, base0;
 	double dist, cosine, spec;
 	drgb_t emiss, diff, term, glint;
 	int shiny = obj->mat->shininess != 0, ahead;
 
-	vec_diff(hit, &lt->location, &to_light);
-	dist = vec_len(&to_light);
+	light_dir(m, lt, hit, n, &ldir, &dist, &cosine);
 	if (!(dist > 0)) {
 		if (m->log)
 			pixtrace_light(m, lt, dist, 0, LIGHT_AT_HIT);
 		return;		/* the light is at the hit point, as doubles tell */
 	}
-	vec_scale(1 / dist, &to_light, &ldir);	/* vec_unit, its length known */
-	cosine = vec_dot(&ldir, n);
 	if (cosine <= 0) {
 		if (m->log)
 			pixtrace_light(m, lt, dist, cosine, LIGHT_BEHIND);

@@ -66,6 +66,8 @@
 #define DULL_SHININESS  500
 #define DULL_NORMAL     2
 #define DULL_COORD      1e300
+/* Lights whose directions from a hit point are made together (light.c). */
+#define LIGHTS_AHEAD    4
 /* Buckets of the materials' names: a scene may have thousands of materials. */
 #define MAT_HASH        256
 /* Smallest size (radius, dimensions, ...): keeps divisions by sizes finite. */
@@ -314,6 +316,7 @@ typedef struct light_type {
 	void (*dumper)(FILE *out, struct light_type *lt);
 	void *priv;		/* the kind's own data, freed with free() */
 	struct lightbuf_type *buf;	/* its light buffer, or NULL */
+	int index;		/* its place in the file among the lights */
 } light_t;
 
 struct bvh_type;
@@ -356,6 +359,19 @@ typedef struct model_type {
 		vec_t hit, base, dir;
 		int valid;
 	} view;
+	/*
+	 * The first LIGHTS_AHEAD lights' directions from a hit point, made
+	 * together before any of its shadow rays (lights_ahead, light.c),
+	 * with the hit point and normal they were made from.
+	 */
+	struct {
+		vec_t hit, normal;
+		struct light_dir {
+			vec_t ldir;
+			double dist, cosine;
+		} dir[LIGHTS_AHEAD];
+		int n;
+	} ahead;
 } model_t;
 
 /* What a light does at a hit point, as a pixel's trace tells it (pixtrace.c). */

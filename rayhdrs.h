@@ -134,6 +134,7 @@ light_t *light_add(model_t *m, const char *name, attrs_t *a, void *priv,
 void light_dump_head(FILE *out, light_t *lt);
 void light_free(void *item);
 void object_tint(object_t *obj, drgb_t *tint);
+void lights_ahead(model_t *m, object_t *obj);
 void illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj,
     drgb_t *pix);
 
