@@ -99,23 +99,47 @@ float_below(double v)
 }
 
 /*
+ * The slopes w_b / w_a of the two tangents from the origin to the circle
+ * of radius r about (qa, qb), for qa > r and qb >= 0: the roots of
+ * (qa^2 - r^2) m^2 - 2 qa qb m + qb^2 - r^2, (qa qb +- r sqrt(D)) /
+ * (qa^2 - r^2) with D = qa^2 + qb^2 - r^2.  The larger is computed as it
+ * stands, whose terms do not cancel, and the smaller as (qb^2 - r^2) /
+ * (qa qb + r sqrt(D)), their product being (qb^2 - r^2) / (qa^2 - r^2);
+ * each difference of squares is a product of a difference and a sum.  So
+ * both are within a few eps of the exact ones, with no trigonometry.
+ */
+static void
+tangent_slopes(double qa, double qb, double r, double *lo, double *hi)
+{
+	double s = qa * qb + r * sqrt((qa - r) * (qa + r) + qb * qb);
+
+	if (!(s > 0)) {
+		*lo = *hi = 0;	/* a point on the axis */
+		return;
+	}
+	*hi = s / ((qa - r) * (qa + r));
+	*lo = (qb - r) * (qb + r) / s;
+}
+
+/*
  * The range of w_b / w_a over the points w of the disc of radius r about
  * (qa, qb): between the tangents from the origin.  0 when the disc reaches
- * the line w_a = 0, where every value is possible.  Values past 1 need not
- * be exact (the face ends at 1), so angles near a right angle give
- * infinities.
+ * the line w_a = 0, where every value is possible.
  */
 static int
 tangent_range(double qa, double qb, double r, double *lo, double *hi)
 {
-	double phi, alpha;
+	double l, h;
 
 	if (!(qa > r))
 		return 0;
-	phi = atan2(qb, qa);
-	alpha = asin(fmin(1, r / sqrt(qa * qa + qb * qb)));
-	*lo = phi - alpha <= -1.2 ? -HUGE_VAL : tan(phi - alpha);
-	*hi = phi + alpha >= 1.2 ? HUGE_VAL : tan(phi + alpha);
+	if (qb >= 0) {
+		tangent_slopes(qa, qb, r, lo, hi);
+	} else {
+		tangent_slopes(qa, -qb, r, &l, &h);
+		*lo = -h;
+		*hi = -l;
+	}
 	*lo -= LB_MARGIN * (1 + fabs(*lo));
 	*hi += LB_MARGIN * (1 + fabs(*hi));
 	return 1;
