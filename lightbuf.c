@@ -455,18 +455,21 @@ lightbuf_free(struct lightbuf_type *lb)
  */
 struct lb_scratch {
 	struct lb_obj *o;
-	keyed_t *key;
-	int32_t *order;
+	uint32_t *key;		/* the bits of each o[i].near */
+	int32_t *order, *tmp;
 };
 
 /* Allocate sc for the objects of m; -1 when out of memory. */
 static int
 scratch_alloc(const model_t *m, struct lb_scratch *sc)
 {
-	sc->o = malloc(((size_t)m->nobj + 1) * sizeof(*sc->o));
-	sc->key = malloc((size_t)m->nobj * sizeof(*sc->key) + 1);
-	sc->order = malloc((size_t)m->nobj * sizeof(*sc->order) + 1);
-	return sc->o && sc->key && sc->order ? 0 : -1;
+	size_t n = (size_t)m->nobj + 1;
+
+	sc->o = malloc(n * sizeof(*sc->o));
+	sc->key = malloc(n * sizeof(*sc->key));
+	sc->order = malloc(n * sizeof(*sc->order));
+	sc->tmp = malloc(n * sizeof(*sc->tmp));
+	return sc->o && sc->key && sc->order && sc->tmp ? 0 : -1;
 }
 
 /* Free what scratch_alloc allocated (all of it, also when it failed). */
@@ -476,6 +479,45 @@ scratch_free(struct lb_scratch *sc)
 	free(sc->o);
 	free(sc->key);
 	free(sc->order);
+	free(sc->tmp);
+}
+
+/* The bits of a float >= 0, which are in the order of the values. */
+static uint32_t
+float_bits(float f)
+{
+	uint32_t u;
+
+	memcpy(&u, &f, sizeof(u));
+	return u;
+}
+
+/*
+ * order[] = 0 .. n-1 sorted by key[], equal keys in index order: a radix
+ * sort of the keys' bytes from the lowest, each pass stable (qsort took a
+ * tenth of the load of ten thousand spheres).  tmp holds n.
+ */
+static void
+sort_by_key(const uint32_t *key, int n, int32_t *order, int32_t *tmp)
+{
+	int count[257], i, pass, shift;
+	int32_t *from = order, *to = tmp, *t;
+
+	for (i = 0; i < n; i++)
+		order[i] = i;
+	for (pass = 0; pass < 4; pass++) {
+		shift = 8 * pass;
+		memset(count, 0, sizeof(count));
+		for (i = 0; i < n; i++)
+			count[(key[i] >> shift & 0xff) + 1]++;
+		for (i = 0; i < 256; i++)
+			count[i + 1] += count[i];
+		for (i = 0; i < n; i++)
+			to[count[key[from[i]] >> shift & 0xff]++] = from[i];
+		t = from;
+		from = to;
+		to = t;
+	}
 }
 
 /*
@@ -489,7 +531,6 @@ make_buffer(const model_t *m, const vec_t *at, struct lb_scratch *sc,
 {
 	struct lightbuf_type *lb = calloc(1, sizeof(*lb));
 	struct lb_obj *o = sc->o;
-	keyed_t *key = sc->key;
 	double reach = bvh_reach(m->bvh);
 	int i;
 
@@ -499,12 +540,9 @@ make_buffer(const model_t *m, const vec_t *at, struct lb_scratch *sc,
 	for (i = 0; i < m->nobj; i++) {
 		object_extent(&m->objv[i], bvh_ball(m->bvh, i), reach, at,
 		    &o[i]);
-		key[i].key = o[i].near;
-		key[i].item = i;
+		sc->key[i] = float_bits(o[i].near);
 	}
-	qsort(key, (size_t)m->nobj, sizeof(*key), keyed_cmp);
-	for (i = 0; i < m->nobj; i++)
-		sc->order[i] = key[i].item;
+	sort_by_key(sc->key, m->nobj, sc->order, sc->tmp);
 	if (make_lists(lb, o, sc->order, m->nobj, left) < 0) {
 		lightbuf_free(lb);
 		return NULL;
