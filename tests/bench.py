@@ -51,22 +51,32 @@ SCENES = [('sphfract', 'sphfract', '800x600'), ('spheres-100', 'spheres-100.scn'
 PIN = None
 
 
-def pinned():
-    """A function that pins the child to PIN (subprocess's preexec_fn), or None."""
-    if PIN is None:
+def pinned(cpu=None):
+    """A function that pins the child to cpu, else to PIN (subprocess's
+    preexec_fn), or None."""
+    cpu = PIN if cpu is None else cpu
+    if cpu is None:
         return None
-    return lambda: os.sched_setaffinity(0, {PIN})
+    return lambda: os.sched_setaffinity(0, {cpu})
 
 
-def run(cmd, cwd=None, pin=False):
+def other_cpu():
+    """A CPU other than PIN that this process may run on, or None."""
+    if PIN is None or not hasattr(os, 'sched_getaffinity'):
+        return None
+    others = sorted(os.sched_getaffinity(0) - {PIN})
+    return others[0] if others else None
+
+
+def run(cmd, cwd=None, pin=False, cpu=None):
     """(user seconds, wall seconds, peak KiB) of one run of cmd, pinned to
-    PIN when pin is set.  The peak is GNU time's (the child's own, not the
-    forked Python's) when there is one."""
+    cpu, or to PIN when pin is set.  The peak is GNU time's (the child's
+    own, not the forked Python's) when there is one."""
     with tempfile.NamedTemporaryFile('r') as peak:
         wrap = ['/usr/bin/time', '-f', '%M', '-o', peak.name] if os.path.exists('/usr/bin/time') else []
         start = time.perf_counter()
         p = subprocess.Popen(wrap + cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                             preexec_fn=pinned() if pin else None)
+                             preexec_fn=pinned(cpu) if pin or cpu is not None else None)
         _, status, usage = os.wait4(p.pid, 0)
         wall = time.perf_counter() - start
         if status != 0:
@@ -150,15 +160,24 @@ def bench_anchors():
         print('growth: spheres-10000 costs %.2f times spheres-100' %
               (users['spheres-10000'] / users['spheres-100']))
     scene = os.path.join(ANCHORS, 'sphfract.txt')
-    one, two, free = [], [], []
+    one, two, free, other = [], [], [], []
+    cpu = other_cpu()
     for _ in range(RUNS):
         one.append(run([RAY, '-s', '-t', '1', scene, '/dev/null'], pin=True))
         two.append(run([RAY, '-s', '-t', '2', scene, '/dev/null']))
         free.append(run([RAY, '-s', '-t', '1', scene, '/dev/null']))
+        if cpu is not None:
+            other.append(run([RAY, '-s', '-t', '1', scene, '/dev/null'], cpu=cpu))
     print('sphfract -t 2: %.3f s wall, %.2f times faster than -t 1 on the fastest CPU (%.3f s wall), '
           '%.2f times faster than -t 1 not pinned (%.3f s wall)' %
           (median(two, 1), median(one, 1) / median(two, 1), median(one, 1),
            median(free, 1) / median(two, 1), median(free, 1)))
+    if other:
+        # Two threads on CPUs of speeds 1 and s can be at most 1 + s times
+        # faster than one thread on the first.
+        print('  -t 1 on CPU %d: %.3f s wall; the two CPUs together could be at most %.2f times '
+              'faster than the fastest alone' %
+              (cpu, median(other, 1), 1 + median(one, 1) / median(other, 1)))
 
 
 def bench_mp3():
