@@ -164,7 +164,8 @@ typedef struct material_type {
 	double shininess;
 	double transparency;
 	int dull;		/* its glints are 0 where glint_is_zero says */
-	struct material_type *next_same;	/* in its bucket of model_t.mat_hash */
+	/* The next material in its bucket of model_t.mat_hash. */
+	struct material_type *next_same;
 } material_t;
 
 /* Which file a name is: its device and inode (fileid.c). */
@@ -329,8 +330,8 @@ struct pixtrace_type;
 typedef struct model_type {
 	camera_t *cam;
 	list_t *mats;
-	material_t *mat_hash[MAT_HASH];	/* the materials by name (material.c) */
-	list_t *objs;		/* the objects of objv, once loaded, as a list */
+	material_t *mat_hash[MAT_HASH];	/* materials by name (material.c) */
+	list_t *objs;		/* objv as a list, once loaded */
 	list_t *lights;
 	list_t *textures;
 	long long ray_work;	/* the work of one ray and its shadow rays */
