@@ -333,7 +333,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	vec_t hit0, base0;
 	double dist, cosine, spec;
 	drgb_t emiss, diff, term, glint;
-	int shiny = obj->mat->shininess != 0, ahead;
+	int shiny = obj->mat->shininess != 0, early;
 
 	light_dir(m, lt, hit, n, &ldir, &dist, &cosine);
 	if (!(dist > 0)) {
@@ -360,8 +360,8 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	 * the hit point and the base as they were: the glint reads the base
 	 * as the shadow test leaves it (RULES.md).
 	 */
-	ahead = shiny && !glint_may_be_zero(m, obj);
-	if (ahead) {
+	early = shiny && !glint_may_be_zero(m, obj);
+	if (early) {
 		hit0 = *hit;
 		base0 = *base;
 		glint_dir(m, hit, base, &ldir, &h);
@@ -384,7 +384,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 			    pix);
 		return;
 	}
-	if (!ahead || !same_vec(&hit0, hit) || !same_vec(&base0, base))
+	if (!early || !same_vec(&hit0, hit) || !same_vec(&base0, base))
 		glint_dir(m, hit, base, &ldir, &h);
 	/* The shadow test may have tested obj again (through glass). */
 	n = object_normal(obj);

@@ -126,7 +126,6 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	lights_ahead(m, obj);
 	for (l = m->lights->head; l; l = l->next)
 		illuminate(m, l->item, base, obj, &thisray);
-	m->ahead.n = 0;
 	total_dist += dist;
 	if (m->log)
 		unscaled = thisray;
