@@ -1526,6 +1526,17 @@ def test_corpus():
             f.write(b'camera c { pixeldim 20 10 worlddim 8 6 viewpoint 4 3 5 }\n')
             f.write((b'#' + b'x' * 1023 + b'\n') * (64 * 1024 + 1))
         check_bad_scene(tmp, 'huge.txt', 'ray: huge.txt is larger than the 64 MiB limit', keep_dir=True)
+        # A scene of exactly 64 MiB is read (a scene of its own, padded with a comment).
+        head = b'camera c { pixeldim 4 2 worlddim 8 6 viewpoint 4 3 5 }\n#'
+        with open(big, 'wb') as f:
+            f.write(head + b'x' * (64 * 1024 * 1024 - len(head) - 1) + b'\n')
+        out = os.path.join(tmp, 'exact.ppm')
+        rc, _, err = ray(['-s', 'huge.txt', out], cwd=tmp)
+        size = os.path.getsize(big)
+        result(rc == 0 and os.path.exists(out) and size == 64 * 1024 * 1024,
+               'a scene of exactly the 64 MiB limit is read',
+               'status %d, %d bytes, %s' % (rc, size, err))
+        os.unlink(big)
 
 
 def test_fuzz():
