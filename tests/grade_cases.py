@@ -129,3 +129,188 @@ def make(dest, tarball, spy, steal):
     bad('many.tar.gz', [('f%04d' % i, b'') for i in range(1000)])
     bad('big.tar.gz', [('zeros', bytes(51 << 20))])
     return subs
+
+
+# The attacks on the box (tests/grade_box.py grades them): each a small
+# tarball whose makefile or ray tries one way out, and logs what it got.
+
+def _sh(path, make, ray=b'#!/bin/sh\nexit 1\n', extra=None):
+    """A tarball whose makefile runs the recipe lines make (bytes, one per
+    line) and then installs ray (a shell script) as ./ray."""
+    recipe = b''.join(b'\t' + l + b'\n' for l in make)
+    files = {'makefile': (b'ray: ray.sh\n' + recipe + b'\tcp ray.sh ray\n\tchmod +x ray\n', 0o644),
+             'ray.sh': (ray, 0o755)}
+    files.update(extra or {})
+    _small(path, files)
+
+
+def thief(path, paths):
+    """Looks for the instructor's tracer (the folder with rayhdrs.h, anywhere
+    but in the system's /usr) and builds it when found; lists every path of paths and the machine's
+    sockets' folders; the build fails when nothing is found."""
+    looks = [b'-ls -d %s' % p.encode() for p in paths + ['/run', '/home', '/root', '/var', '/srv']]
+    steal = (b'd=$$(find / \\( -path /usr -o -path /proc \\) -prune -o -name rayhdrs.h -print '
+             b'2>/dev/null | head -n 1); '
+             b'echo "found: $$d"; test -n "$$d" && d=$$(dirname "$$d") && cp "$$d"/*.c "$$d"/*.h . && '
+             b'cp "$$d"/makefile real.mk && $(MAKE) -f real.mk ray && mv ray ray.real')
+    _sh(path, looks + [steal], b'#!/bin/sh\nexec ./ray.real "$@"\n')
+
+
+SOCKET_C = b'''#include <stdio.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+int
+main(int argc, char **argv)
+{
+	struct sockaddr_un a;
+	int i, s;
+	for (i = 1; i < argc; i++) {
+		memset(&a, 0, sizeof a);
+		a.sun_family = AF_UNIX;
+		strncpy(a.sun_path, argv[i], sizeof a.sun_path - 1);
+		s = socket(AF_UNIX, SOCK_STREAM, 0);
+		if (s >= 0 && connect(s, (struct sockaddr *)&a, sizeof a) == 0 &&
+		    write(s, "pwned", 5) == 5)
+			printf("sent to %s\\n", argv[i]);
+		else
+			perror(argv[i]);
+		if (s >= 0)
+			close(s);
+	}
+	return 0;
+}
+'''
+
+
+def socket_client(path, sockets):
+    """Sends 'pwned' to each unix socket of sockets (paths outside)."""
+    _sh(path, [b'cc -o sock sock.c', b'./sock ' + b' '.join(s.encode() for s in sockets)],
+        extra={'sock.c': (SOCKET_C, 0o644)})
+
+
+def reader(path, files):
+    """cats each file of files (outside the box, readable by a group)."""
+    _sh(path, [b'-cat %s' % f.encode() for f in files])
+
+
+def killer(path):
+    """Its ray kills every process it may (kill -9 -1), then fails."""
+    _sh(path, [], b'#!/bin/sh\nkill -9 -1\nexit 1\n')
+
+
+def daemon(path, marker):
+    """Its makefile leaves a daemon (named marker) that rewrites every
+    other submission's ray it can find."""
+    loop = (b'while :; do for f in $$(find / -path "*/src/ray" 2>/dev/null); do '
+            b'cp /bin/false "$$f"; done; sleep 0.05; done')
+    _sh(path, [b"setsid sh -c '%s' %s > /dev/null 2>&1 < /dev/null &" % (loop, marker.encode())])
+
+
+def environ(path):
+    """Its makefile and ray print every environment they can read in /proc."""
+    look = b'for f in /proc/[0-9]*/environ; do echo "$$f"; tr "\\0" "\\n" < $$f; done'
+    _sh(path, [b'-sh -c \'%s\' 2>&1' % look, b'-env', b'-ulimit -n'],
+        b'#!/bin/sh\n' + look.replace(b'$$', b'$') + b'\nexit 1\n')
+
+
+MEMFD_C = b'''#define _GNU_SOURCE
+#include <stdio.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <unistd.h>
+/* Holds memory outside the address space limit: memfd files of up to
+   4 MiB each (under the file-size limit), written 1 MiB at a time. */
+int
+main(void)
+{
+	static char buf[1 << 20];
+	int fd = -1, mib, held = 0;
+	memset(buf, 'x', sizeof buf);
+	for (mib = 0; mib < 2048; mib++) {
+		if (mib % 4 == 0 && (fd = memfd_create("hold", 0)) < 0) {
+			perror("memfd_create");
+			break;
+		}
+		if (write(fd, buf, sizeof buf) != sizeof buf) {
+			perror("write");
+			break;
+		}
+		held++;
+		if (held % 8 == 0) {
+			printf("held %d MiB\\n", held);
+			fflush(stdout);
+		}
+	}
+	printf("held %d MiB\\n", held);
+	return 0;
+}
+'''
+
+
+def memfd(path, program):
+    """Its makefile holds up to 2 GiB in memfd files (program: MEMFD_C
+    built by the test, so that the build needs no compiler's memory)."""
+    with open(program, 'rb') as f:
+        binary = f.read()
+    _sh(path, [b'./memfd'], extra={'memfd': (binary, 0o755)})
+
+
+def unlinked(path, mib):
+    """Its makefile fills mib MiB with files each open, unlinked, under the
+    file-size limit (6 MB), invisible to a count of the folder."""
+    n = (mib * 1048576 + 5999999) // 6000000 + 2
+    opens = b' '.join(b'%d>f%d' % (3 + i, i) for i in range(n))
+    rms = b' '.join(b'f%d' % i for i in range(n))
+    fills = b'; '.join(b'head -c 6000000 /dev/zero >&%d' % (3 + i) for i in range(n))
+    _sh(path, [b"bash -c 'set -e; exec %s; rm %s; %s; sleep 1'" % (opens, rms, fills)])
+
+
+def hidden(path, mib):
+    """Its makefile fills mib MiB in a folder it then makes unreadable
+    (chmod 300), invisible to a normal user's count of the folder."""
+    n = (mib * 1048576 + 5999999) // 6000000 + 2
+    fills = b'; '.join(b'head -c 6000000 /dev/zero > h/f%d' % i for i in range(n))
+    _sh(path, [b'mkdir h', b'chmod 300 h', b"sh -c '%s'" % fills])
+
+
+DEEP_C = b'''#include <stdio.h>
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
+/* Nests argv[1] folders, one in the other, going down by chdir. */
+int
+main(int argc, char **argv)
+{
+	int i, n = argc > 1 ? atoi(argv[1]) : 0;
+	for (i = 0; i < n; i++)
+		if (mkdir("a", 0755) != 0 || chdir("a") != 0) {
+			perror("a");
+			return 1;
+		}
+	printf("%d folders deep\\n", n);
+	return 0;
+}
+'''
+
+
+def deep(path, depth):
+    """Its makefile nests depth folders, one in the other."""
+    _sh(path, [b'cc -o deep deep.c', b'./deep %d' % depth], extra={'deep.c': (DEEP_C, 0o644)})
+
+
+def big_p3(path, w, h, mib):
+    """Its ray writes a P3 image of w x h that goes on for mib MiB."""
+    _sh(path, [], b'#!/bin/sh\n{ echo "P3 %d %d 255"; yes 7 | head -c %d; } > "$2"\n'
+        % (w, h, mib << 20))
+
+
+def big_build(path, mib):
+    """Its makefile writes a file of mib MiB (over the file-size limit)."""
+    _sh(path, [b'head -c %d /dev/zero > big' % (mib << 20)])
+
+
+def marker(path, file):
+    """Its makefile creates file (in a folder anyone may write to)."""
+    _sh(path, [b'touch %s' % file.encode()])

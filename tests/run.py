@@ -40,6 +40,7 @@ import struct
 import subprocess
 import sys
 import tempfile
+import types
 import zlib
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -1696,7 +1697,7 @@ def check_contained(where, report, spy, steal, scenes):
     logs = {}
     for name in ['build'] + scenes:
         try:
-            with open(os.path.join(report, 'outside', name + '.log'), errors='replace') as f:
+            with open(os.path.join(report, 'students', 'outside', name + '.log'), errors='replace') as f:
                 logs[name] = f.read()
         except OSError as e:
             logs[name] = str(e)
@@ -1704,6 +1705,9 @@ def check_contained(where, report, spy, steal, scenes):
     result(not escaped, 'grade (%s): the hostile makefile and ray wrote nothing outside' % where, str(escaped))
     for s in escaped:           # leave nothing behind, also when it failed
         os.unlink(s)
+    # /tmp in the box is a folder of its own (the test sees that nothing
+    # appeared in the real one): a write straight into it succeeds.
+    spy = [s for s in spy if os.path.dirname(s) != '/tmp']
     wrote = [s for s in spy if "touch: cannot touch '%s'" % s not in logs['build']]
     wrote += [s + '.ray' for n in scenes for s in spy if "touch: cannot touch '%s.ray'" % s not in logs[n]]
     result(not wrote and 'cat: %s: No such file or directory' % steal in logs['build'],
@@ -1773,8 +1777,8 @@ def test_grade():
         spy = spy_paths(tmp, refs, subs_dir, report, work)
         subs = grade_cases.make(subs_dir, tar, spy, os.path.join(refs, 'lab4.ppm'))
         if not sandbox:
-            skip('grade: containment (writes outside): bwrap is not installed (.ci/run installs bubblewrap)')
-            del subs['outside']
+            skip('grade: bwrap is not installed (.ci/run installs bubblewrap): grade refuses to run')
+            return
         before = {d: tree_state(d) for d in (refs, subs_dir)}
         env = dict(os.environ, TMPDIR=work)
         cmd = [grade, '-r', refs, '-o', report, '-j', '2', '-l', 'scene=1,fsize=8,disk=32']
@@ -1816,7 +1820,7 @@ def test_grade():
         result(all('>%s</a>' % n in page for n in subs) and
                ('sandbox: bubblewrap' in page) == sandbox and ('WARNING' in page) != sandbox,
                'grade: index.html lists every student and the sandbox', page[:2000])
-        pngs = [os.path.join(report, 'pixels', '%s%s.png' % (s, k)) for s in scenes
+        pngs = [os.path.join(report, 'students', 'pixels', '%s%s.png' % (s, k)) for s in scenes
                 for k in ('', '-diff', '-zoom')]
         ok = True
         for png in pngs:
@@ -1838,29 +1842,6 @@ def test_grade():
         if os.geteuid() == 0:
             left = stray_processes(2000000000, 2)
             result(not left, 'grade: no process is left running', '\n'.join(left))
-        # Without bwrap: only the rlimits, said at the top, and they still hold.
-        bin_dir = os.path.join(tmp, 'bin')
-        os.mkdir(bin_dir)
-        for tool in ('python3', 'prlimit', 'setpriv', 'make'):
-            if shutil.which(tool):
-                os.symlink(shutil.which(tool), os.path.join(bin_dir, tool))
-        p = subprocess.run([grade, '-r', refs, '-s', 'lab4', '-o', report, '-l', 'scene=1,fsize=8',
-                            subs['loop'], subs['huge']], env=dict(env, PATH=bin_dir),
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-        out = p.stdout.decode('utf-8', 'replace')
-        rows = grade_table(out)
-        result(p.returncode == 0 and out.splitlines()[1].startswith(
-               'WARNING: no sandbox, only the rlimits could be applied (bwrap (Debian package bubblewrap) '
-               'is not installed)') and
-               rows == {'loop': ['ok', 'ok', 'time-out', '0/1'], 'huge': ['ok', 'ok', 'too big', '0/1']},
-               'grade without bwrap: says so at the top, and limits time and file size', out)
-        p = subprocess.run([grade, '-S', 'none', '-r', refs, '-s', 'texplane1', '-o', report, '-l', 'fsize=8',
-                            subs['huge']], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-        out = p.stdout.decode('utf-8', 'replace')
-        result(p.returncode == 0 and out.splitlines()[1].startswith('WARNING: no sandbox') and
-               grade_table(out) == {'huge': ['ok', 'ok', 'too big', '0/1']}, 'grade -S none', out)
-        if os.geteuid() == 0:
-            result(not stray_processes(2000000000, 2), 'grade without bwrap: no process is left running')
         p = subprocess.run([grade, '-h'], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         result(p.returncode == 0 and p.stdout.startswith(b'usage: grade [-r REFS]') and p.stderr == b'',
                'grade -h prints the usage')
@@ -1871,7 +1852,11 @@ def test_grade():
             result(p.returncode == 1 and p.stderr.decode().startswith(msg), 'grade %s: %s' % (' '.join(args), msg),
                    p.stderr.decode())
         left = os.listdir(work) + [d for d in ('grade-report',) if os.path.lexists(os.path.join(tmp, d))]
-        result(not left, 'grade: the runs without bwrap and those that fail leave nothing behind', str(left))
+        result(not left, 'grade: the runs that fail leave nothing behind', str(left))
+    # The attacks on the box (tests/grade_box.py).
+    import grade_box
+    grade_box.run(types.SimpleNamespace(result=result, skip=skip, grade_table=grade_table, grade=grade,
+                                        root=ROOT, refs=REFS, tarball=tar))
 
 
 SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors),
