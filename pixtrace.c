@@ -6,7 +6,9 @@
  * depth; numbers are short (%.6g) or, for diffing two machines' traces,
  * full (%.17g, ray -P).
  */
+#include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "ray.h"
 #include "rayhdrs.h"
@@ -109,6 +111,25 @@ pixtrace_ray(model_t *m, int depth, const char *kind, const vec_t *base,
 	fputs(" dir ", t->out);
 	vec(t, dir);
 	num_end(t, " distance so far ", total_dist);
+}
+
+/*
+ * A reflection ray leaves obj, whose normal is n: say so when n is
+ * unusable (NaN), as a revsurf's height rejection leaves it
+ * (docs/rules.md): the ray's direction is then NaN and it finds nothing.
+ */
+void
+pixtrace_normal(model_t *m, int depth, const object_t *obj, const vec_t *n)
+{
+	struct pixtrace_type *t = m->log;
+
+	if (!isnan(n->x) && !isnan(n->y) && !isnan(n->z))
+		return;
+	line(t, depth + 1);
+	fprintf(t->out, "it leaves %s '%s' from an unusable (NaN) normal%s: "
+	    "the direction is NaN\n", obj->type, obj->name,
+	    strcmp(obj->type, "revsurf") == 0 ? ", stored when the object's "
+	    "last test rejected a ray on height" : "");
 }
 
 /* The ray is not followed: MAX_DIST, MAX_DEPTH or the work budget. */

@@ -231,6 +231,8 @@ void pixtrace_sample(model_t *m, int i, int n, double sx, double sy,
 void pixtrace_sampled(model_t *m, int i, const drgb_t *sum) COLD;
 void pixtrace_ray(model_t *m, int depth, const char *kind, const vec_t *base,
     const vec_t *dir, double total_dist) COLD;
+void pixtrace_normal(model_t *m, int depth, const object_t *obj,
+    const vec_t *n) COLD;
 void pixtrace_cut(model_t *m, int depth, double total_dist) COLD;
 void pixtrace_nothing(model_t *m, int depth) COLD;
 void pixtrace_hit(model_t *m, int depth, object_t *obj, double dist,

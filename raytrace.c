@@ -152,10 +152,15 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	    obj->mat->specular.z != 0) {
 		drgb_t spec = {0, 0, 0};
 
-		vec_reflect(object_normal(obj), dir, &refdir);
-		if (m->log)
+		const vec_t *n = object_normal(obj);
+
+		/* n is NaN after a revsurf's height rejection (docs/rules.md). */
+		vec_reflect(n, dir, &refdir);
+		if (m->log) {
 			pixtrace_ray(m, depth + 1, "reflection", &obj->hitloc,
 			    &refdir, total_dist);
+			pixtrace_normal(m, depth + 1, obj, n);
+		}
 		trace(m, &obj->hitloc, &refdir, &spec, total_dist, obj,
 		    depth + 1);
 		vec_mult(&obj->mat->specular, &spec, &spec);

@@ -114,8 +114,8 @@ store_hit(object_t *obj, const vec_t *base, const vec_t *dir, double t)
  * The distance to the hit, or -1 (RULES.md, revsurf).  The ray hits only
  * when it is inside the surface at its closest approach t_c to the axis
  * and outside at its base; the root between is bisected.  The hit point
- * and normal are stored before any rejection: on height, then t <= 0, then
- * z.
+ * and normal are stored before any rejection: on height (which then makes
+ * the normal NaN), then t <= 0, then z.
  */
 double
 revsurf_hits(vec_t *base, vec_t *dir, object_t *obj)
@@ -158,7 +158,19 @@ revsurf_hits(vec_t *base, vec_t *dir, object_t *obj)
 	}
 	t = (a + b) / 2;
 	h = store_hit(obj, base, dir, t);
-	if (h < 0 || h > rs->height || t <= 0 || obj->hitloc.z > REV_Z_TOL)
+	if (h < 0 || h > rs->height) {
+		/*
+		 * A height rejection leaves the point and an unusable normal
+		 * (docs/rules.md, "A revsurf's height rejection"): a mirror
+		 * ray that later leaves this object from that state has a NaN
+		 * direction and finds nothing, as the instructor's images
+		 * show; a transmission ray reads only the point.  NAN, not
+		 * 0.0 / 0.0: the sanitizer build traps a division by zero.
+		 */
+		vec_set(&obj->normal, NAN, NAN, NAN);
+		return -1;
+	}
+	if (t <= 0 || obj->hitloc.z > REV_Z_TOL)
 		return -1;
 	return t;
 }

@@ -1186,6 +1186,15 @@ def test_pixel():
         skip("the README's example of ray -p: it was made in the x87 arithmetic")
     else:
         result(example == got, "the README's example of ray -p is what ray prints", got)
+    # A vase's reflection from the state of a height rejection (docs/rules.md): the trace says its normal is NaN.
+    revsurf3 = os.path.join('scenes', 'revsurf3.txt')
+    picture = render([revsurf3])
+    trace = check_trace(revsurf3, [revsurf3], picture, 103, 68) if picture else ''
+    pattern = (r"^  reflection ray: base .* dir \(-?nan, -?nan, -?nan\) .*\n"
+               r"    it leaves revsurf 'right' from an unusable \(NaN\) normal, stored when the object's last test "
+               r"rejected a ray on height: the direction is NaN\n    hits nothing: adds nothing$")
+    result(re.search(pattern, trace, re.M) is not None, "the trace tells a reflection from a height rejection's NaN "
+           "normal", trace[-800:])
     test_trace_kinds()
     test_trace_cost()
     test_trace_errors()

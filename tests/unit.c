@@ -611,6 +611,84 @@ test_revsurf(void)
 	model_free(m);
 }
 
+/*
+ * What a height rejection leaves (docs/rules.md, "A revsurf's height
+ * rejection"): the point and a NaN normal.  A reflection ray from that
+ * state has a NaN direction and finds nothing, although a usable normal
+ * there would send it to the plane "front"; a transmission ray, which
+ * reads only the point, finds the plane "back" as before.  With the
+ * linear scan and with the hierarchy (three far spheres make it more than
+ * LINEAR_OBJECTS objects).
+ */
+static void
+test_revsurf_height_state(void)
+{
+	vec_t base = {0, 3.5, 5}, down = {0, 0, -1}, refdir, usable = {0, 0.6,
+	    0.8}, at;
+	model_t *m;
+	object_t *obj, *front, *back, *found;
+	double dist, z;
+	char what[96];
+	int linear;
+
+	m = load(CAM "material d { ambient 1 1 1 specular 1 transparency 0.5 "
+	    "diffuse 1 1 1 } revsurf r { material d surfer 2 base 0 0 -5 "
+	    "direction 0 1 0 height 3 } plane front { material d normal 0 0 1 "
+	    "point 0 0 -1 } plane back { material d normal 0 0 1 point 0 0 -10 "
+	    "} sphere s1 { material d center 40 0 -5 radius 1 } sphere s2 { "
+	    "material d center 40 4 -5 radius 1 } sphere s3 { material d "
+	    "center 44 0 -5 radius 1 }");
+	obj = nth_object(m, 0);
+	front = nth_object(m, 1);
+	back = nth_object(m, 2);
+	for (linear = 1; linear >= 0; linear--) {
+		m->linear = linear;
+		check_num(linear ? "revsurf height state: rejected (-l)" :
+		    "revsurf height state: rejected",
+		    obj->hits(&base, &down, obj), "%.6f", "-1.000000");
+		check_num("revsurf height state: point stored", obj->hitloc.y,
+		    "%.3f", "3.500");
+		check(isnan(obj->normal.x) && isnan(obj->normal.y) &&
+		    isnan(obj->normal.z), "revsurf height state: normal",
+		    "a number", "NaN");
+		at = obj->hitloc;
+		z = at.z;
+		vec_reflect(object_normal(obj), &down, &refdir);
+		found = find_closest_object(m, &obj->hitloc, &refdir, obj,
+		    &dist);
+		snprintf(what, sizeof(what), "revsurf height state: reflection "
+		    "finds nothing%s", linear ? " (-l)" : "");
+		check(found == NULL, what, found ? found->name : "NULL",
+		    "NULL");
+		check(isnan(refdir.x) && isnan(refdir.y) && isnan(refdir.z),
+		    "revsurf height state: reflection direction", "a number",
+		    "NaN");
+		found = find_closest_object(m, &obj->hitloc, &down, obj, &dist);
+		snprintf(what, sizeof(what), "revsurf height state: "
+		    "transmission finds back%s", linear ? " (-l)" : "");
+		check(found == back, what, found ? found->name : "NULL",
+		    "back");
+		check_exact("revsurf height state: transmission distance", dist,
+		    (-10 - z) / -1.0);
+		check(memcmp(&obj->hitloc, &at, sizeof(at)) == 0,
+		    "revsurf height state: the scans leave the point", "moved",
+		    "kept");
+		/* The same point with a usable normal: the mirror sees front. */
+		obj->normal = usable;
+		vec_reflect(object_normal(obj), &down, &refdir);
+		found = find_closest_object(m, &obj->hitloc, &refdir, obj,
+		    &dist);
+		check(found == front, "revsurf height state: a usable normal's "
+		    "reflection", found ? found->name : "NULL", "front");
+		found = find_closest_object(m, &obj->hitloc, &down, obj, &dist);
+		check(found == back, "revsurf height state: a usable normal's "
+		    "transmission", found ? found->name : "NULL", "back");
+		check_exact("revsurf height state: the same transmission "
+		    "distance", dist, (-10 - z) / -1.0);
+	}
+	model_free(m);
+}
+
 /* A number in lo .. hi from a small generator of the tests' own. */
 static double
 uniform(unsigned long *state, double lo, double hi)
@@ -1593,6 +1671,7 @@ main(int argc, char **argv)
 	test_tplane();
 	test_triangle();
 	test_revsurf();
+	test_revsurf_height_state();
 	test_trace();
 	test_texture();
 	test_projector();
