@@ -21,9 +21,43 @@
 #define CACHE_LINE	128
 
 /*
+ * The width of the square, centred on the pixel, that its samples are
+ * jittered over, by sample count (docs/rules.md, "Anti-aliasing"): each
+ * entry is pinned by an instructor's image; every other count has the
+ * course code's width 1.  A table, not a formula: two images cannot tell
+ * whether the width is a function of the count at all.
+ */
+static const struct jitter_width {
+	int samples;
+	double width;
+} jitter_widths[] = {
+	/*
+	 * aademo12 (12 samples): 0 of 480 000 pixels off at 0.8; 5 and 3
+	 * at 0.7998 and 0.8002, 116 at 0.79, 1028 at 0.9, 1962 at 1.
+	 * aademo (16 samples) needs 1: 106 off at 0.99, 2013 at 0.8.
+	 */
+	{12, 0.8},
+};
+
+/* The jitter width of samples samples a pixel (1: the course code's). */
+double
+jitter_width(int samples)
+{
+	size_t i;
+
+	for (i = 0; i < sizeof(jitter_widths) / sizeof(jitter_widths[0]); i++)
+		if (jitter_widths[i].samples == samples)
+			return jitter_widths[i].width;
+	return 1;
+}
+
+/*
  * The colour of pixel (x, y) into *pix.  With samples > 1 the samples lie
- * at (x + u - 0.5, y + v - 0.5), u and v drawn from g in that order for
- * each sample, and the pixel is their sum times 1 / samples (RULES.md).
+ * at (x + w (u - 0.5), y + w (v - 0.5)), w the jitter width of the count,
+ * u and v drawn from g in that order for each sample, and the pixel is
+ * their sum times 1 / samples (docs/rules.md, "Anti-aliasing").  Width 1
+ * is computed as x + u - 0.5, the course code's expression: the 16-sample
+ * image pins its rounding.
  */
 void
 pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
@@ -31,6 +65,7 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 {
 	camera_t *cam = m->cam;
 	vec_t dir;
+	double w;
 	int i;
 
 	vec_set(pix, 0, 0, 0);
@@ -41,14 +76,23 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 		ray_trace(m, &cam->view_point, &dir, pix, 0, NULL);
 		return;
 	}
+	w = jitter_width(opts->samples);
 	for (i = 0; i < opts->samples; i++) {
 		double u = rng_next(g) / 2147483647.0;
 		double v = rng_next(g) / 2147483647.0;
+		double sx, sy;
 
-		camera_getdir(cam, x + u - 0.5, y + v - 0.5, &dir);
+		/* Stored as doubles, as camera_getdir's arguments are. */
+		if (w == 1) {
+			sx = x + u - 0.5;
+			sy = y + v - 0.5;
+		} else {
+			sx = x + w * (u - 0.5);
+			sy = y + w * (v - 0.5);
+		}
+		camera_getdir(cam, sx, sy, &dir);
 		if (m->log)
-			pixtrace_sample(m, i, opts->samples, x + u - 0.5,
-			    y + v - 0.5, &dir);
+			pixtrace_sample(m, i, opts->samples, sx, sy, &dir);
 		ray_trace(m, &cam->view_point, &dir, pix, 0, NULL);
 		if (m->log)
 			pixtrace_sampled(m, i, pix);

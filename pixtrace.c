@@ -388,10 +388,21 @@ pixtrace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
 	t.depth = 0;
 	vec_set(&t.camera, 0, 0, 0);
 	fprintf(out, "pixel %d %d (file row %d) of %s: %d x %d pixels, %s, "
-	    "%d sample%s, %s\n", x, y, cam->pixel_dim[1] - 1 - y,
+	    "%d sample%s", x, y, cam->pixel_dim[1] - 1 - y,
 	    scene ? scene : "standard input", cam->pixel_dim[0],
 	    cam->pixel_dim[1], quant_name(opts->quant), opts->samples,
-	    opts->samples == 1 ? "" : "s", m->linear ? "the linear scan" :
+	    opts->samples == 1 ? "" : "s");
+	if (opts->samples > 1) {
+		/* The width of the table of image.c (docs/rules.md). */
+		double w = jitter_width(opts->samples);
+
+		if (w == 1)
+			fputs(" jittered over the whole pixel", out);
+		else
+			fprintf(out, " jittered over the central %g x %g of the "
+			    "pixel", w, w);
+	}
+	fprintf(out, ", %s\n", m->linear ? "the linear scan" :
 	    "the hierarchy");
 	rng_seed(&g, 1);
 	if (opts->samples > 1)

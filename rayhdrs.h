@@ -200,6 +200,7 @@ void crew_run(crew_t *c, void (*job)(void *arg, int k), void *arg);
 void crew_stop(crew_t *c);
 
 /* image.c */
+double jitter_width(int samples);
 void pixel_colour(model_t *m, int x, int y, const render_opts_t *opts,
     rng_t *g, drgb_t *pix);
 void make_pixel(model_t *m, int x, int y, const render_opts_t *opts,

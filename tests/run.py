@@ -1186,6 +1186,23 @@ def test_pixel():
         skip("the README's example of ray -p: it was made in the x87 arithmetic")
     else:
         result(example == got, "the README's example of ray -p is what ray prints", got)
+    # The jitter width by sample count (docs/rules.md, "Anti-aliasing"): 12 samples lie in the central
+    # 0.8 x 0.8 of the pixel, 16 over the whole of it.  Sample 1 of pixel 0,0 is the generator's first
+    # two numbers, u = 1804289383 / (2^31 - 1) and v = 846930886 / (2^31 - 1), at 0.8 (u - 0.5).
+    aa3 = os.path.join('scenes', 'aa3.txt')
+    for samples, head, width in ((12, 'jittered over the central 0.8 x 0.8 of the pixel', 0.8),
+                                 (16, 'jittered over the whole pixel', 1.0)):
+        rc, so, err = ray(['-s', '-a', str(samples), '-p', '57,80', aa3])
+        text = so.decode()
+        at = [(float(a) - 57, float(b) - 80) for a, b in
+              re.findall(r'^sample \d+ of %d at \(([-0-9.e]+), ([-0-9.e]+)\)$' % samples, text, re.M)]
+        spread = max(max(abs(a), abs(b)) for a, b in at) if at else 0
+        result(rc == 0 and len(at) == samples and ('%d samples %s,' % (samples, head)) in text.splitlines()[0] and
+               width / 2 - 0.12 < spread <= width / 2, 'ray -p -a %d: the samples lie within %g of the pixel\'s '
+               'centre, and the trace says so' % (samples, width / 2), text[:300] + ' spread %g' % spread)
+    rc, so, err = ray(['-s', '-a', '12', '-p', '0,0', aa3])
+    result(rc == 0 and '\nsample 1 of 12 at (0.27215, -0.0844937)\n' in so.decode(),
+           'ray -p -a 12: the first sample at (0.8 (u - 0.5), 0.8 (v - 0.5))', so.decode()[:300])
     # A vase's reflection from the state of a height rejection (docs/rules.md): the trace says its normal is NaN.
     revsurf3 = os.path.join('scenes', 'revsurf3.txt')
     picture = render([revsurf3])

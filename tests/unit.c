@@ -689,6 +689,26 @@ test_revsurf_height_state(void)
 	model_free(m);
 }
 
+/*
+ * The jitter width by sample count (docs/rules.md, "Anti-aliasing"): 0.8
+ * at 12 samples (aademo12), the course code's 1 at every other count,
+ * among them 16 (aademo).
+ */
+static void
+test_jitter_width(void)
+{
+	static const int other[] = {1, 2, 4, 9, 11, 13, 16, 24, 1024};
+	char what[64];
+	size_t i;
+
+	check_exact("jitter width at 12 samples", jitter_width(12), 0.8);
+	for (i = 0; i < sizeof(other) / sizeof(other[0]); i++) {
+		snprintf(what, sizeof(what), "jitter width at %d samples",
+		    other[i]);
+		check_exact(what, jitter_width(other[i]), 1);
+	}
+}
+
 /* A number in lo .. hi from a small generator of the tests' own. */
 static double
 uniform(unsigned long *state, double lo, double hi)
@@ -1672,6 +1692,7 @@ main(int argc, char **argv)
 	test_triangle();
 	test_revsurf();
 	test_revsurf_height_state();
+	test_jitter_width();
 	test_trace();
 	test_texture();
 	test_projector();
