@@ -399,8 +399,8 @@ pixtrace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
 		if (w == 1)
 			fputs(" jittered over the whole pixel", out);
 		else
-			fprintf(out, " jittered over the central %g x %g of the "
-			    "pixel", w, w);
+			fprintf(out, " jittered over the central %g x %g "
+			    "of the pixel", w, w);
 	}
 	fprintf(out, ", %s\n", m->linear ? "the linear scan" :
 	    "the hierarchy");

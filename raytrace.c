@@ -151,10 +151,9 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	if (obj->mat->specular.x != 0 || obj->mat->specular.y != 0 ||
 	    obj->mat->specular.z != 0) {
 		drgb_t spec = {0, 0, 0};
-
+		/* NaN after a revsurf's height rejection (docs/rules.md). */
 		const vec_t *n = object_normal(obj);
 
-		/* n is NaN after a revsurf's height rejection (docs/rules.md). */
 		vec_reflect(n, dir, &refdir);
 		if (m->log) {
 			pixtrace_ray(m, depth + 1, "reflection", &obj->hitloc,

@@ -673,7 +673,7 @@ test_revsurf_height_state(void)
 		check(memcmp(&obj->hitloc, &at, sizeof(at)) == 0,
 		    "revsurf height state: the scans leave the point", "moved",
 		    "kept");
-		/* The same point with a usable normal: the mirror sees front. */
+		/* The point with a usable normal: the mirror sees front. */
 		obj->normal = usable;
 		vec_reflect(object_normal(obj), &down, &refdir);
 		found = find_closest_object(m, &obj->hitloc, &refdir, obj,
