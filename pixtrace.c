@@ -6,7 +6,9 @@
  * depth; numbers are short (%.6g) or, for diffing two machines' traces,
  * full (%.17g, ray -P).
  */
+#include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "ray.h"
 #include "rayhdrs.h"
@@ -109,6 +111,25 @@ pixtrace_ray(model_t *m, int depth, const char *kind, const vec_t *base,
 	fputs(" dir ", t->out);
 	vec(t, dir);
 	num_end(t, " distance so far ", total_dist);
+}
+
+/*
+ * A reflection ray leaves obj, whose normal is n: say so when n is
+ * unusable (NaN), as a revsurf's height rejection leaves it
+ * (docs/rules.md): the ray's direction is then NaN and it finds nothing.
+ */
+void
+pixtrace_normal(model_t *m, int depth, const object_t *obj, const vec_t *n)
+{
+	struct pixtrace_type *t = m->log;
+
+	if (!isnan(n->x) && !isnan(n->y) && !isnan(n->z))
+		return;
+	line(t, depth + 1);
+	fprintf(t->out, "it leaves %s '%s' from an unusable (NaN) normal%s: "
+	    "the direction is NaN\n", obj->type, obj->name,
+	    strcmp(obj->type, "revsurf") == 0 ? ", stored when the object's "
+	    "last test rejected a ray on height" : "");
 }
 
 /* The ray is not followed: MAX_DIST, MAX_DEPTH or the work budget. */
@@ -367,10 +388,21 @@ pixtrace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
 	t.depth = 0;
 	vec_set(&t.camera, 0, 0, 0);
 	fprintf(out, "pixel %d %d (file row %d) of %s: %d x %d pixels, %s, "
-	    "%d sample%s, %s\n", x, y, cam->pixel_dim[1] - 1 - y,
+	    "%d sample%s", x, y, cam->pixel_dim[1] - 1 - y,
 	    scene ? scene : "standard input", cam->pixel_dim[0],
 	    cam->pixel_dim[1], quant_name(opts->quant), opts->samples,
-	    opts->samples == 1 ? "" : "s", m->linear ? "the linear scan" :
+	    opts->samples == 1 ? "" : "s");
+	if (opts->samples > 1) {
+		/* The width of the table of image.c (docs/rules.md). */
+		double w = jitter_width(opts->samples);
+
+		if (w == 1)
+			fputs(" jittered over the whole pixel", out);
+		else
+			fprintf(out, " jittered over the central %g x %g "
+			    "of the pixel", w, w);
+	}
+	fprintf(out, ", %s\n", m->linear ? "the linear scan" :
 	    "the hierarchy");
 	rng_seed(&g, 1);
 	if (opts->samples > 1)

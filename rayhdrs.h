@@ -200,6 +200,7 @@ void crew_run(crew_t *c, void (*job)(void *arg, int k), void *arg);
 void crew_stop(crew_t *c);
 
 /* image.c */
+double jitter_width(int samples);
 void pixel_colour(model_t *m, int x, int y, const render_opts_t *opts,
     rng_t *g, drgb_t *pix);
 void make_pixel(model_t *m, int x, int y, const render_opts_t *opts,
@@ -231,6 +232,8 @@ void pixtrace_sample(model_t *m, int i, int n, double sx, double sy,
 void pixtrace_sampled(model_t *m, int i, const drgb_t *sum) COLD;
 void pixtrace_ray(model_t *m, int depth, const char *kind, const vec_t *base,
     const vec_t *dir, double total_dist) COLD;
+void pixtrace_normal(model_t *m, int depth, const object_t *obj,
+    const vec_t *n) COLD;
 void pixtrace_cut(model_t *m, int depth, double total_dist) COLD;
 void pixtrace_nothing(model_t *m, int depth) COLD;
 void pixtrace_hit(model_t *m, int depth, object_t *obj, double dist,
