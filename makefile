@@ -44,28 +44,38 @@ ALL_CFLAGS = $(STRICT) $(CFLAGS) $(ARITH_FLAGS)
 # some three times faster than x87 rounded at every store.
 SSE_OK := $(shell echo 'int x;' | $(CC) -mfpmath=sse -msse2 -x c -c -o /dev/null - \
             2>/dev/null && $(CC) -dumpmachine 2>/dev/null | grep -q '^x86_64' && echo yes)
-BVH_FLAGS = $(if $(SSE_OK),-mfpmath=sse -msse2)
-$(P)bvh.o $(P)lightbuf.o $(P)cull.o: ARITH_FLAGS := $(ARITH_FLAGS) $(BVH_FLAGS)
+ACCEL_FLAGS = $(if $(SSE_OK),-mfpmath=sse -msse2)
 # The test runner expects the arithmetic the makefile chose.
 export RAY_ARITH := $(ARITH)
-# Where objects and programs go: empty for the top folder (the course's
-# habit); the sanitizer build uses build-san/.
+# Where the programs go: empty for the top folder, where the course and the
+# grader run ./ray and ./ppmdiff; the other builds name a folder of build/
+# (the sanitizer build P=build/san/).  The objects, the dependency files
+# and the test programs go to B: build/, or that folder.
 P =
+B = $(if $(P),$(P),build/)
+# (after B: a rule's target is expanded where it is read)
+$(B)accel/%.o: ARITH_FLAGS := $(ARITH_FLAGS) $(ACCEL_FLAGS)
 # Where make install puts the programs and the man pages.
 PREFIX  = /usr/local
 BINDIR  = $(PREFIX)/bin
 MANDIR  = $(PREFIX)/share/man/man1
 INSTALL = install
-MANPAGES = ray.1 ppmdiff.1
+MANPAGES = man/ray.1 man/ppmdiff.1
 
-# The renderer's modules; main.c only wires them.
+# The renderer's modules; main.c only wires them.  The course's files are
+# at the top; what the course never had is in folders: accel/ (the
+# hierarchy, boxes, light buffers and culls, which -l bypasses), threads/
+# (the threads of a render and its progress line), out/ (PNG, which file a
+# name is), explain/ (ray -p, the story of one pixel), tools/ (ppmdiff and
+# the Python tools), man/.
 LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          spotlight.c projector.c sphere.c plane.c tplane.c frame.c \
          fplane.c texplane.c triangle.c revsurf.c texture.c ppmread.c \
-         raytrace.c bvh.c lightbuf.c cull.c random.c crew.c image.c fileid.c \
-         png.c \
-         pixtrace.c progress.c
-LIBOBJ = $(LIBSRC:%.c=$(P)%.o)
+         raytrace.c random.c image.c \
+         accel/bvh.c accel/lightbuf.c accel/cull.c \
+         threads/crew.c threads/progress.c out/fileid.c out/png.c \
+         explain/pixtrace.c
+LIBOBJ = $(LIBSRC:%.c=$(B)%.o)
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h
 
 SANITIZE = -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero \
@@ -78,55 +88,64 @@ VALGRIND = valgrind -q --error-exitcode=99 --leak-check=full \
 
 all: $(P)ray $(P)ppmdiff
 
-$(P)ray: $(P)main.o $(LIBOBJ)
-	$(CC) $(LDFLAGS) -o $@ $(P)main.o $(LIBOBJ) $(LDLIBS)
+PPMDIFF_OBJ = $(B)tools/ppmdiff.o $(B)ppmread.o $(B)out/fileid.o $(B)out/png.o
 
-$(P)ppmdiff: $(P)ppmdiff.o $(P)ppmread.o $(P)fileid.o $(P)png.o
-	$(CC) $(LDFLAGS) -o $@ $(P)ppmdiff.o $(P)ppmread.o $(P)fileid.o $(P)png.o \
-	    $(LDLIBS)
+$(P)ray: $(B)main.o $(LIBOBJ)
+	$(CC) $(LDFLAGS) -o $@ $(B)main.o $(LIBOBJ) $(LDLIBS)
 
-$(P)tests/unit: $(P)tests/unit.o $(LIBOBJ)
-	$(CC) $(LDFLAGS) -o $@ $(P)tests/unit.o $(LIBOBJ) $(LDLIBS)
+$(P)ppmdiff: $(PPMDIFF_OBJ)
+	$(CC) $(LDFLAGS) -o $@ $(PPMDIFF_OBJ) $(LDLIBS)
+
+$(B)tests/unit: $(B)tests/unit.o $(LIBOBJ)
+	$(CC) $(LDFLAGS) -o $@ $(B)tests/unit.o $(LIBOBJ) $(LDLIBS)
 
 # The fuzz harness as a plain program that replays files (make test).
-$(P)tests/fuzz/replay: $(P)tests/fuzz/replay.o $(LIBOBJ)
-	$(CC) $(LDFLAGS) -o $@ $(P)tests/fuzz/replay.o $(LIBOBJ) $(LDLIBS)
+$(B)tests/fuzz/replay: $(B)tests/fuzz/replay.o $(LIBOBJ)
+	$(CC) $(LDFLAGS) -o $@ $(B)tests/fuzz/replay.o $(LIBOBJ) $(LDLIBS)
 
-$(P)tests/fuzz/replay.o: tests/fuzz/fuzz.c $(P).cflags
+$(B)tests/fuzz/replay.o: tests/fuzz/fuzz.c $(B).cflags
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -DFUZZ_REPLAY_MAIN -I. -MMD -MP -c -o $@ $<
 
-$(P)%.o: %.c $(P).cflags
+$(B)%.o: %.c $(B).cflags
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) -I. -MMD -MP -c -o $@ $<
 
 # The compiler and flags of the last build: objects are remade when they change
 # (make ARITH=double after make, for one).
-$(P).cflags: FORCE
+$(B).cflags: FORCE
 	@mkdir -p $(dir $@)
 	@echo '$(CC) $(ALL_CFLAGS)' | cmp -s - $@ || echo '$(CC) $(ALL_CFLAGS)' > $@
 FORCE:
 
+# The tarball holds what builds ./ray and ./ppmdiff, not the tests and the
+# tools: there the test targets say so instead of failing on a missing file.
+ifeq ($(wildcard tests/run.py),)
+test check test-full test-plain test-san test-valgrind test-double test-tsan test-o0 \
+refcheck bench:
+	@echo "make $@: the tests are not part of the hand-in; run them in a clone of the project"
+	@exit 1
+else
 # make test, the one a student runs often (about a minute): the native
 # suite and the sanitizer suite side by side on two cores, with the
 # generated corpus and the mode comparisons sampled.  make test-full: every
 # case natively and under the sanitizers, valgrind, the double build and
 # ThreadSanitizer (CI runs both).  Each run adds its counts to a results
 # file; the last line adds them up.
-SAN_FLAGS = P=build-san/ CFLAGS="-O1 -g $(SANITIZE)" LDFLAGS="$(SANITIZE)"
-SAN_BUILD = build-san/ray build-san/ppmdiff build-san/tests/unit build-san/tests/fuzz/replay
+SAN_FLAGS = P=build/san/ CFLAGS="-O1 -g $(SANITIZE)" LDFLAGS="$(SANITIZE)"
+SAN_BUILD = build/san/ray build/san/ppmdiff build/san/tests/unit build/san/tests/fuzz/replay
 TSAN = -fsanitize=thread
 # What the quick sanitizer run needs: the malformed cases go through the
 # fuzz harness (one process for all of them), the messages are checked
 # natively; the pixel traces of every sixth golden scene.
 SAN_QUICK = unit golden cli ppmdiff png fuzz modes pixel
 
-test check: all tests/unit tests/fuzz/replay
+test check: all $(B)tests/unit $(B)tests/fuzz/replay
 	@$(MAKE) -s $(SAN_FLAGS) $(SAN_BUILD)
 	@rm -f .test-results
 	@( CORPUS_EVERY=4 MODES_EVERY=6 RESULTS_FILE=$(CURDIR)/.test-results \
 	    python3 tests/run.py > .test-native.log 2>&1 ) & \
-	RAY_BUILD=build-san ASAN_OPTIONS=detect_leaks=1 MODES_EVERY=30 PIXEL_EVERY=6 \
+	RAY_BUILD=build/san ASAN_OPTIONS=detect_leaks=1 MODES_EVERY=30 PIXEL_EVERY=6 \
 	    RESULTS_FILE=$(CURDIR)/.test-results python3 tests/run.py $(SAN_QUICK) \
 	    > .test-san.log 2>&1; wait; \
 	echo '== native (corpus and modes sampled)'; cat .test-native.log; \
@@ -143,14 +162,14 @@ test-full:
 	-@$(MAKE) --no-print-directory test-o0 RESULTS_FILE=$(CURDIR)/.test-results
 	@python3 tests/run.py --total .test-results 6
 
-test-plain: all tests/unit tests/fuzz/replay
+test-plain: all $(B)tests/unit $(B)tests/fuzz/replay
 	RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
 
 # The whole suite again with ASan and UBSan: any report fails it (the
 # generated corpus, 100 ms a process under ASan, one case in five).
 test-san:
 	$(MAKE) -s $(SAN_FLAGS) $(SAN_BUILD)
-	RAY_BUILD=build-san ASAN_OPTIONS=detect_leaks=1 CORPUS_EVERY=5 \
+	RAY_BUILD=build/san ASAN_OPTIONS=detect_leaks=1 CORPUS_EVERY=5 \
 	    RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
 
 # A subset under valgrind (it is some 50 times slower): any error fails it.
@@ -158,7 +177,7 @@ test-san:
 # the double arithmetic: RAY_ARITH=double skips the golden images that
 # depend on it (tests/arith-dependent.txt) and the unit test expects it.
 # The modes run the threads under valgrind too.
-test-valgrind: all tests/unit tests/fuzz/replay
+test-valgrind: all $(B)tests/unit $(B)tests/fuzz/replay
 	RAY_WRAP="$(VALGRIND)" RAY_ARITH=double CORPUS_EVERY=25 MODES_EVERY=50 \
 	    RESULTS_FILE=$(RESULTS_FILE) \
 	    python3 tests/run.py unit golden errors corpus cli png fuzz modes
@@ -166,34 +185,35 @@ test-valgrind: all tests/unit tests/fuzz/replay
 # The suite against a build in double arithmetic, as on a machine without
 # x87 (make ARITH=double): everything but the arithmetic-dependent pictures.
 test-double:
-	$(MAKE) -s P=build-double/ ARITH=double build-double/ray \
-	    build-double/ppmdiff build-double/tests/unit build-double/tests/fuzz/replay
-	RAY_BUILD=build-double RAY_ARITH=double MODES_EVERY=10 \
+	$(MAKE) -s P=build/double/ ARITH=double build/double/ray \
+	    build/double/ppmdiff build/double/tests/unit build/double/tests/fuzz/replay
+	RAY_BUILD=build/double RAY_ARITH=double MODES_EVERY=10 \
 	    RESULTS_FILE=$(RESULTS_FILE) \
 	    python3 tests/run.py unit golden errors cli ppmdiff logs modes pixel
 
 # The pictures do not depend on the optimisation level (-fexcess-precision=
 # standard rounds at every store): the golden images at -O0.
 test-o0:
-	$(MAKE) -s P=build-o0/ CFLAGS="-O0 -g" build-o0/ray build-o0/ppmdiff
-	RAY_BUILD=build-o0 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py golden
+	$(MAKE) -s P=build/o0/ CFLAGS="-O0 -g" build/o0/ray build/o0/ppmdiff
+	RAY_BUILD=build/o0 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py golden
 
 # ThreadSanitizer on the threaded renders (-t 2 in the modes section, and
 # the threads counting their rows for the progress line).
 test-tsan:
-	$(MAKE) -s P=build-tsan/ CFLAGS="-O1 -g $(TSAN)" LDFLAGS="$(TSAN)" \
-	    build-tsan/ray build-tsan/ppmdiff
-	RAY_BUILD=build-tsan TSAN_OPTIONS="halt_on_error=1 exitcode=66" \
+	$(MAKE) -s P=build/tsan/ CFLAGS="-O1 -g $(TSAN)" LDFLAGS="$(TSAN)" \
+	    build/tsan/ray build/tsan/ppmdiff
+	RAY_BUILD=build/tsan TSAN_OPTIONS="halt_on_error=1 exitcode=66" \
 	    MODES_EVERY=10 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py modes progress
 
-# The instructor's scenes against their reference images (tests/refcheck.py).
+# The instructor's scenes against their reference images (tools/refcheck.py).
 REFS = ../shared/course-refs/mp3
 refcheck: all
-	python3 tests/refcheck.py $(REFS)
+	python3 tools/refcheck.py $(REFS)
 
-# Speed figures (tests/bench.py): they print numbers, they test nothing.
+# Speed figures (tools/bench.py): they print numbers, they test nothing.
 bench: all
-	python3 tests/bench.py
+	python3 tools/bench.py
+endif
 
 # The programs and the man pages, under DESTDIR (for packaging) and PREFIX.
 install: all
@@ -203,18 +223,16 @@ install: all
 
 uninstall:
 	rm -f $(DESTDIR)$(BINDIR)/ray $(DESTDIR)$(BINDIR)/ppmdiff
-	rm -f $(MANPAGES:%=$(DESTDIR)$(MANDIR)/%)
+	rm -f $(MANPAGES:man/%=$(DESTDIR)$(MANDIR)/%)
 
 # The submission: everything needed to build, in sphere.tar.gz.
-TARFILES = makefile $(HEADERS) main.c $(LIBSRC) ppmdiff.c $(MANPAGES) README.md scenes
+TARFILES = makefile $(HEADERS) main.c $(LIBSRC) tools/ppmdiff.c $(MANPAGES) README.md scenes
 tar: sphere.tar.gz
 sphere.tar.gz: $(TARFILES)
 	tar -czf $@ $(TARFILES)
 
 clean:
-	rm -rf ray ppmdiff tests/unit *.o *.d tests/*.o tests/*.d sphere.tar.gz .test-results \
-	    tests/fuzz/replay tests/fuzz/*.o tests/fuzz/*.d \
-	    build-san build-double build-tsan build-o0 build-fuzz .cflags .test-*.log refcheck
+	rm -rf ray ppmdiff build sphere.tar.gz .test-results .test-*.log refcheck
 
--include $(wildcard $(P)*.d $(P)tests/*.d $(P)tests/fuzz/*.d)
+-include $(wildcard $(B)*.d $(B)*/*.d $(B)tests/fuzz/*.d)
 -include tests/fuzz/fuzz.mk

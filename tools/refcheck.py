@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""tests/refcheck.py - render the instructor's scenes and compare with their images.
+"""tools/refcheck.py - render the instructor's scenes and compare with their images.
 
-    python3 tests/refcheck.py [-o DIR] REFS        (make refcheck REFS=DIR)
+    python3 tools/refcheck.py [-o DIR] REFS        (make refcheck REFS=DIR)
 
 Renders every NAME.txt under REFS that has a NAME.ppm, from the scene's own
 folder, and compares the pictures with ppmdiff.  The anti-aliasing demo is
@@ -19,16 +19,16 @@ link to the full-size files in DIR/img, the verdict and the numbers.  A
 plain HTML page: it opens from disk, with no server and no script.  ray
 renders our picture as PNG and ppmdiff -o writes the differences as PNG;
 the reference PPM is converted here.  RAY_BUILD names another build folder
-of the programs (build-san), as for tests/run.py.
+of the programs (build/san), as for tests/run.py.
 """
 import html
 import os
 import re
-import struct
 import subprocess
 import sys
 import tempfile
-import zlib
+
+from pnm import read_ppm, write_png
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BUILD = os.path.join(ROOT, os.environ.get('RAY_BUILD', ''))
@@ -100,52 +100,6 @@ def within(cols, box):
     lo, hi = map(int, cols[2:].split('..'))
     m = re.search(r'box: x (\d+)\.\.(\d+)', box)
     return m is not None and lo <= int(m.group(1)) and int(m.group(2)) <= hi
-
-
-def read_ppm(path):
-    """(w, h, RGB bytes on the 0..255 scale) of a P6 or P3 file with any valid header."""
-    with open(path, 'rb') as f:
-        data = f.read()
-    magic, pos, fields = data[:2], 2, []
-    if magic not in (b'P6', b'P3'):
-        raise ValueError('not a PPM image')
-    while len(fields) < 3:
-        while data[pos:pos + 1].isspace():
-            pos += 1
-        if data[pos:pos + 1] == b'#':
-            pos = data.find(b'\n', pos)
-            if pos < 0:
-                raise ValueError('bad PPM header')
-            continue
-        start = pos
-        while pos < len(data) and not data[pos:pos + 1].isspace():
-            pos += 1
-        if not data[start:pos].isdigit():
-            raise ValueError('bad PPM header')
-        fields.append(int(data[start:pos]))
-    w, h, maxval = fields
-    if w < 1 or h < 1 or not 1 <= maxval <= 255:
-        raise ValueError('bad PPM header')
-    if magic == b'P6':
-        px = data[pos + 1:pos + 1 + 3 * w * h]
-    else:
-        px = bytes(int(t) for t in data[pos:].split()[:3 * w * h])
-    if len(px) != 3 * w * h:
-        raise ValueError('the image data is cut short')
-    if maxval != 255:
-        px = bytes((v * 255 + maxval // 2) // maxval for v in px)
-    return w, h, px
-
-
-def write_png(path, w, h, px):
-    """Write the RGB bytes px as an 8-bit RGB PNG (filter None, Python's zlib)."""
-    def chunk(kind, body):
-        return (struct.pack('>I', len(body)) + kind + body +
-                struct.pack('>I', zlib.crc32(kind + body)))
-    rows = b''.join(b'\0' + px[3 * w * y:3 * w * (y + 1)] for y in range(h))
-    with open(path, 'wb') as f:
-        f.write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', w, h, 8, 2, 0, 0, 0)) +
-                chunk(b'IDAT', zlib.compress(rows, 6)) + chunk(b'IEND', b''))
 
 
 def thumb(href, w, h, alt):

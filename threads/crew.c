@@ -1,5 +1,5 @@
 /*
- * crew.c - the threads of a render.  On this project's virtual machine a
+ * threads/crew.c - the threads of a render.  On this project's virtual machine a
  * thread started while the other processor sleeps reaches it 0.2 to 4 ms
  * later, often after a scheduler tick on the processor of the thread that
  * started it: a tenth of the time of one of the instructor's pictures.  So

@@ -1,5 +1,5 @@
 /*
- * ppmdiff.c - are two PPM pictures the same, and where do they differ?
+ * tools/ppmdiff.c - are two PPM pictures the same, and where do they differ?
  *
  *   ppmdiff [-q] [-o diff.ppm|diff.png] a.ppm b.ppm
  *

@@ -1,5 +1,5 @@
 /*
- * progress.c - the progress of a long render, on one line of standard
+ * threads/progress.c - the progress of a long render, on one line of standard
  * error updated in place: the percentage, the rows, the time spent and the
  * time left.  Only when the caller says standard error is a terminal; the
  * line appears once the render has run a second, changes at most four

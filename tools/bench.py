@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""tests/bench.py - speed figures (make bench).
+"""tools/bench.py - speed figures (make bench).
 
 Renders each benchmark scene BENCH_RUNS times (default 3) with ray -s and
 prints the median user CPU seconds, wall seconds and peak memory.  The
@@ -32,7 +32,7 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RAY = os.path.join(ROOT, 'ray')
-UNIT = os.path.join(ROOT, 'tests', 'unit')
+UNIT = os.path.join(ROOT, 'build', 'tests', 'unit')
 ANCHORS = os.path.join(ROOT, '..', 'shared', 'anchors')
 MP3 = os.path.join(ROOT, '..', 'shared', 'course-refs', 'mp3')
 RUNS = int(os.environ.get('BENCH_RUNS', '3'))
@@ -117,7 +117,7 @@ def choose_cpu():
 
 
 def hierarchy_bytes(scene):
-    """Bytes of the hierarchy per object, as tests/unit --bvh-bytes reports them."""
+    """Bytes of the hierarchy per object, as build/tests/unit --bvh-bytes reports them."""
     if not os.path.exists(UNIT):
         return ''
     p = subprocess.run([UNIT, '--bvh-bytes', scene], stdout=subprocess.PIPE, cwd=os.path.dirname(scene))

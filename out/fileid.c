@@ -1,5 +1,5 @@
 /*
- * fileid.c - which file a name or an open descriptor is: its device and
+ * out/fileid.c - which file a name or an open descriptor is: its device and
  * inode.  Two names are the same file when these are equal, however they
  * are spelled (./a, a hard link, a symbolic link), so that an output that
  * is one of the inputs can be refused before it is written.

@@ -1,5 +1,5 @@
 /*
- * pixtrace.c - the story of one pixel (ray -p X,Y): the tree of its rays,
+ * explain/pixtrace.c - the story of one pixel (ray -p X,Y): the tree of its rays,
  * told by the tracer itself as it runs.  ray_trace (raytrace.c) and
  * illuminate (light.c) call these functions when m->log is set; they only
  * print, and never change what is computed.  Each ray is indented by its

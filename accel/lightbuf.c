@@ -1,5 +1,5 @@
 /*
- * lightbuf.c - light buffers (Haines and Greenberg, "The Light Buffer: a
+ * accel/lightbuf.c - light buffers (Haines and Greenberg, "The Light Buffer: a
  * shadow-testing accelerator", 1986): for a point, the objects seen in each
  * direction from it.  Each light has one, and so has the viewpoint.
  *

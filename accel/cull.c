@@ -1,5 +1,5 @@
 /*
- * cull.c - quick tests that a ray surely gets nothing from an object's
+ * accel/cull.c - quick tests that a ray surely gets nothing from an object's
  * hits function, asked before it outside ray -l.  They are computed in
  * plain double arithmetic (SSE2 on x86-64, where the makefile says so),
  * which is some three times faster than the x87 arithmetic rounded at

@@ -1,5 +1,5 @@
 /*
- * bvh.c - the acceleration of find_closest_object: a bounding-volume
+ * accel/bvh.c - the acceleration of find_closest_object: a bounding-volume
  * hierarchy over the bounded objects (spheres, finite planes, texplanes,
  * triangles, surfaces of revolution), with the unbounded ones (planes,
  * tiled planes) tested on the side.  It finds what the course's linear

@@ -1,5 +1,5 @@
 /*
- * png.c - writing a picture as a PNG file, with libc only: 8-bit RGB
+ * out/png.c - writing a picture as a PNG file, with libc only: 8-bit RGB
  * (colour type 2), each row filtered by whichever of the five PNG filters
  * gives the smallest sum of absolute differences, compressed by our own
  * deflate (LZ77 on hash chains with lazy matching, each block in fixed or

@@ -1,0 +1,95 @@
+"""tests/sec_package.py - what is handed in and installed: make tar, the man pages, make
+install and make uninstall.
+"""
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+
+from harness import ROOT, PPMDIFF, result, skip, ray, ppmdiff
+
+
+def test_tarball():
+    tar = os.path.join(ROOT, 'sphere.tar.gz')
+    p = subprocess.run(['make', '-s', 'tar'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    if p.returncode != 0 or not os.path.exists(tar):
+        result(False, 'make tar', p.stdout.decode())
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run(['tar', '-xzf', tar], cwd=tmp, check=True)
+        p = subprocess.run(['make', '-s'], cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        result(p.returncode == 0 and p.stdout == b'', 'the tarball builds with no warnings', p.stdout.decode())
+        if p.returncode != 0:
+            return
+        theirs = os.path.join(tmp, 'theirs.ppm')
+        ours = os.path.join(tmp, 'ours.ppm')
+        a = subprocess.run([os.path.join(tmp, 'ray'), '-s', 'scenes/lab4.txt', theirs], cwd=tmp)
+        b = ray(['-s', 'scenes/lab4.txt', ours])
+        rc, diff = ppmdiff(theirs, ours)
+        result(a.returncode == 0 and b[0] == 0 and rc == 0, 'the tarball renders lab4 as the tree does', diff)
+
+
+def usage_options(text):
+    """The options a usage message names: -x and --word; [-lsV] names -l, -s and -V."""
+    opts = set()
+    for o in re.findall(r'(?<![\w-])(--?[A-Za-z][\w-]*)', text):
+        if re.match(r'-[A-Za-z]{2,}$', o) and re.search(r'\[%s\]' % re.escape(o), text):
+            opts.update('-' + c for c in o[1:])
+        else:
+            opts.add(o)
+    return sorted(opts)
+
+
+def test_man():
+    """The man pages: lint clean (groff -ww, mandoc -Tlint), and every option of the usage in them."""
+    pages = ['man/ray.1', 'man/ppmdiff.1']
+    linters = [(name, cmd) for name, cmd in (('groff -man -ww -z', ['groff', '-man', '-ww', '-z']),
+                                              ('mandoc -Tlint', ['mandoc', '-Tlint']))
+               if shutil.which(cmd[0])]
+    if not linters:
+        skip('man pages: neither groff nor mandoc is installed (apt-get install groff-base)')
+    for name, cmd in linters:
+        for page in pages:
+            p = subprocess.run(cmd + [page], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            out = p.stdout.decode('utf-8', 'replace')
+            result(p.returncode == 0 and out == '', '%s %s: no warnings' % (name, page), out)
+    rc, so, _ = ray(['-h'])
+    p = subprocess.run([PPMDIFF], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    for page, usage in (('man/ray.1', so.decode()), ('man/ppmdiff.1', p.stderr.decode())):
+        with open(os.path.join(ROOT, page)) as f:
+            text = f.read()
+        options = text[text.find('.SH OPTIONS'):text.find('\n.SH', text.find('.SH OPTIONS') + 1)]
+        opts = usage_options(usage)
+        missing = [o for o in opts if not re.search(r'^\.B[IR]? (.* )?"?%s(?![\w-])' % re.escape(o.replace('-', '\\-')),
+                                                     options, re.M)]
+        result(opts and not missing, '%s documents every option of the usage (%s)' % (page, ' '.join(opts)),
+               'missing: %s' % ' '.join(missing))
+
+
+def test_install():
+    """make install and make uninstall into a temporary DESTDIR, with the default PREFIX and another."""
+    want = {'bin/ray': ('ray', 0o755), 'bin/ppmdiff': ('ppmdiff', 0o755),
+            'share/man/man1/ray.1': ('man/ray.1', 0o644), 'share/man/man1/ppmdiff.1': ('man/ppmdiff.1', 0o644)}
+    with tempfile.TemporaryDirectory() as dest:
+        for prefix in (None, '/opt/ray'):
+            make = ['make', '-s', 'DESTDIR=' + dest] + (['PREFIX=' + prefix] if prefix else [])
+            root = dest + (prefix or '/usr/local')
+            where = 'PREFIX=%s' % (prefix or '/usr/local (the default)')
+            p = subprocess.run(make + ['install'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            result(p.returncode == 0, 'make install, %s' % where, p.stdout.decode())
+            for rel, (src, mode) in sorted(want.items()):
+                path = os.path.join(root, rel)
+                ok = os.path.isfile(path)
+                if ok:
+                    with open(path, 'rb') as a, open(os.path.join(ROOT, src), 'rb') as b:
+                        ok = a.read() == b.read()
+                got = os.stat(path).st_mode & 0o7777 if os.path.exists(path) else None
+                result(ok and got == mode, 'make install, %s: %s, mode %o' % (where, rel, mode),
+                       'present and equal %s, mode %s' % (ok, oct(got) if got is not None else 'none'))
+            p = subprocess.run([os.path.join(root, 'bin', 'ray'), '-h'], stdout=subprocess.PIPE)
+            result(p.returncode == 0 and p.stdout.startswith(b'usage: ray'), 'the installed ray runs, %s' % where)
+            p = subprocess.run(make + ['uninstall'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            left = [os.path.relpath(os.path.join(d, f), dest) for d, _, files in os.walk(dest) for f in files]
+            result(p.returncode == 0 and left == [], 'make uninstall, %s, removes every file' % where,
+                   p.stdout.decode() + ' left: %s' % left)

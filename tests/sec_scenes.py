@@ -1,0 +1,271 @@
+"""tests/sec_scenes.py - the renderer against its expectations: the unit tests, the golden
+pictures, the malformed scenes (hand-written and generated), the logs, the
+fuzz harness's replay, and the modes against the linear scan.
+"""
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+
+from harness import ROOT, TESTBIN, UNIT, REFS, WRAP, ARITH, CORPUS_EVERY, MODES_EVERY, RESULTS, result, skip, ray, ppmdiff, scene_args, normalise_log
+
+
+def test_unit():
+    p = subprocess.run(WRAP + [UNIT], cwd=ROOT, stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT)
+    out = p.stdout.decode()
+    m = re.search(r'unit: (\d+) passed, (\d+) failed', out)
+    if not m:
+        result(False, 'unit tests ran', out)
+        return
+    n_pass, n_fail = int(m.group(1)), int(m.group(2))
+    RESULTS.passed += n_pass
+    for line in out.splitlines():
+        if line.startswith('FAIL'):
+            result(False, line[5:])
+    result(p.returncode == (1 if n_fail else 0), 'unit exit status')
+
+
+def arith_dependent():
+    """The golden scenes whose pictures depend on the arithmetic."""
+    with open(os.path.join(ROOT, 'tests', 'arith-dependent.txt')) as f:
+        return {line.split()[0] for line in f if line.strip() and not line.startswith('#')}
+
+
+def test_golden():
+    golden = os.path.join(ROOT, 'tests', 'golden')
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in sorted(os.listdir(os.path.join(ROOT, 'scenes'))):
+            if not name.endswith('.txt'):
+                continue
+            base = name[:-4]
+            ref = os.path.join(golden, base + '.ppm')
+            scene = os.path.join('scenes', name)
+            if not os.path.exists(ref):
+                result(False, 'golden image for %s' % scene, 'missing ' + ref)
+                continue
+            out = os.path.join(tmp, base + '.ppm')
+            rc, _, err = ray(['-s'] + scene_args(scene) + [scene, out])
+            if rc != 0:
+                result(False, 'render %s' % scene, err)
+                continue
+            if ARITH == 'double' and base in arith_dependent():
+                skip('golden %s: its pixels depend on the arithmetic '
+                     '(tests/arith-dependent.txt), and this build computes in double' % scene)
+                continue
+            rc, diff = ppmdiff(out, ref)
+            result(rc == 0, 'golden %s' % scene, diff)
+
+
+def expected_message(path):
+    with open(path, 'rb') as f:
+        first = f.readline().decode('utf-8', 'replace')
+    m = re.match(r'# expect: (.*)', first)
+    return m.group(1).rstrip('\n') if m else None
+
+
+def check_bad_scene(case_dir, name, want, args=(), keep_dir=False):
+    """One malformed scene: exit 1, the message, nothing on stdout, no image."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, 'out.ppm')
+        rc, so, err = ray(list(args) + [name, out], cwd=case_dir)
+        ok = (rc == 1 and err == want + '\n' and so == b'' and not os.path.exists(out)
+              and os.listdir(tmp) == [])
+        result(ok, 'error case %s' % name,
+               'status %d, stderr %r, want %r, stdout %d bytes, files %s'
+               % (rc, err, want + '\n', len(so), os.listdir(tmp)) if not ok else '')
+        if WRAP:
+            return      # under valgrind, once is enough: the second run is the same code path
+        # An existing image must be left exactly as it was.
+        with open(out, 'wb') as f:
+            f.write(b'P6 1 1 255\n\x01\x02\x03')
+        rc, _, err = ray(list(args) + [name, out], cwd=case_dir)
+        with open(out, 'rb') as f:
+            same = f.read() == b'P6 1 1 255\n\x01\x02\x03'
+        ok = rc == 1 and same and sorted(os.listdir(tmp)) == ['out.ppm']
+        result(ok, 'error case %s keeps an existing image' % name,
+               'status %d, unchanged %s, files %s' % (rc, same, os.listdir(tmp)))
+
+
+def test_errors():
+    case_dir = os.path.join(ROOT, 'tests', 'bad')
+    for name in sorted(os.listdir(case_dir)):
+        if not name.endswith('.txt'):
+            continue
+        want = expected_message(os.path.join(case_dir, name))
+        if want is None:
+            result(False, 'error case %s has an "# expect:" line' % name)
+            continue
+        check_bad_scene(case_dir, name, want)
+    # The end of a file is on the line of its last token (gcc's rule), not
+    # on the line after the last newline: a one-line file reports line 1.
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, text in (('eof-no-newline.txt', b'camera'), ('eof-newline.txt', b'camera\n'),
+                           ('eof-blank-lines.txt', b'camera\n\n \n'), ('eof-comment.txt', b'camera\n# the end\n'),
+                           ('eof-cr-lf.txt', b'camera\r\n\r\n')):
+            with open(os.path.join(tmp, name), 'wb') as f:
+                f.write(text)
+            check_bad_scene(tmp, name, "ray: %s:1: expected a name after 'camera', found end of file" % name)
+
+
+def test_corpus():
+    """The generated corpus (tests/gen_bad.py): every case as the hand-written ones."""
+    import gen_bad
+    texture = os.path.join(ROOT, 'scenes', 'textures', 'checker.ppm')
+    every = CORPUS_EVERY
+    with tempfile.TemporaryDirectory() as tmp:
+        for n, (name, data, want) in enumerate(gen_bad.cases(texture)):
+            if n % every:
+                continue
+            with open(os.path.join(tmp, name), 'wb') as f:
+                f.write(data)
+            check_bad_scene(tmp, name, 'ray: %s:%s' % (name, want), keep_dir=True)
+            os.unlink(os.path.join(tmp, name))
+        # A scene larger than the 64 MiB limit.
+        big = os.path.join(tmp, 'huge.txt')
+        with open(big, 'wb') as f:
+            f.write(b'camera c { pixeldim 20 10 worlddim 8 6 viewpoint 4 3 5 }\n')
+            f.write((b'#' + b'x' * 1023 + b'\n') * (64 * 1024 + 1))
+        check_bad_scene(tmp, 'huge.txt', 'ray: huge.txt is larger than the 64 MiB limit', keep_dir=True)
+        # A scene of exactly 64 MiB is read (a scene of its own, padded with a comment).
+        head = b'camera c { pixeldim 4 2 worlddim 8 6 viewpoint 4 3 5 }\n#'
+        with open(big, 'wb') as f:
+            f.write(head + b'x' * (64 * 1024 * 1024 - len(head) - 1) + b'\n')
+        out = os.path.join(tmp, 'exact.ppm')
+        rc, _, err = ray(['-s', 'huge.txt', out], cwd=tmp)
+        size = os.path.getsize(big)
+        result(rc == 0 and os.path.exists(out) and size == 64 * 1024 * 1024,
+               'a scene of exactly the 64 MiB limit is read',
+               'status %d, %d bytes, %s' % (rc, size, err))
+        os.unlink(big)
+
+
+def test_logs():
+    mp3 = os.path.join(REFS, 'mp3')
+    if not os.path.isdir(mp3):
+        skip('logs: %s is absent' % mp3)
+        return
+    for dirpath, _, files in sorted(os.walk(mp3)):
+        for name in sorted(files):
+            if not name.endswith('.log'):
+                continue
+            scene = name[:-4] + '.txt'
+            if not os.path.exists(os.path.join(dirpath, scene)):
+                continue
+            rc, _, log = ray([scene, '/dev/null'], cwd=dirpath)
+            want = normalise_log(open(os.path.join(dirpath, name), errors='replace').read())
+            if want and not want[0].startswith('camera'):
+                # fplane0.log comes from a version of the instructor's program
+                # that printed no camera: compare the rest.
+                camera_lines = 4
+            else:
+                camera_lines = 0
+            got = normalise_log(log)[camera_lines:]
+            rel = os.path.relpath(os.path.join(dirpath, name), mp3)
+            if rc != 0 and 'cannot open texture' in log:
+                # files/proj names ../../images/mike.ppm, a folder the reference
+                # set does not have: look for the texture in files/images (-I).
+                rc, _, log = ray(['-I', os.path.join(mp3, 'files', 'images'), scene, '/dev/null'], cwd=dirpath)
+                got = normalise_log(log)[camera_lines:]
+            diff = ''
+            if got != want:
+                for i, (g, w) in enumerate(zip(got + [''] * len(want), want + [''] * len(got))):
+                    if g != w:
+                        diff = 'line %d: got %r, want %r' % (i + 1, g, w)
+                        break
+            result(rc == 0 and got == want, 'log of %s' % rel, diff)
+
+
+def test_fuzz():
+    """The fuzz harness replays the seed corpus and every saved finding cleanly."""
+    replay = os.path.join(TESTBIN, 'tests', 'fuzz', 'replay')
+    import gen_bad
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, data, _ in gen_bad.cases('../scenes/textures/checker.ppm'):
+            if len(data) < 100000:
+                with open(os.path.join(tmp, name), 'wb') as f:
+                    f.write(data)
+        groups = [('scenes', ['scenes']), ('the malformed cases', ['tests/bad', tmp]),
+                  ('the fuzz seeds and findings', ['tests/fuzz/seeds', 'tests/fuzz/findings'])]
+        for what, paths in groups:
+            if WRAP and what == 'the malformed cases':
+                paths = ['tests/bad']      # valgrind: the hand-written ones
+            count = sum(len([f for f in os.listdir(os.path.join(ROOT, p)) if not f.startswith('.')
+                             and os.path.isfile(os.path.join(ROOT, p, f))]) for p in paths)
+            try:
+                # A finding that hangs again must fail here, not stall the suite.
+                p = subprocess.run(WRAP + [replay] + paths, cwd=ROOT, stdout=subprocess.PIPE,
+                                   stderr=subprocess.PIPE, timeout=900)
+            except subprocess.TimeoutExpired:
+                result(False, 'fuzz harness replays %s' % what, 'no end after 900 s')
+                continue
+            out = p.stdout.decode()
+            result(p.returncode == 0 and out == 'replayed %d inputs\n' % count,
+                   'fuzz harness replays %s' % what,
+                   'status %d, %r, want %d inputs\n%s' % (p.returncode, out, count, p.stderr.decode()[-2000:]))
+
+
+def render_modes(scene, cwd, args=(), tmp=None):
+    """Render scene in the four modes; return (ok, detail)."""
+    outs = []
+    for mode in ([], ['-t', '1'], ['-t', '2'], ['-l']):
+        out = os.path.join(tmp, 'mode%d.ppm' % len(outs))
+        rc, _, err = ray(['-s'] + list(args) + mode + [scene, out], cwd=cwd)
+        if rc != 0:
+            return False, '%s %s: %s' % (scene, ' '.join(mode), err)
+        with open(out, 'rb') as f:
+            outs.append(f.read())
+    same = all(o == outs[-1] for o in outs)
+    return same, '' if same else 'modes differ: default %s, -t 1 %s, -t 2 %s (against -l)' % tuple(
+        'same' if o == outs[-1] else 'DIFFERENT' for o in outs[:3])
+
+
+def shrink(text, w, h):
+    """A scene's text with its pixeldim replaced (the same objects, fewer rays)."""
+    return re.sub(r'pixeldim\s+\d+\s+\d+', 'pixeldim %d %d' % (w, h), text, count=1)
+
+
+def test_modes():
+    """The hierarchy and the threads (default, -t 1, -t 2) against the course's
+    linear scan (-l): byte-identical pictures on every golden scene, every
+    instructor scene, the anchors' scenes (made smaller) and a few hundred
+    random scenes of tests/gen_scenes.py.  MODES_EVERY=N takes every N-th."""
+    import gen_scenes
+    every = MODES_EVERY
+    with tempfile.TemporaryDirectory() as tmp:
+        names = sorted(n for n in os.listdir(os.path.join(ROOT, 'scenes')) if n.endswith('.txt'))
+        for name in names[::every]:
+            scene = os.path.join('scenes', name)
+            ok, detail = render_modes(scene, ROOT, scene_args(scene), tmp)
+            result(ok, 'modes %s' % scene, detail)
+        mp3 = os.path.join(REFS, 'mp3')
+        if os.path.isdir(mp3):
+            jobs = []
+            for dirpath, dirs, files in os.walk(mp3):
+                dirs.sort()
+                jobs += [(dirpath, f) for f in sorted(files)
+                         if f.endswith('.txt') and os.path.exists(os.path.join(dirpath, f[:-4] + '.ppm'))]
+            for dirpath, f in jobs[::every]:
+                ok, detail = render_modes(f, dirpath, ['-I', os.path.join(mp3, 'files', 'images')], tmp)
+                result(ok, 'modes %s' % os.path.relpath(os.path.join(dirpath, f), REFS), detail)
+        else:
+            skip('modes of the instructor scenes: no %s' % mp3)
+        anchors = os.path.join(ROOT, '..', 'shared', 'anchors')
+        if os.path.isdir(anchors):
+            for name, w, h in (('sphfract', 80, 60), ('spheres-100', 64, 48),
+                               ('spheres-1000', 64, 48), ('spheres-10000', 32, 24))[::every]:
+                path = os.path.join(tmp, name + '.txt')
+                with open(os.path.join(anchors, name + '.txt')) as f, open(path, 'w') as g:
+                    g.write(shrink(f.read(), w, h))
+                ok, detail = render_modes(path, tmp, (), tmp)
+                result(ok, 'modes anchors/%s at %dx%d' % (name, w, h), detail)
+        else:
+            skip('modes of the anchor scenes: no %s' % anchors)
+        shutil.copy(os.path.join(ROOT, 'scenes', 'textures', 'checker.ppm'), tmp)
+        for seed in range(1, 301, every):
+            path = os.path.join(tmp, 'random.txt')
+            with open(path, 'w') as f:
+                f.write(gen_scenes.scene(seed))
+            ok, detail = render_modes(path, tmp, (), tmp)
+            result(ok, 'modes tests/gen_scenes.py %d' % seed, detail)
