@@ -47,7 +47,7 @@ fplane_bounds(object_t *obj, double reach, box_t *box)
 			box_add(box, &c);
 		}
 	}
-	box_grow(box, bvh_slack(reach, box));
+	box_grow(box, box_slack(reach, box));
 }
 
 /* Print a finite plane in the log's layout. */

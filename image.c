@@ -25,7 +25,7 @@
  * at (x + u - 0.5, y + v - 0.5), u and v drawn from g in that order for
  * each sample, and the pixel is their sum times 1 / samples (RULES.md).
  */
-void
+static void
 pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
     drgb_t *pix)
 {
@@ -54,6 +54,32 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 			pixtrace_sampled(m, i, pix);
 	}
 	vec_scale(1.0 / opts->samples, pix, pix);
+}
+
+/*
+ * Trace pixel (x, y) of the model (inside the picture) with the options
+ * opts, telling its rays on out (explain/pixtrace.c), and end with "pixel
+ * X Y: R G B", the bytes the picture has there.  full: every number with
+ * 17 digits.  The random generator is advanced to the pixel's place in the
+ * serial order, two draws a sample, so that this costs one pixel, not a
+ * render.  -1 when out cannot be written, -2 when out of memory.
+ */
+int
+image_trace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
+    int full, const char *scene, FILE *out)
+{
+	drgb_t pix;
+	rng_t g;
+
+	if (pixtrace_begin(m, x, y, opts, full, scene, out) < 0)
+		return -2;
+	rng_seed(&g, 1);
+	if (opts->samples > 1)
+		rng_skip(&g, 2ULL * (unsigned long long)opts->samples *
+		    ((unsigned long long)y * (unsigned long long)
+		    m->cam->pixel_dim[0] + (unsigned long long)x));
+	pixel_colour(m, x, y, opts, &g, &pix);
+	return pixtrace_end(m, x, y, opts, &pix);
 }
 
 /* Compute pixel (x, y) and store it. */

@@ -266,7 +266,7 @@ static int
 trace_pixel(struct args *a, model_t *m)
 {
 	char msg[ERR_LEN];
-	int w = m->cam->pixel_dim[0], h = m->cam->pixel_dim[1];
+	int w = m->cam->pixel_dim[0], h = m->cam->pixel_dim[1], rc;
 
 	if (a->px < 0 || a->px >= w || a->py < 0 || a->py >= h) {
 		snprintf(msg, sizeof(msg), "pixel %ld,%ld is outside the picture "
@@ -278,8 +278,11 @@ trace_pixel(struct args *a, model_t *m)
 		model_dump(stderr, m);
 	if (camera_screen_tables(m->cam) < 0)
 		return fail("out of memory");
-	if (pixtrace_pixel(m, (int)a->px, (int)a->py, &a->opts, a->full,
-	    a->scene, stdout) < 0)
+	rc = image_trace_pixel(m, (int)a->px, (int)a->py, &a->opts, a->full,
+	    a->scene, stdout);
+	if (rc == -2)
+		return fail("out of memory");
+	if (rc < 0)
 		return fail("cannot write to standard output");
 	return 0;
 }

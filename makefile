@@ -72,11 +72,11 @@ LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          spotlight.c projector.c sphere.c plane.c tplane.c frame.c \
          fplane.c texplane.c triangle.c revsurf.c texture.c ppmread.c \
          raytrace.c random.c image.c \
-         accel/bvh.c accel/lightbuf.c accel/cull.c \
+         accel/box.c accel/bvh.c accel/walk.c accel/lightbuf.c accel/cull.c \
          threads/crew.c threads/progress.c out/fileid.c out/png.c \
          explain/pixtrace.c
 LIBOBJ = $(LIBSRC:%.c=$(B)%.o)
-HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h
+HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h accel/bvh.h
 
 SANITIZE = -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero \
            -fno-sanitize-recover=all

@@ -433,7 +433,7 @@ model_index(model_t *m)
 			m->objv[i].view(&m->objv[i], &m->cam->view_point);
 	if (bvh_build(m) < 0)
 		return -1;
-	lightbuf_build(m);
+	bvh_buffers(m);
 	return 0;
 }
 

@@ -144,20 +144,28 @@ extern const entity_t spotlight_entity;
 /* projector.c */
 extern const entity_t projector_entity;
 
-/* bvh.c */
+/* accel/box.c */
 void box_empty(box_t *b);
 void box_add(box_t *b, const vec_t *p);
 void box_grow(box_t *b, double by);
-double bvh_slack(double reach, const box_t *b);
+void box_join(box_t *a, const box_t *b);
+double box_area(const box_t *b);
+double box_slack(double reach, const box_t *b);
+
+/* accel/bvh.c */
 int bvh_build(model_t *m);
+void bvh_buffers(model_t *m);
+struct lightbuf_type *bvh_light_buffer(const model_t *m, const vec_t *at,
+    size_t left);
 int bvh_covers(const struct bvh_type *bvh, const vec_t *base);
 void bvh_free(struct bvh_type *bvh);
 size_t bvh_bytes(const struct bvh_type *bvh);
-int bvh_box_test(const box_t *b, const vec_t *base, const vec_t *dir,
-    double far);
 int bvh_check(const model_t *m);
 double bvh_reach(const struct bvh_type *bvh);
-const float *bvh_ball(const struct bvh_type *bvh, int i);
+
+/* accel/walk.c */
+int bvh_box_test(const box_t *b, const vec_t *base, const vec_t *dir,
+    double far);
 int bvh_stores_nothing(const model_t *m, const object_t *obj,
     const vec_t *base, const vec_t *dir);
 object_t *bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
@@ -165,9 +173,9 @@ object_t *bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 object_t *bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base,
     vec_t *dir, object_t *skip, double maxdist, double *dist);
 
-/* lightbuf.c */
-void lightbuf_build(model_t *m);
-struct lightbuf_type *lightbuf_make(const model_t *m, const vec_t *at);
+/* accel/lightbuf.c */
+struct lightbuf_type *lightbuf_make(const object_t *objv, int nobj,
+    const float *const *balls, double reach, const vec_t *at, size_t left);
 void lightbuf_free(struct lightbuf_type *lb);
 int lightbuf_lists(const struct lightbuf_type *lb, const vec_t *p,
     lb_lists_t *out);
@@ -200,11 +208,11 @@ void crew_run(crew_t *c, void (*job)(void *arg, int k), void *arg);
 void crew_stop(crew_t *c);
 
 /* image.c */
-void pixel_colour(model_t *m, int x, int y, const render_opts_t *opts,
-    rng_t *g, drgb_t *pix);
 void make_pixel(model_t *m, int x, int y, const render_opts_t *opts,
     rng_t *g);
 int make_image(model_t *m, const render_opts_t *opts, crew_t *crew);
+int image_trace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
+    int full, const char *scene, FILE *out);
 int image_write(camera_t *cam, const char *path, char *err);
 int image_check_terminal(const char *path, char *err);
 int image_check_inputs(const char *path, const char *scene, model_t *m,
@@ -224,8 +232,10 @@ void progress_end(progress_t *p);
 #else
 #define COLD
 #endif
-int pixtrace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
+int pixtrace_begin(model_t *m, int x, int y, const render_opts_t *opts,
     int full, const char *scene, FILE *out);
+int pixtrace_end(model_t *m, int x, int y, const render_opts_t *opts,
+    const drgb_t *pix);
 void pixtrace_sample(model_t *m, int i, int n, double sx, double sy,
     const vec_t *dir) COLD;
 void pixtrace_sampled(model_t *m, int i, const drgb_t *sum) COLD;

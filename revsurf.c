@@ -198,7 +198,7 @@ revsurf_bounds(object_t *obj, double reach, box_t *box)
 	box_add(box, &end);
 	vec_diff(&d, &box->lo, &box->lo);
 	vec_sum(&box->hi, &d, &box->hi);
-	box_grow(box, bvh_slack(reach, box));
+	box_grow(box, box_slack(reach, box));
 }
 
 /* Print a surface of revolution in the log's layout. */

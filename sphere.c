@@ -99,8 +99,8 @@ sphere_bounds(object_t *obj, double reach, box_t *box)
 	vec_set(&d, r, r, r);
 	vec_diff(&d, &sp->center, &box->lo);
 	vec_sum(&sp->center, &d, &box->hi);
-	box_grow(box, bvh_slack(reach, box));
-	box->ball = r + bvh_slack(reach, box);
+	box_grow(box, box_slack(reach, box));
+	box->ball = r + box_slack(reach, box);
 }
 
 static const object_kind_t sphere_kind = {

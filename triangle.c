@@ -65,7 +65,7 @@ triangle_bounds(object_t *obj, double reach, box_t *box)
 	box_empty(box);
 	for (i = 0; i < 3; i++)
 		box_add(box, &tr->v[i]);
-	box_grow(box, bvh_slack(reach, box));
+	box_grow(box, box_slack(reach, box));
 }
 
 static const object_kind_t triangle_kind = {

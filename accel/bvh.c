@@ -1,81 +1,37 @@
 /*
- * accel/bvh.c - the acceleration of find_closest_object: a bounding-volume
- * hierarchy over the bounded objects (spheres, finite planes, texplanes,
- * triangles, surfaces of revolution), with the unbounded ones (planes,
- * tiled planes) tested on the side.  It finds what the course's linear
- * scan finds, and leaves every object that is read later in the state the
- * linear scan leaves it in (RULES.md, "Arithmetic the images depend on"):
- *
- * - The nearest object (smallest t > 0, ties to the earlier in the file)
- *   is found by testing every object whose box the ray meets; every object
- *   lies in exactly one leaf, so none is tested twice in a scan, and the
- *   nearest one's hit point is the one this scan made.
- * - The only other objects whose state is read later are the objects of
- *   the rays being traced (m->live): a secondary ray's base is such an
- *   object's hitloc, and it reads its point and normal again after the
- *   shadow rays and the first child ray.  Each scan tests them all, as
- *   the linear scan would.  The base of a scan is the hit point of the
- *   object it skips, so no test moves it.
- * - The work budget is charged per object of the scene, as the linear scan
- *   charges it, so the same rays are cut.
+ * accel/bvh.c - building the bounding-volume hierarchy over the bounded
+ * objects (spheres, finite planes, texplanes, triangles, surfaces of
+ * revolution) that accel/walk.c walks, and the light buffers of
+ * accel/lightbuf.c within the memory budget the two share.  The unbounded
+ * objects (planes, tiled planes) are kept on the side.
  *
  * Boxes are conservative: each kind's bounds function widens its box by
  * the rounding of its hits function for a base within "reach"; rays whose
  * base lies outside the region that reach covers go to the linear scan.
  * The boxes are stored as floats rounded outwards, 32 bytes a node.
  */
-#include <assert.h>
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef __SSE2__
-#include <emmintrin.h>
-#endif
 
 #include "ray.h"
 #include "rayhdrs.h"
 #include "rayfuncs.h"
 #include "vector.h"
+#include "accel/bvh.h"
 
 /* Bins of the surface area heuristic. */
 #define BVH_BINS	16
 /* A leaf holds at most this many objects, unless they cannot be split. */
 #define BVH_LEAF	4
-/* Below this depth every split is at the median, which bounds the depth. */
-#define BVH_DEEP	40
-/* The traversal stack: BVH_DEEP + log2 of the largest scene, and more. */
-#define BVH_STACK	128
 /* Bases this far outside the scene (at least) still use the hierarchy. */
 #define BVH_REACH_MIN	1e3
-
-/*
- * An inner node: the boxes of its two children, as floats rounded
- * outwards (axis by axis, child 0 then 1, so that both are tested at
- * once), and for each child either an inner node (count 0: child is its
- * index) or a leaf (items[child .. child + count)).  64 bytes.
- */
-typedef struct bvh_node {
-	float lo[3][2], hi[3][2];
-	int32_t child[2];
-	int32_t count[2];
-} bvh_node_t;
-
-struct bvh_type {
-	bvh_node_t *nodes;	/* the inner nodes, the root first */
-	int nnodes;
-	int root, root_count;	/* the root, as a child reference (see bvh_node) */
-	box_t root_box;
-	int *items;		/* object indices, leaf by leaf */
-	float (*balls)[4];	/* per item: a ball that holds its hits, or r < 0 */
-	int *slot;		/* per object: its item, or -1 (on the side) */
-	int nitems;
-	int *side;		/* the unbounded objects, in file order */
-	int nside;
-	box_t region;		/* bases inside it are traced by the hierarchy */
-	double reach;		/* the reach the boxes were made for */
-};
+/* Scenes with fewer bounded objects have no light buffers: the walk is as quick. */
+#define LB_MIN_OBJECTS	8
+/* The hierarchy and the light buffers together hold at most this, per object. */
+#define LB_BUDGET	100
 
 /* What a build works on: the objects' boxes and centres. */
 struct build {
@@ -85,103 +41,6 @@ struct build {
 	bvh_node_t *nodes;
 	int nnodes;
 };
-
-/*
- * A ray prepared for box and ball tests: base, inverse and direction,
- * |dir|^2, |dir| or a little more, and the rounding of a hit point from t
- * (ball_outside).
- */
-struct bray {
-	double o[3], inv[3], d[3], dd, len, omargin;
-};
-
-/* Make b empty: adding a point makes it that point. */
-void
-box_empty(box_t *b)
-{
-	vec_set(&b->lo, HUGE_VAL, HUGE_VAL, HUGE_VAL);
-	vec_set(&b->hi, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
-	b->ball = 0;
-}
-
-/* The smaller of a and b. */
-static double
-min2(double a, double b)
-{
-	return b < a ? b : a;
-}
-
-/* The larger of a and b. */
-static double
-max2(double a, double b)
-{
-	return b > a ? b : a;
-}
-
-/* Grow b to hold the point p. */
-void
-box_add(box_t *b, const vec_t *p)
-{
-	b->lo.x = min2(b->lo.x, p->x);
-	b->lo.y = min2(b->lo.y, p->y);
-	b->lo.z = min2(b->lo.z, p->z);
-	b->hi.x = max2(b->hi.x, p->x);
-	b->hi.y = max2(b->hi.y, p->y);
-	b->hi.z = max2(b->hi.z, p->z);
-}
-
-/* Widen b by "by" on every side. */
-void
-box_grow(box_t *b, double by)
-{
-	vec_t d;
-
-	vec_set(&d, by, by, by);
-	vec_diff(&d, &b->lo, &b->lo);
-	vec_sum(&b->hi, &d, &b->hi);
-}
-
-/* Grow a to hold the box b. */
-static void
-box_join(box_t *a, const box_t *b)
-{
-	box_add(a, &b->lo);
-	box_add(a, &b->hi);
-}
-
-/* The largest magnitude of a coordinate of b. */
-static double
-box_magnitude(const box_t *b)
-{
-	double m = 0;
-
-	m = fmax(m, fmax(fabs(b->lo.x), fabs(b->hi.x)));
-	m = fmax(m, fmax(fabs(b->lo.y), fabs(b->hi.y)));
-	return fmax(m, fmax(fabs(b->lo.z), fabs(b->hi.z)));
-}
-
-/*
- * How much the rounding of a hits function can move a hit point of a ray
- * whose base lies within reach of the box b: some ulps of the largest
- * coordinate involved, with room to spare.
- */
-double
-bvh_slack(double reach, const box_t *b)
-{
-	return 64 * DBL_EPSILON * (reach + box_magnitude(b)) + 1e-300;
-}
-
-/* Half the surface area of b (the heuristic's measure). */
-static double
-box_area(const box_t *b)
-{
-	double dx = b->hi.x - b->lo.x, dy = b->hi.y - b->lo.y;
-	double dz = b->hi.z - b->lo.z;
-
-	if (!(dx >= 0 && dy >= 0 && dz >= 0))
-		return 0;
-	return dx * dy + dy * dz + dz * dx;
-}
 
 /* The float just below (or, up != 0, above) the double v. */
 static float
@@ -197,8 +56,8 @@ round_out(double v, int up)
 }
 
 /* Store the box b as child c of the node n, in floats that hold it. */
-static void
-node_set_box(bvh_node_t *n, int c, const box_t *b)
+void
+bvh_node_box(bvh_node_t *n, int c, const box_t *b)
 {
 	n->lo[0][c] = round_out(b->lo.x, 0);
 	n->lo[1][c] = round_out(b->lo.y, 0);
@@ -214,7 +73,7 @@ round_box(box_t *b)
 {
 	bvh_node_t n;
 
-	node_set_box(&n, 0, b);
+	bvh_node_box(&n, 0, b);
 	vec_set(&b->lo, n.lo[0][0], n.lo[1][0], n.lo[2][0]);
 	vec_set(&b->hi, n.hi[0][0], n.hi[1][0], n.hi[2][0]);
 }
@@ -370,7 +229,7 @@ build_node(struct build *b, int first, int count, int depth, box_t *all,
 		    left, depth + 1, &sub, &b->nodes[me].child[c],
 		    &b->nodes[me].count[c]) < 0)
 			return -1;
-		node_set_box(&b->nodes[me], c, &sub);
+		bvh_node_box(&b->nodes[me], c, &sub);
 	}
 	return 0;
 }
@@ -526,176 +385,6 @@ bvh_covers(const struct bvh_type *bvh, const vec_t *base)
 	    base->z >= r->lo.z && base->z <= r->hi.z;
 }
 
-/* Prepare the ray for ball tests. */
-static void
-bray_init(struct bray *r, const vec_t *base, const vec_t *dir)
-{
-	r->o[0] = base->x;
-	r->o[1] = base->y;
-	r->o[2] = base->z;
-	r->d[0] = dir->x;
-	r->d[1] = dir->y;
-	r->d[2] = dir->z;
-	r->dd = vec_dot(dir, dir);
-	/*
-	 * Every test reads len as a bound from above, and (dd + 1) / 2 >=
-	 * sqrt(dd), the more tightly the nearer dd is to 1, as it is for the
-	 * unit vectors that rays follow; 4 eps covers its three roundings.
-	 */
-	r->len = 0.5 * (r->dd + 1) * (1 + 4 * DBL_EPSILON);
-	r->omargin = 8 * DBL_EPSILON * (fabs(r->o[0]) + fabs(r->o[1]) +
-	    fabs(r->o[2])) * r->len;
-}
-
-/*
- * Prepare the ray for box tests too (only a walk needs them).  A direction
- * component of (nearly) zero gets an inverse of +-1e300, not an infinity:
- * 0 * inf would be a NaN.  The box then holds the ray's slab for all t it
- * can matter for, as every hit point lies inside a box by its slack: a ray
- * exactly on a face meets no hit point there.
- */
-static void
-bray_inverse(struct bray *r)
-{
-	int i;
-
-	for (i = 0; i < 3; i++) {
-		if (fabs(r->d[i]) > 1e-300)
-			r->inv[i] = 1 / r->d[i];
-		else
-			r->inv[i] = signbit(r->d[i]) ? -1e300 : 1e300;
-	}
-}
-
-/*
- * Does the ray's line surely miss the ball b (x, y, z, r)?  Its squared
- * distance to the centre times |d|^2, |v|^2 |d|^2 - (v.d)^2, is computed
- * with an error below 4 eps |v|^2 |d|^2, so 32 eps leaves room: a
- * sphere's hits function then finds disc <= 0 and returns before it
- * stores anything (sphere_bounds gives the ball).  (Multiplied by |d|^2
- * rather than divided by it: a division is slower than the rest.)
- */
-static int
-ball_misses(const float *b, const struct bray *r)
-{
-	double vx = b[0] - r->o[0], vy = b[1] - r->o[1], vz = b[2] - r->o[2];
-	double vv = vx * vx + vy * vy + vz * vz;
-	double vd = vx * r->d[0] + vy * r->d[1] + vz * r->d[2];
-	double rr = (double)b[3] * b[3];
-
-	return b[3] > 0 && vv * r->dd - vd * vd > (rr + 32 * DBL_EPSILON * vv) *
-	    r->dd;
-}
-
-/*
- * Does the ray surely miss the ball b, or meet it only behind its base or
- * beyond limit?  A hit point in the ball has t |d|^2 within vd -+ r |d|
- * (v from the base to the centre); the rounding of vd is below a few eps
- * of |v| |d|, which is at most |vd| + r |d| for a line that meets the
- * ball, and that of the hit point (computed from t) below a few eps of
- * |base| |d|.  1e-9 of the first and 8 eps of the second leave room.
- */
-static int
-ball_outside(const float *b, const struct bray *r, double limit)
-{
-	double vx = b[0] - r->o[0], vy = b[1] - r->o[1], vz = b[2] - r->o[2];
-	double vd = vx * r->d[0] + vy * r->d[1] + vz * r->d[2];
-	double rd = b[3] * r->len, margin;
-
-	if (ball_misses(b, r))
-		return 1;
-	if (!(b[3] > 0))
-		return 0;
-	margin = 1e-9 * (fabs(vd) + rd) + r->omargin;
-	return vd + rd < -margin || vd - rd > limit * r->dd * (1 + 1e-9) +
-	    margin;
-}
-
-/* Does the ray meet the box b between 0 and far?  *near gets where it enters. */
-static int
-box_hit(const box_t *b, const struct bray *r, double far, double *near)
-{
-	double lo[3] = {b->lo.x, b->lo.y, b->lo.z}, hi[3] = {b->hi.x, b->hi.y,
-	    b->hi.z};
-	double tmin = 0, tmax = far, a, c;
-	int i;
-
-	for (i = 0; i < 3; i++) {
-		a = (lo[i] - r->o[i]) * r->inv[i];
-		c = (hi[i] - r->o[i]) * r->inv[i];
-		if (a > c) {
-			double t = a;
-
-			a = c;
-			c = t;
-		}
-		tmin = a > tmin ? a : tmin;
-		tmax = c < tmax ? c : tmax;
-	}
-	*near = tmin;
-	return tmin <= tmax;
-}
-
-/*
- * Which children of n does the ray meet between 0 and far: bit 0 for
- * child 0, bit 1 for child 1; near[c] gets where it enters child c.  Both
- * boxes at once, in SSE2 where there is SSE2.
- */
-static inline int
-children_hit(const bvh_node_t *n, const struct bray *r, double far,
-    double near[2])
-{
-#ifdef __SSE2__
-	__m128d tmin = _mm_setzero_pd(), tmax = _mm_set1_pd(far), lo, hi, o, inv;
-	int i;
-
-	for (i = 0; i < 3; i++) {
-		o = _mm_set1_pd(r->o[i]);
-		inv = _mm_set1_pd(r->inv[i]);
-		lo = _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(
-		    (const __m128i *)n->lo[i])));
-		hi = _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(
-		    (const __m128i *)n->hi[i])));
-		lo = _mm_mul_pd(_mm_sub_pd(lo, o), inv);
-		hi = _mm_mul_pd(_mm_sub_pd(hi, o), inv);
-		tmin = _mm_max_pd(tmin, _mm_min_pd(lo, hi));
-		tmax = _mm_min_pd(tmax, _mm_max_pd(lo, hi));
-	}
-	_mm_storeu_pd(near, tmin);
-	return _mm_movemask_pd(_mm_cmple_pd(tmin, tmax));
-#else
-	box_t b;
-	int c, mask = 0;
-
-	for (c = 0; c < 2; c++) {
-		vec_set(&b.lo, n->lo[0][c], n->lo[1][c], n->lo[2][c]);
-		vec_set(&b.hi, n->hi[0][c], n->hi[1][c], n->hi[2][c]);
-		if (box_hit(&b, r, far, &near[c]))
-			mask |= 1 << c;
-	}
-	return mask;
-#endif
-}
-
-/*
- * Does the ray from base along dir meet the box b between 0 and far, as
- * the traversal tests a child?  (For the unit tests.)
- */
-int
-bvh_box_test(const box_t *b, const vec_t *base, const vec_t *dir, double far)
-{
-	bvh_node_t n;
-	struct bray r;
-	double near[2];
-
-	memset(&n, 0, sizeof(n));
-	node_set_box(&n, 0, b);
-	node_set_box(&n, 1, b);
-	bray_init(&r, base, dir);
-	bray_inverse(&r);
-	return children_hit(&n, &r, far, near) == 3;
-}
-
 /* Does the box a hold the box b? */
 static int
 box_holds(const box_t *a, const box_t *b)
@@ -776,47 +465,11 @@ bvh_check(const model_t *m)
 	return rc;
 }
 
-/* The nearest hit so far: the file-order tie rule of the linear scan. */
-struct nearest {
-	object_t *obj;
-	double t;
-};
-
-/* Test obj and keep it when it is nearer, or as near and earlier in the file. */
-static void
-try_object(struct nearest *best, object_t *obj, vec_t *base, vec_t *dir)
-{
-	double t = obj->hits(base, dir, obj);
-
-	if (t > 0 && (best->obj == NULL || t < best->t ||
-	    (t == best->t && obj->index < best->obj->index))) {
-		best->obj = obj;
-		best->t = t;
-	}
-}
-
-/*
- * Does the test of obj surely return before it stores anything?  So it
- * does for a sphere whose ball the ray's line misses (disc <= 0), and for
- * a planar object whose plane the ray meets behind its base (t < 0).  A
- * live object, whose state is read later, may go untested only then.
- */
-static int
-stores_nothing(const struct bvh_type *bvh, const object_t *obj,
-    const struct bray *r, const vec_t *base, const vec_t *dir)
-{
-	int k = bvh->slot[obj->index];
-
-	if (k >= 0 && ball_misses(bvh->balls[k], r))
-		return 1;
-	return obj->planar && plane_misses(obj->priv, base, dir);
-}
-
 /*
  * The ball of object i that holds its hits, as floats (x, y, z, r), or
  * NULL when it has none (lightbuf.c orders its lists by it).
  */
-const float *
+static const float *
 bvh_ball(const struct bvh_type *bvh, int i)
 {
 	int k = bvh->slot[i];
@@ -824,297 +477,65 @@ bvh_ball(const struct bvh_type *bvh, int i)
 	return k >= 0 && bvh->balls[k][3] > 0 ? bvh->balls[k] : NULL;
 }
 
-/* stores_nothing, for the unit tests. */
-int
-bvh_stores_nothing(const model_t *m, const object_t *obj, const vec_t *base,
-    const vec_t *dir)
-{
-	struct bray r;
-
-	bray_init(&r, base, dir);
-	return stores_nothing(m->bvh, obj, &r, base, dir);
-}
-
 /*
- * Begin a scan: charge the work of the linear scan, and test the live
- * objects (all of them, whatever the scan finds later, but those whose
- * test would store nothing), marking them.
+ * The light buffer of the point at over the objects of m (m->bvh made),
+ * made from the objects' balls in the hierarchy and its reach, if it holds
+ * at most left bytes; else NULL (also when out of memory).
  */
-static void
-scan_begin(model_t *m, const struct bray *r, vec_t *base, vec_t *dir,
-    object_t *skip, struct nearest *best)
+struct lightbuf_type *
+bvh_light_buffer(const model_t *m, const vec_t *at, size_t left)
 {
+	const float **balls = malloc(((size_t)m->nobj + 1) * sizeof(*balls));
+	struct lightbuf_type *lb;
 	int i;
 
-	m->work_left -= m->scan_cost - (skip ? skip->cost : 0);
-	if (++m->scan == 0) {
-		memset(m->mark, 0, (size_t)m->nobj * sizeof(*m->mark));
-		m->scan = 1;
-	}
-	for (i = 0; i < m->nlive; i++) {
-		object_t *obj = m->live[i];
+	if (balls == NULL)
+		return NULL;
+	for (i = 0; i < m->nobj; i++)
+		balls[i] = bvh_ball(m->bvh, i);
+	lb = lightbuf_make(m->objv, m->nobj, balls, m->bvh->reach, at, left);
+	free(balls);
+	return lb;
+}
 
-		if (obj == skip || m->mark[obj->index] == m->scan)
-			continue;
-		m->mark[obj->index] = m->scan;
-		if (!stores_nothing(m->bvh, obj, r, base, dir))
-			try_object(best, obj, base, dir);
-	}
+/* The buffer of the point at, if it fits in what is left, *left bytes. */
+static struct lightbuf_type *
+buffer_within(const model_t *m, const vec_t *at, size_t *left)
+{
+	struct lightbuf_type *lb = bvh_light_buffer(m, at, *left);
+
+	if (lb)
+		*left -= lightbuf_bytes(lb);
+	return lb;
 }
 
 /*
- * Test the unbounded objects that are not live, but those whose plane the
- * ray surely meets behind its base or beyond far (they cannot be the
- * nearest, and their state is not read).  With any != 0 stop at the first
- * hit nearer than far.
+ * Give the viewpoint its buffer (m->viewbuf), for the camera's rays, and
+ * then m's lights theirs (light_t.buf), where shadow rays may use them
+ * (nothing in the scene is transparent), while the hierarchy and the
+ * buffers hold at most LB_BUDGET bytes per object; only when there are
+ * enough bounded objects.  A ray without a buffer walks the hierarchy, so
+ * a buffer that cannot be made is simply not made.
  */
-static void
-scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
-    struct nearest *best, int any, double far)
+void
+bvh_buffers(model_t *m)
 {
-	struct bvh_type *bvh = m->bvh;
-	int i;
+	size_t budget = (size_t)LB_BUDGET * (size_t)m->nobj, left;
+	link_t *l;
+	int i, n = 0;
 
-	for (i = 0; i < bvh->nside; i++) {
-		object_t *obj = &m->objv[bvh->side[i]];
-		double limit = best->obj && best->t < far ? best->t : far;
-
-		if (obj == skip || m->mark[obj->index] == m->scan ||
-		    (obj->rejects && obj->rejects(base, dir, obj, limit)))
-			continue;
-		try_object(best, obj, base, dir);
-		if (any && best->obj && best->t < far)
-			return;
-	}
-}
-
-/*
- * Test object i, whose ball is ball, unless the ray surely misses the
- * ball or meets it only behind the base or beyond the nearest so far (or
- * far), or the object is planar and its plane is surely met there (the
- * live objects, whose state is read later, are tested before and marked).
- */
-static void
-scan_object(model_t *m, int i, const float *ball, const struct bray *r,
-    vec_t *base, vec_t *dir, object_t *skip, struct nearest *best,
-    double far)
-{
-	object_t *obj = &m->objv[i];
-	double limit = best->obj && best->t < far ? best->t : far;
-
-	/* The ball first: it lies with the caller's list, not the object. */
-	if (ball_outside(ball, r, limit) || m->mark[i] == m->scan ||
-	    obj == skip)
+	for (i = 0; i < m->nobj; i++)
+		n += m->objv[i].bounds != NULL;
+	if (m->bvh == NULL || n < LB_MIN_OBJECTS ||
+	    bvh_bytes(m->bvh) >= budget)
 		return;
-	if (obj->planar && obj->rejects(base, dir, obj, limit))
+	left = budget - bvh_bytes(m->bvh);
+	m->viewbuf = buffer_within(m, &m->cam->view_point, &left);
+	if (m->has_transparent)
 		return;
-	try_object(best, obj, base, dir);
-}
+	for (l = m->lights->head; l; l = l->next) {
+		light_t *lt = l->item;
 
-/* Test the objects of a leaf, for hits nearer than far. */
-static void
-scan_leaf(model_t *m, int first, int count, const struct bray *r,
-    vec_t *base, vec_t *dir, object_t *skip, struct nearest *best,
-    double far)
-{
-	int k;
-
-	for (k = first; k < first + count; k++)
-		scan_object(m, m->bvh->items[k], m->bvh->balls[k], r, base, dir,
-		    skip, best, far);
-}
-
-/* Is the search over: with any != 0, something is nearer than far? */
-static int
-found(const struct nearest *best, int any, double far)
-{
-	return any && best->obj && best->t < far;
-}
-
-/*
- * Does the ball b lie farther than reach from the point "from", with
- * room: by a millionth, more than the rounding of the list's order
- * (lightbuf_key) and of the ray, so that every object after it in a list
- * lies farther too?  Not when it has no ball.
- */
-static int
-ball_beyond(const float *b, const vec_t *from, double reach)
-{
-	double vx = b[0] - from->x, vy = b[1] - from->y, vz = b[2] - from->z;
-	double slack = 16 * DBL_EPSILON * (fabs(from->x) + fabs(from->y) +
-	    fabs(from->z) + reach);
-	double far = (reach + slack) * (1 + 1e-6) + b[3];
-
-	return b[3] > 0 && vx * vx + vy * vy + vz * vz > far * far;
-}
-
-/*
- * Test the objects of a light buffer's list (lightbuf.c), for hits nearer
- * than far; with any != 0 stop at the first.  The list is sorted by how
- * near each object comes to the buffer's point "from": once a ball lies
- * farther from it than reach, so do the objects after it, and the scan
- * ends.  For a shadow ray that reach is its length (the objects between
- * its base and the light); for a camera ray, how far along it the nearest
- * hit so far lies.
- */
-static void
-scan_list(model_t *m, const int32_t *list, int n, const vec_t *from,
-    const struct bray *r, vec_t *base, vec_t *dir, object_t *skip,
-    struct nearest *best, int any, double far)
-{
-	const struct bvh_type *bvh = m->bvh;
-	int k;
-
-	for (k = 0; k < n; k++) {
-		const float *ball = bvh->balls[bvh->slot[list[k]]];
-		double reach = any ? far : best->obj ? best->t * r->len :
-		    HUGE_VAL;
-
-		if (ball_beyond(ball, from, reach))
-			return;
-		scan_object(m, list[k], ball, r, base, dir, skip, best, far);
-		if (found(best, any, far))
-			return;
+		lt->buf = buffer_within(m, &lt->location, &left);
 	}
-}
-
-/* scan_list for each of a light buffer's lists, while the search goes on. */
-static void
-scan_lists(model_t *m, const lb_lists_t *lists, const vec_t *from,
-    const struct bray *r, vec_t *base, vec_t *dir, object_t *skip,
-    struct nearest *best, int any, double far)
-{
-	int k;
-
-	for (k = 0; k <= LB_LEVELS && !found(best, any, far); k++)
-		scan_list(m, lists->list[k], lists->n[k], from, r, base, dir,
-		    skip, best, any, far);
-}
-
-/*
- * Walk the hierarchy, nearer child first, for hits nearer than far (and
- * than the best so far); with any != 0 stop at the first.  Leaves are
- * tested as they are met; inner nodes wait on a stack with their entry
- * distance, and are dropped when the best is nearer by then.
- */
-static void
-walk(model_t *m, struct bray *r, vec_t *base, vec_t *dir,
-    object_t *skip, struct nearest *best, int any, double far)
-{
-	const struct bvh_type *bvh = m->bvh;
-	struct { int32_t child, count; double near; } stack[BVH_STACK];
-	double near[2], limit;
-	int sp = 0, c, mask, first;
-	int32_t node;
-
-	if (bvh->nitems == 0)
-		return;
-	bray_inverse(r);
-	if (!box_hit(&bvh->root_box, r, far, &near[0]))
-		return;
-	if (bvh->root_count > 0) {
-		scan_leaf(m, bvh->root, bvh->root_count, r, base, dir, skip,
-		    best, far);
-		return;
-	}
-	node = bvh->root;
-	for (;;) {
-		const bvh_node_t *n = &bvh->nodes[node];
-
-		limit = best->obj && best->t < far ? best->t : far;
-		mask = children_hit(n, r, limit, near);
-		first = mask == 3 ? near[1] < near[0] : mask >> 1;
-		node = -1;
-		for (c = 0; c < (mask == 3 ? 2 : mask != 0); c++) {
-			int k = c ? !first : first;
-
-			if (n->count[k] > 0 && node < 0) {
-				scan_leaf(m, n->child[k], n->count[k], r, base,
-				    dir, skip, best, far);
-				if (found(best, any, far))
-					return;
-			} else if (node < 0) {
-				node = n->child[k];
-			} else {
-				/* The build bounds the depth (BVH_DEEP). */
-				assert(sp < BVH_STACK);
-				stack[sp].child = n->child[k];
-				stack[sp].count = n->count[k];
-				stack[sp++].near = near[k];
-			}
-		}
-		while (node < 0) {
-			/* The nearest waiting child that can still hold a hit. */
-			limit = best->obj && best->t < far ? best->t : far;
-			while (sp > 0 && stack[sp - 1].near > limit)
-				sp--;
-			if (sp == 0)
-				return;
-			sp--;
-			if (stack[sp].count == 0) {
-				node = stack[sp].child;
-			} else {
-				scan_leaf(m, stack[sp].child, stack[sp].count, r,
-				    base, dir, skip, best, far);
-				if (found(best, any, far))
-					return;
-			}
-		}
-	}
-}
-
-/*
- * find_closest_object through the hierarchy: the object the linear scan
- * would find, with its distance in *dist, or NULL.  A camera ray tests the
- * bounded objects of the viewpoint's buffer for its direction; other rays
- * walk the hierarchy.
- */
-object_t *
-bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip, double *dist)
-{
-	struct nearest best = {NULL, 0};
-	lb_lists_t lists;
-	struct bray r;
-
-	bray_init(&r, base, dir);
-	scan_begin(m, &r, base, dir, skip, &best);
-	if (skip == NULL && m->viewbuf && lightbuf_ray_lists(m->viewbuf, base,
-	    dir, &lists) == 0)
-		scan_lists(m, &lists, base, &r, base, dir, NULL, &best, 0,
-		    HUGE_VAL);
-	else
-		walk(m, &r, base, dir, skip, &best, 0, HUGE_VAL);
-	scan_side(m, base, dir, skip, &best, 0, HUGE_VAL);
-	*dist = best.t;
-	return best.obj;
-}
-
-/*
- * Some object hit nearer than maxdist, or NULL: for a shadow ray in a
- * scene where nothing is transparent, any such occluder shadows the point,
- * so the search may stop at the first (the live objects are all tested).
- * With the light's buffer lb (or NULL) the bounded objects tested are
- * those of its lists for the base, else those the walk meets.
- */
-object_t *
-bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base, vec_t *dir,
-    object_t *skip, double maxdist, double *dist)
-{
-	struct nearest best = {NULL, 0};
-	lb_lists_t lists;
-	struct bray r;
-
-	bray_init(&r, base, dir);
-	scan_begin(m, &r, base, dir, skip, &best);
-	if (!found(&best, 1, maxdist))
-		scan_side(m, base, dir, skip, &best, 1, maxdist);
-	if (!found(&best, 1, maxdist)) {
-		if (lb && lightbuf_lists(lb, base, &lists) == 0)
-			scan_lists(m, &lists, lightbuf_point(lb), &r, base, dir,
-			    skip, &best, 1, maxdist);
-		else
-			walk(m, &r, base, dir, skip, &best, 1, maxdist);
-	}
-	*dist = best.t;
-	return best.obj;
 }

@@ -54,10 +54,6 @@
 #define LB_COARSE	8
 /* A point whose lists would hold more entries per object has no buffer. */
 #define LB_ENTRIES	32
-/* Scenes with fewer bounded objects have no buffers: the walk is as quick. */
-#define LB_MIN_OBJECTS	8
-/* The hierarchy and the buffers together hold at most this, per object. */
-#define LB_BUDGET	100
 
 /* A grid of cells over [lo, hi] in u and v, on a face of the cube. */
 struct lb_grid {
@@ -196,7 +192,7 @@ lightbuf_key(const float *ball, const vec_t *at, double dist, double r)
  * The ball that holds every hit point of obj for a base within reach, as
  * seen from at, widened by how far a computed ray strays from the exact
  * one (the rounding of its direction and hit point, which the slack of
- * bvh_slack covers with room); its ball in the hierarchy is ball, or
+ * box_slack covers with room); its ball in the hierarchy is ball, or
  * NULL.  Fills o; 0 when the object has no box.
  */
 static int
@@ -216,7 +212,7 @@ object_extent(const object_t *obj, const float *ball, double reach,
 	vec_scale(0.5, &c, &c);
 	vec_diff(&box.lo, &box.hi, &q);
 	r = box.ball > 0 ? box.ball : 0.5 * vec_len(&q);
-	r = r * (1 + 1e-9) + 4 * bvh_slack(reach, &box);
+	r = r * (1 + 1e-9) + 4 * box_slack(reach, &box);
 	vec_diff(at, &c, &q);
 	dist = vec_len(&q);
 	o->near = lightbuf_key(ball, at, dist, r);
@@ -459,11 +455,11 @@ struct lb_scratch {
 	int32_t *order, *tmp;
 };
 
-/* Allocate sc for the objects of m; -1 when out of memory. */
+/* Allocate sc for nobj objects; -1 when out of memory. */
 static int
-scratch_alloc(const model_t *m, struct lb_scratch *sc)
+scratch_alloc(int nobj, struct lb_scratch *sc)
 {
-	size_t n = (size_t)m->nobj + 1;
+	size_t n = (size_t)nobj + 1;
 
 	sc->o = malloc(n * sizeof(*sc->o));
 	sc->key = malloc(n * sizeof(*sc->key));
@@ -522,28 +518,27 @@ sort_by_key(const uint32_t *key, int n, int32_t *order, int32_t *tmp)
 
 /*
  * The buffer of a point "at" (a light or the viewpoint) over the objects
- * of m (m->bvh made), made in sc, or NULL when out of memory, when its
+ * objv[0 .. nobj), whose balls are balls[i] (NULL: none) and whose boxes
+ * are made for reach, made in sc; or NULL when out of memory, when its
  * lists would be too long or when it would hold more than left bytes.
  */
 static struct lightbuf_type *
-make_buffer(const model_t *m, const vec_t *at, struct lb_scratch *sc,
-    size_t left)
+make_buffer(const object_t *objv, int nobj, const float *const *balls,
+    double reach, const vec_t *at, struct lb_scratch *sc, size_t left)
 {
 	struct lightbuf_type *lb = calloc(1, sizeof(*lb));
 	struct lb_obj *o = sc->o;
-	double reach = bvh_reach(m->bvh);
 	int i;
 
 	if (lb == NULL)
 		return NULL;
 	lb->at = *at;
-	for (i = 0; i < m->nobj; i++) {
-		object_extent(&m->objv[i], bvh_ball(m->bvh, i), reach, at,
-		    &o[i]);
+	for (i = 0; i < nobj; i++) {
+		object_extent(&objv[i], balls[i], reach, at, &o[i]);
 		sc->key[i] = float_bits(o[i].near);
 	}
-	sort_by_key(sc->key, m->nobj, sc->order, sc->tmp);
-	if (make_lists(lb, o, sc->order, m->nobj, left) < 0) {
+	sort_by_key(sc->key, nobj, sc->order, sc->tmp);
+	if (make_lists(lb, o, sc->order, nobj, left) < 0) {
 		lightbuf_free(lb);
 		return NULL;
 	}
@@ -552,70 +547,22 @@ make_buffer(const model_t *m, const vec_t *at, struct lb_scratch *sc,
 
 /*
  * The buffer of a point "at" (a light or the viewpoint) over the objects
- * of m (m->bvh made), or NULL when out of memory or when its lists would
- * be too long.
+ * objv[0 .. nobj), whose balls in the hierarchy are balls[i] (NULL: none)
+ * and whose boxes are made for reach (accel/bvh.c gives both), if it
+ * holds at most left bytes; else NULL (also when out of memory or when its
+ * lists would be too long).
  */
 struct lightbuf_type *
-lightbuf_make(const model_t *m, const vec_t *at)
+lightbuf_make(const object_t *objv, int nobj, const float *const *balls,
+    double reach, const vec_t *at, size_t left)
 {
 	struct lb_scratch sc;
 	struct lightbuf_type *lb = NULL;
 
-	if (scratch_alloc(m, &sc) == 0)
-		lb = make_buffer(m, at, &sc, SIZE_MAX);
+	if (scratch_alloc(nobj, &sc) == 0)
+		lb = make_buffer(objv, nobj, balls, reach, at, &sc, left);
 	scratch_free(&sc);
 	return lb;
-}
-
-/*
- * The buffer of the point at, made in sc, if it fits in what is left of
- * the budget, *left bytes; else NULL.
- */
-static struct lightbuf_type *
-lightbuf_within(const model_t *m, const vec_t *at, struct lb_scratch *sc,
-    size_t *left)
-{
-	struct lightbuf_type *lb = make_buffer(m, at, sc, *left);
-
-	if (lb)
-		*left -= lightbuf_bytes(lb);
-	return lb;
-}
-
-/*
- * Give the viewpoint its buffer (m->viewbuf), for the camera's rays, and
- * then m's lights theirs (light_t.buf), where shadow rays may use them
- * (nothing in the scene is transparent), while the hierarchy and the
- * buffers hold at most LB_BUDGET bytes per object; only when there are
- * enough bounded objects.  A ray without a buffer walks the hierarchy, so
- * a buffer that cannot be made is simply not made.
- */
-void
-lightbuf_build(model_t *m)
-{
-	size_t budget = (size_t)LB_BUDGET * (size_t)m->nobj, left;
-	struct lb_scratch sc;
-	link_t *l;
-	int i, n = 0;
-
-	for (i = 0; i < m->nobj; i++)
-		n += m->objv[i].bounds != NULL;
-	if (m->bvh == NULL || n < LB_MIN_OBJECTS ||
-	    bvh_bytes(m->bvh) >= budget)
-		return;
-	left = budget - bvh_bytes(m->bvh);
-	if (scratch_alloc(m, &sc) < 0)
-		goto done;
-	m->viewbuf = lightbuf_within(m, &m->cam->view_point, &sc, &left);
-	if (m->has_transparent)
-		goto done;
-	for (l = m->lights->head; l; l = l->next) {
-		light_t *lt = l->item;
-
-		lt->buf = lightbuf_within(m, &lt->location, &sc, &left);
-	}
-done:
-	scratch_free(&sc);
 }
 
 /*

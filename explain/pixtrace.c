@@ -7,6 +7,7 @@
  * full (%.17g, ray -P).
  */
 #include <stdio.h>
+#include <stdlib.h>
 
 #include "ray.h"
 #include "rayhdrs.h"
@@ -346,49 +347,59 @@ quant_tell(struct pixtrace_type *t, const drgb_t *pix, quant_t q)
 }
 
 /*
- * Trace pixel (x, y) of the model (inside the picture) with the options
- * opts, telling its rays on out, and end with "pixel X Y: R G B", the bytes
- * the picture has there.  full: every number with 17 digits.  The random
- * generator is advanced to the pixel's place in the serial order, so that
- * this costs one pixel, not a render.  -1 when out cannot be written.
+ * Begin the trace of pixel (x, y) of the model (inside the picture),
+ * rendered with the options opts, on out: its first line, and m->log set,
+ * so that the tracer tells every ray of it (image_trace_pixel drives the
+ * pixel).  full: every number with 17 digits.  -1 when out of memory.
  */
 int
-pixtrace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
+pixtrace_begin(model_t *m, int x, int y, const render_opts_t *opts,
     int full, const char *scene, FILE *out)
 {
-	struct pixtrace_type t;
+	struct pixtrace_type *t = malloc(sizeof(*t));
 	camera_t *cam = m->cam;
-	drgb_t pix;
-	rng_t g;
 
-	t.out = out;
-	t.num = full ? "%.17g" : "%.6g";
-	t.base = opts->samples > 1;
-	t.depth = 0;
-	vec_set(&t.camera, 0, 0, 0);
+	if (t == NULL)
+		return -1;
+	t->out = out;
+	t->num = full ? "%.17g" : "%.6g";
+	t->base = opts->samples > 1;
+	t->depth = 0;
+	vec_set(&t->camera, 0, 0, 0);
 	fprintf(out, "pixel %d %d (file row %d) of %s: %d x %d pixels, %s, "
 	    "%d sample%s, %s\n", x, y, cam->pixel_dim[1] - 1 - y,
 	    scene ? scene : "standard input", cam->pixel_dim[0],
 	    cam->pixel_dim[1], quant_name(opts->quant), opts->samples,
 	    opts->samples == 1 ? "" : "s", m->linear ? "the linear scan" :
 	    "the hierarchy");
-	rng_seed(&g, 1);
-	if (opts->samples > 1)
-		rng_skip(&g, 2ULL * (unsigned long long)opts->samples *
-		    ((unsigned long long)y * (unsigned long long)
-		    cam->pixel_dim[0] + (unsigned long long)x));
-	m->log = &t;
-	pixel_colour(m, x, y, opts, &g, &pix);
+	m->log = t;
+	return 0;
+}
+
+/*
+ * End the trace of pixel (x, y), whose colour is pix: the colour, how the
+ * quantisation of opts makes its bytes and "pixel X Y: R G B", the bytes
+ * the picture has there; m->log is cleared.  -1 when the trace could not
+ * be written.
+ */
+int
+pixtrace_end(model_t *m, int x, int y, const render_opts_t *opts,
+    const drgb_t *pix)
+{
+	struct pixtrace_type *t = m->log;
+	FILE *out = t->out;
+
 	m->log = NULL;
 	if (opts->samples > 1)
 		fprintf(out, "the sum / %d samples = ", opts->samples);
 	else
 		fputs("the pixel's colour ", out);
-	vec(&t, &pix);
+	vec(t, pix);
 	fputc('\n', out);
-	quant_tell(&t, &pix, opts->quant);
+	quant_tell(t, pix, opts->quant);
 	fprintf(out, "pixel %d %d: %d %d %d\n", x, y,
-	    quantise(pix.x, opts->quant), quantise(pix.y, opts->quant),
-	    quantise(pix.z, opts->quant));
+	    quantise(pix->x, opts->quant), quantise(pix->y, opts->quant),
+	    quantise(pix->z, opts->quant));
+	free(t);
 	return ferror(out) ? -1 : 0;
 }

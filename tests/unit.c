@@ -8,6 +8,7 @@
  */
 #include <float.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -1222,11 +1223,11 @@ check_buffers(const char *text, const char *what)
 	size_t bytes;
 	char name[100];
 
-	view = lightbuf_make(m, &m->cam->view_point);
+	view = bvh_light_buffer(m, &m->cam->view_point, SIZE_MAX);
 	made = view != NULL;
 	for (l = m->lights->head; l && nl < 4; l = l->next, nl++) {
 		lt[nl] = l->item;
-		lb[nl] = lightbuf_make(m, &lt[nl]->location);
+		lb[nl] = bvh_light_buffer(m, &lt[nl]->location, SIZE_MAX);
 		made += lb[nl] != NULL;
 	}
 	snprintf(name, sizeof(name), "lightbuf, %s: the buffers are made",

@@ -1,0 +1,100 @@
+/*
+ * accel/box.c - axis-aligned boxes: the bounds of an object (each kind's
+ * bounds function makes its box with these), of the hierarchy's nodes and
+ * of the region it serves; and the slack by which a box is widened for the
+ * rounding of the hits functions.
+ */
+#include <float.h>
+#include <math.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "vector.h"
+
+/* Make b empty: adding a point makes it that point. */
+void
+box_empty(box_t *b)
+{
+	vec_set(&b->lo, HUGE_VAL, HUGE_VAL, HUGE_VAL);
+	vec_set(&b->hi, -HUGE_VAL, -HUGE_VAL, -HUGE_VAL);
+	b->ball = 0;
+}
+
+/* The smaller of a and b. */
+static double
+min2(double a, double b)
+{
+	return b < a ? b : a;
+}
+
+/* The larger of a and b. */
+static double
+max2(double a, double b)
+{
+	return b > a ? b : a;
+}
+
+/* Grow b to hold the point p. */
+void
+box_add(box_t *b, const vec_t *p)
+{
+	b->lo.x = min2(b->lo.x, p->x);
+	b->lo.y = min2(b->lo.y, p->y);
+	b->lo.z = min2(b->lo.z, p->z);
+	b->hi.x = max2(b->hi.x, p->x);
+	b->hi.y = max2(b->hi.y, p->y);
+	b->hi.z = max2(b->hi.z, p->z);
+}
+
+/* Widen b by "by" on every side. */
+void
+box_grow(box_t *b, double by)
+{
+	vec_t d;
+
+	vec_set(&d, by, by, by);
+	vec_diff(&d, &b->lo, &b->lo);
+	vec_sum(&b->hi, &d, &b->hi);
+}
+
+/* Grow a to hold the box b. */
+void
+box_join(box_t *a, const box_t *b)
+{
+	box_add(a, &b->lo);
+	box_add(a, &b->hi);
+}
+
+/* The largest magnitude of a coordinate of b. */
+static double
+box_magnitude(const box_t *b)
+{
+	double m = 0;
+
+	m = fmax(m, fmax(fabs(b->lo.x), fabs(b->hi.x)));
+	m = fmax(m, fmax(fabs(b->lo.y), fabs(b->hi.y)));
+	return fmax(m, fmax(fabs(b->lo.z), fabs(b->hi.z)));
+}
+
+/*
+ * How much the rounding of a hits function can move a hit point of a ray
+ * whose base lies within reach of the box b: some ulps of the largest
+ * coordinate involved, with room to spare.
+ */
+double
+box_slack(double reach, const box_t *b)
+{
+	return 64 * DBL_EPSILON * (reach + box_magnitude(b)) + 1e-300;
+}
+
+/* Half the surface area of b (the measure of the hierarchy's heuristic). */
+double
+box_area(const box_t *b)
+{
+	double dx = b->hi.x - b->lo.x, dy = b->hi.y - b->lo.y;
+	double dz = b->hi.z - b->lo.z;
+
+	if (!(dx >= 0 && dy >= 0 && dz >= 0))
+		return 0;
+	return dx * dy + dy * dz + dz * dx;
+}
