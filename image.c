@@ -36,7 +36,7 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 	vec_set(pix, 0, 0, 0);
 	if (opts->samples <= 1) {
 		camera_pixel_dir(cam, x, y, &dir);
-		if (m->log)
+		if (m->st.log)
 			pixtrace_ray(m, 0, "camera", &cam->view_point, &dir, 0);
 		ray_trace(m, &cam->view_point, &dir, pix, 0, NULL);
 		return;
@@ -46,11 +46,11 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 		double v = rng_next(g) / 2147483647.0;
 
 		camera_getdir(cam, x + u - 0.5, y + v - 0.5, &dir);
-		if (m->log)
+		if (m->st.log)
 			pixtrace_sample(m, i, opts->samples, x + u - 0.5,
 			    y + v - 0.5, &dir);
 		ray_trace(m, &cam->view_point, &dir, pix, 0, NULL);
-		if (m->log)
+		if (m->st.log)
 			pixtrace_sampled(m, i, pix);
 	}
 	vec_scale(1.0 / opts->samples, pix, pix);
@@ -190,7 +190,7 @@ row_alloc(const model_t *m, const render_opts_t *opts, struct row *row)
 
 	row->dirs = NULL;
 	row->hits = NULL;
-	if (opts->samples > 1 || m->log != NULL || m->linear)
+	if (opts->samples > 1 || m->st.log != NULL || m->linear)
 		return;
 	row->dirs = malloc(w * sizeof(*row->dirs));
 	row->hits = malloc(w * sizeof(*row->hits));
@@ -203,7 +203,7 @@ tracer_free(model_t *t)
 	if (t == NULL)
 		return;
 	free(t->objv);
-	free(t->mark);
+	free(t->st.mark);
 	free(t);
 }
 
@@ -237,18 +237,16 @@ tracer_copy(const model_t *m)
 	if (t == NULL)
 		return NULL;
 	*t = *m;
+	memset(&t->st, 0, sizeof(t->st));
 	t->objv = alloc_lines((size_t)m->nobj * sizeof(object_t));
-	t->mark = alloc_lines(((size_t)m->nobj + 1) * sizeof(unsigned));
-	if (t->objv == NULL || t->mark == NULL) {
+	t->st.mark = alloc_lines(((size_t)m->nobj + 1) * sizeof(unsigned));
+	if (t->objv == NULL || t->st.mark == NULL) {
 		tracer_free(t);
 		return NULL;
 	}
-	memset(t->mark, 0, ((size_t)m->nobj + 1) * sizeof(unsigned));
+	memset(t->st.mark, 0, ((size_t)m->nobj + 1) * sizeof(unsigned));
 	if (m->nobj > 0)	/* m->objv is NULL in a scene of no objects */
 		memcpy(t->objv, m->objv, (size_t)m->nobj * sizeof(object_t));
-	t->scan = 0;
-	t->nlive = 0;
-	t->log = NULL;
 	return t;
 }
 

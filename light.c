@@ -108,7 +108,7 @@ find_occluder(model_t *m, light_t *lt, vec_t *start, vec_t *ldir,
 	    bvh_covers(m->bvh, start))
 		return bvh_any(m, lt->buf, start, ldir, skip, remaining, close);
 	/* The trace of a pixel tells of the nearest, even beyond the light. */
-	return find_nearer_object(m, start, ldir, skip, m->log ? HUGE_VAL :
+	return find_nearer_object(m, start, ldir, skip, m->st.log ? HUGE_VAL :
 	    remaining, close);
 }
 
@@ -133,13 +133,13 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 	for (depth = 0; depth <= MAX_DEPTH; depth++) {
 		occ = find_occluder(m, lt, start, ldir, skip, remaining, &close);
 		if (occ == NULL || close >= remaining) {
-			if (m->log)
+			if (m->st.log)
 				pixtrace_shadow(m, start, ldir, remaining, occ,
 				    close, SHADOW_LIT, emiss);
 			return 1;
 		}
 		if (occ->mat->transparency == 0) {
-			if (m->log)
+			if (m->st.log)
 				pixtrace_shadow(m, start, ldir, remaining, occ,
 				    close, SHADOW_OPAQUE, emiss);
 			return 0;
@@ -147,7 +147,7 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 		object_tint(occ, &tint);
 		vec_scale(occ->mat->transparency, emiss, emiss);
 		vec_mult(emiss, &tint, emiss);
-		if (m->log)
+		if (m->st.log)
 			pixtrace_shadow(m, start, ldir, remaining, occ, close,
 			    SHADOW_PASSED, emiss);
 		start = &occ->hitloc;
@@ -158,13 +158,13 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 		if (strcmp(obj->type, "plane") == 0 &&
 		    strcmp(occ->type, "sphere") == 0) {
 			*dist = remaining;
-			if (m->log)
+			if (m->st.log)
 				pixtrace_note(m, "a plane shadowed by a sphere: "
 				    "the distance is the sphere's to the light,",
 				    remaining);
 		}
 	}
-	if (m->log)
+	if (m->st.log)
 		pixtrace_shadow(m, start, ldir, remaining, NULL, 0, SHADOW_CUT,
 		    emiss);
 	return 0;
@@ -180,22 +180,22 @@ same_vec(const vec_t *a, const vec_t *b)
 /*
  * The glint's halfway direction at hit for a ray from base,
  * unit(unit(hit - base) + ldir).  unit(hit - base) is made again only for
- * another hit point or base than the last (m->view): the lights of a hit
+ * another hit point or base than the last (m->st.view): the lights of a hit
  * point share it.
  */
 static void
 glint_dir(model_t *m, const vec_t *hit, const vec_t *base, const vec_t *ldir,
     vec_t *h)
 {
-	if (!m->view.valid || !same_vec(&m->view.hit, hit) ||
-	    !same_vec(&m->view.base, base)) {
-		m->view.hit = *hit;
-		m->view.base = *base;
-		vec_diff(hit, base, &m->view.dir);
-		vec_unit(&m->view.dir, &m->view.dir);
-		m->view.valid = 1;
+	if (!m->st.view.valid || !same_vec(&m->st.view.hit, hit) ||
+	    !same_vec(&m->st.view.base, base)) {
+		m->st.view.hit = *hit;
+		m->st.view.base = *base;
+		vec_diff(hit, base, &m->st.view.dir);
+		vec_unit(&m->st.view.dir, &m->st.view.dir);
+		m->st.view.valid = 1;
 	}
-	vec_sum(&m->view.dir, ldir, h);
+	vec_sum(&m->st.view.dir, ldir, h);
 	vec_unit(h, h);
 }
 
@@ -209,13 +209,13 @@ vec_modest(const vec_t *v)
 
 /*
  * May obj's glints be left out where glint_is_zero says?  Not in ray -l,
- * the course's arithmetic step by step, nor in a pixel's trace (m->log),
+ * the course's arithmetic step by step, nor in a pixel's trace (m->st.log),
  * which shows every glint.
  */
 static int
 glint_may_be_zero(const model_t *m, const object_t *obj)
 {
-	return obj->mat->dull && !m->linear && !m->log;
+	return obj->mat->dull && !m->linear && !m->st.log;
 }
 
 /*
@@ -280,20 +280,20 @@ lights_ahead(model_t *m, object_t *obj)
 	link_t *l;
 	int i;
 
-	m->ahead.n = 0;
-	if (m->linear || m->log || m->lights->count < 2 || m->nobj < 2)
+	m->st.ahead.n = 0;
+	if (m->linear || m->st.log || m->lights->count < 2 || m->nobj < 2)
 		return;
 	n = object_normal(obj);
-	m->ahead.hit = obj->hitloc;
-	m->ahead.normal = *n;
+	m->st.ahead.hit = obj->hitloc;
+	m->st.ahead.normal = *n;
 	for (i = 0, l = m->lights->head; l && i < LIGHTS_AHEAD; l = l->next,
 	    i++) {
-		struct light_dir *a = &m->ahead.dir[i];
+		struct light_dir *a = &m->st.ahead.dir[i];
 
-		light_geometry(l->item, &m->ahead.hit, n, &a->ldir, &a->dist,
+		light_geometry(l->item, &m->st.ahead.hit, n, &a->ldir, &a->dist,
 		    &a->cosine);
 	}
-	m->ahead.n = i;
+	m->st.ahead.n = i;
 }
 
 /*
@@ -307,9 +307,9 @@ light_dir(model_t *m, const light_t *lt, const vec_t *hit, const vec_t *n,
 {
 	const struct light_dir *a;
 
-	if (lt->index < m->ahead.n && same_vec(&m->ahead.hit, hit) &&
-	    same_vec(&m->ahead.normal, n)) {
-		a = &m->ahead.dir[lt->index];
+	if (lt->index < m->st.ahead.n && same_vec(&m->st.ahead.hit, hit) &&
+	    same_vec(&m->st.ahead.normal, n)) {
+		a = &m->st.ahead.dir[lt->index];
 		*ldir = a->ldir;
 		*dist = a->dist;
 		*cosine = a->cosine;
@@ -324,7 +324,7 @@ light_dir(model_t *m, const light_t *lt, const vec_t *hit, const vec_t *n,
  * the ray came from; it is read only when the glint is computed (RULES.md).
  * A light at the hit point, or nearer than a double can tell (the length
  * underflows to 0), adds nothing: the diffuse term divides by the distance.
- * A pixel's trace (m->log) is told each step.
+ * A pixel's trace (m->st.log) is told each step.
  */
 void
 illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
@@ -337,22 +337,22 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 
 	light_dir(m, lt, hit, n, &ldir, &dist, &cosine);
 	if (!(dist > 0)) {
-		if (m->log)
+		if (m->st.log)
 			pixtrace_light(m, lt, dist, 0, LIGHT_AT_HIT);
 		return;		/* the light is at the hit point, as doubles tell */
 	}
 	if (cosine <= 0) {
-		if (m->log)
+		if (m->st.log)
 			pixtrace_light(m, lt, dist, cosine, LIGHT_BEHIND);
 		return;
 	}
 	emiss = lt->emissivity;
 	if (lt->visible && !lt->visible(lt, hit, &emiss)) {
-		if (m->log)
+		if (m->st.log)
 			pixtrace_light(m, lt, dist, cosine, LIGHT_HIDDEN);
 		return;
 	}
-	if (m->log)
+	if (m->st.log)
 		pixtrace_light(m, lt, dist, cosine, LIGHT_FACES);
 	/*
 	 * The glint's direction is computed before the shadow test, whose work
@@ -369,7 +369,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist))
 		return;
 	if (!(dist > 0)) {
-		if (m->log)
+		if (m->st.log)
 			pixtrace_note(m, "no light: the distance to divide by "
 			    "is", dist);
 		return;
@@ -379,7 +379,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	vec_scale(cosine / dist, &term, &term);
 	vec_sum(pix, &term, pix);
 	if (!shiny || glint_is_zero(m, obj, hit, base, &emiss)) {
-		if (m->log)
+		if (m->st.log)
 			pixtrace_lit(m, &diff, &emiss, dist, &term, NULL, 0,
 			    pix);
 		return;
@@ -392,6 +392,6 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	vec_scale(spec, &obj->mat->specular, &glint);
 	vec_mult(&emiss, &glint, &glint);
 	vec_sum(pix, &glint, pix);
-	if (m->log)
+	if (m->st.log)
 		pixtrace_lit(m, &diff, &emiss, dist, &term, &glint, spec, pix);
 }

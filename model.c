@@ -418,8 +418,8 @@ model_index(model_t *m)
 {
 	int i;
 
-	m->mark = calloc((size_t)m->nobj + 1, sizeof(unsigned));
-	if (m->mark == NULL)
+	m->st.mark = calloc((size_t)m->nobj + 1, sizeof(unsigned));
+	if (m->st.mark == NULL)
 		return -1;
 	for (i = 0; i < m->nobj; i++) {
 		if (list_add(m->objs, &m->objv[i]) < 0)
@@ -528,7 +528,7 @@ model_free(model_t *m)
 		free(m->objv[i].priv);
 	list_free(m->objs, NULL);
 	free(m->objv);
-	free(m->mark);
+	free(m->st.mark);
 	bvh_free(m->bvh);
 	lightbuf_free(m->viewbuf);
 	list_free(m->lights, light_free);

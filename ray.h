@@ -324,26 +324,12 @@ struct bvh_type;
 struct pixtrace_type;
 
 /*
- * A loaded scene, and the state of one tracer of it: each thread traces
- * its own copy (image.c), whose objects hold that thread's hit points.
+ * The state of one tracer of a scene: what tracing a ray changes besides
+ * the objects' hit points.  Each thread traces with its own (image.c),
+ * which starts zeroed but for its marks.
  */
-typedef struct model_type {
-	camera_t *cam;
-	list_t *mats;
-	material_t *mat_hash[MAT_HASH];	/* materials by name (material.c) */
-	list_t *objs;		/* objv as a list, once loaded */
-	list_t *lights;
-	list_t *textures;
-	long long ray_work;	/* the work of one ray and its shadow rays */
+typedef struct trace_state {
 	long long work_left;	/* what the camera ray being traced may still cost */
-	object_t *objv;		/* the objects in file order: what rays change */
-	int nobj;
-	int objcap;		/* the slots of objv while it is loaded */
-	long scan_cost;		/* the work of testing every object once */
-	int has_transparent;	/* some object lets light through */
-	int linear;		/* trace with the course's linear scan */
-	struct bvh_type *bvh;	/* the hierarchy over the bounded objects */
-	struct lightbuf_type *viewbuf;	/* the viewpoint's buffer, or NULL */
 	unsigned *mark;		/* per object: the scan that tested it last */
 	unsigned scan;		/* the number of the current scan */
 	/* The objects of the rays being traced, outermost first (raytrace.c). */
@@ -373,6 +359,30 @@ typedef struct model_type {
 		} dir[LIGHTS_AHEAD];
 		int n;
 	} ahead;
+} trace_state_t;
+
+/*
+ * A loaded scene and the state of one tracer of it (st).  Each thread
+ * traces its own copy (image.c): the scene as it is, with its own objects
+ * (they hold that thread's hit points), and a fresh state.
+ */
+typedef struct model_type {
+	camera_t *cam;
+	list_t *mats;
+	material_t *mat_hash[MAT_HASH];	/* materials by name (material.c) */
+	list_t *objs;		/* objv as a list, once loaded */
+	list_t *lights;
+	list_t *textures;
+	long long ray_work;	/* the work of one ray and its shadow rays */
+	object_t *objv;		/* the objects in file order: what rays change */
+	int nobj;
+	int objcap;		/* the slots of objv while it is loaded */
+	long scan_cost;		/* the work of testing every object once */
+	int has_transparent;	/* some object lets light through */
+	int linear;		/* trace with the course's linear scan */
+	struct bvh_type *bvh;	/* the hierarchy over the bounded objects */
+	struct lightbuf_type *viewbuf;	/* the viewpoint's buffer, or NULL */
+	trace_state_t st;	/* the tracer's state */
 } model_t;
 
 /* What a light does at a hit point, as a pixel's trace tells it (pixtrace.c). */

@@ -30,7 +30,7 @@ skippable(const model_t *m, const object_t *obj, const vec_t *base,
  * The object nearest to base along dir, skipping last_hit, with its
  * distance in *dist; NULL when nothing is hit.  Objects are tried in file
  * order and a later one must be strictly nearer to win.  The tests are
- * charged to m->work_left.  This linear scan is the course's, and the
+ * charged to m->st.work_left.  This linear scan is the course's, and the
  * executable specification (ray -l); the hierarchy of bvh.c finds the
  * same object and leaves the same state where it is read (see there).
  */
@@ -62,7 +62,7 @@ find_nearer_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
 
 		if (obj == last_hit)
 			continue;
-		m->work_left -= obj->cost;
+		m->st.work_left -= obj->cost;
 		if (skippable(m, obj, base, dir, closest ? mindist : far))
 			continue;
 		t = obj->hits(base, dir, obj);
@@ -80,11 +80,11 @@ static void trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix,
 
 /*
  * ray_trace, with the depth of the recursion that MAX_DEPTH bounds; the
- * work of the whole camera ray is bounded by MAX_WORK (m->work_left): a
+ * work of the whole camera ray is bounded by MAX_WORK (m->st.work_left): a
  * path's distance grows by every hit, but a hit may be as near as the
  * arithmetic allows, a transparent mirror spawns two rays at every hit,
  * and each ray costs a test of every object for itself and for the shadow
- * ray to every light.  A pixel's trace (m->log, pixtrace.c) is told every
+ * ray to every light.  A pixel's trace (m->st.log, pixtrace.c) is told every
  * step when it is set; the caller tells it the ray.
  */
 static void
@@ -94,14 +94,14 @@ trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	object_t *obj;
 	double dist;
 
-	if (total_dist > MAX_DIST || depth > MAX_DEPTH || m->work_left < 0) {
-		if (m->log)
+	if (total_dist > MAX_DIST || depth > MAX_DEPTH || m->st.work_left < 0) {
+		if (m->st.log)
 			pixtrace_cut(m, depth, total_dist);
 		return;
 	}
 	obj = find_closest_object(m, base, dir, last_hit, &dist);
 	if (obj == NULL) {
-		if (m->log)
+		if (m->st.log)
 			pixtrace_nothing(m, depth);
 		return;
 	}
@@ -118,24 +118,24 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	double t;
 	link_t *l;
 
-	m->live[m->nlive++] = obj;	/* its hit point is read until we return */
+	m->st.live[m->st.nlive++] = obj;	/* its hit point is read until we return */
 	obj->live++;
 	obj->getamb(obj, &thisray);
-	if (m->log)
+	if (m->st.log)
 		pixtrace_hit(m, depth, obj, dist, &thisray);
 	lights_ahead(m, obj);
 	for (l = m->lights->head; l; l = l->next)
 		illuminate(m, l->item, base, obj, &thisray);
 	total_dist += dist;
-	if (m->log)
+	if (m->st.log)
 		unscaled = thisray;
 	vec_scale(1 / total_dist, &thisray, &thisray);
-	if (m->log)
+	if (m->st.log)
 		pixtrace_scaled(m, depth, &unscaled, total_dist, &thisray);
 	t = obj->mat->transparency;
 	if (t != 0) {
 		vec_set(&through, 0, 0, 0);
-		if (m->log)
+		if (m->st.log)
 			pixtrace_ray(m, depth + 1, "transmission", &obj->hitloc,
 			    dir, total_dist);
 		trace(m, &obj->hitloc, dir, &through, total_dist, obj,
@@ -145,7 +145,7 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 		vec_mult(&through, &tint, &through);
 		vec_scale(1 - t, &thisray, &thisray);
 		vec_sum(&through, &thisray, &thisray);
-		if (m->log)
+		if (m->st.log)
 			pixtrace_mixed(m, depth, t, &tint, &thisray);
 	}
 	if (obj->mat->specular.x != 0 || obj->mat->specular.y != 0 ||
@@ -153,22 +153,22 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 		drgb_t spec = {0, 0, 0};
 
 		vec_reflect(object_normal(obj), dir, &refdir);
-		if (m->log)
+		if (m->st.log)
 			pixtrace_ray(m, depth + 1, "reflection", &obj->hitloc,
 			    &refdir, total_dist);
 		trace(m, &obj->hitloc, &refdir, &spec, total_dist, obj,
 		    depth + 1);
 		vec_mult(&obj->mat->specular, &spec, &spec);
 		vec_sum(&thisray, &spec, &thisray);
-		if (m->log)
+		if (m->st.log)
 			pixtrace_reflected(m, depth, &obj->mat->specular,
 			    &thisray);
 	}
 	vec_sum(pix, &thisray, pix);
-	if (m->log)
+	if (m->st.log)
 		pixtrace_gives(m, depth, &thisray);
 	obj->live--;
-	m->nlive--;
+	m->st.nlive--;
 }
 
 /* The work budget of a camera ray (MAX_WORK, or more for a large scene). */
@@ -183,13 +183,13 @@ ray_budget(const model_t *m)
 /*
  * Add to *pix the light that arrives at base from direction dir, after a
  * path of total_dist so far; last_hit is the object the ray leaves.  The
- * caller tells a pixel's trace (m->log) of the ray.
+ * caller tells a pixel's trace (m->st.log) of the ray.
  */
 void
 ray_trace(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
     object_t *last_hit)
 {
-	m->work_left = ray_budget(m);
+	m->st.work_left = ray_budget(m);
 	trace(m, base, dir, pix, total_dist, last_hit, 0);
 }
 
@@ -212,9 +212,9 @@ ray_first_hits(model_t *m, vec_t *base, const vec_t *dirs, int n,
 		first_hit_t *h = &hits[i];
 		vec_t dir = dirs[i];
 
-		m->work_left = ray_budget(m);
+		m->st.work_left = ray_budget(m);
 		h->obj = find_closest_object(m, base, &dir, NULL, &h->dist);
-		h->work_left = m->work_left;
+		h->work_left = m->st.work_left;
 		if (h->obj == NULL)
 			continue;
 		h->hitloc = h->obj->hitloc;
@@ -228,7 +228,7 @@ void
 ray_trace_first(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix,
     const first_hit_t *h)
 {
-	m->work_left = h->work_left;
+	m->st.work_left = h->work_left;
 	if (h->obj == NULL)
 		return;
 	h->obj->hitloc = h->hitloc;

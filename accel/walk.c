@@ -10,7 +10,7 @@
  *   lies in exactly one leaf, so none is tested twice in a scan, and the
  *   nearest one's hit point is the one this scan made.
  * - The only other objects whose state is read later are the objects of
- *   the rays being traced (m->live): a secondary ray's base is such an
+ *   the rays being traced (m->st.live): a secondary ray's base is such an
  *   object's hitloc, and it reads its point and normal again after the
  *   shadow rays and the first child ray.  Each scan tests them all, as
  *   the linear scan would.  The base of a scan is the hit point of the
@@ -269,17 +269,17 @@ scan_begin(model_t *m, const struct bray *r, vec_t *base, vec_t *dir,
 {
 	int i;
 
-	m->work_left -= m->scan_cost - (skip ? skip->cost : 0);
-	if (++m->scan == 0) {
-		memset(m->mark, 0, (size_t)m->nobj * sizeof(*m->mark));
-		m->scan = 1;
+	m->st.work_left -= m->scan_cost - (skip ? skip->cost : 0);
+	if (++m->st.scan == 0) {
+		memset(m->st.mark, 0, (size_t)m->nobj * sizeof(*m->st.mark));
+		m->st.scan = 1;
 	}
-	for (i = 0; i < m->nlive; i++) {
-		object_t *obj = m->live[i];
+	for (i = 0; i < m->st.nlive; i++) {
+		object_t *obj = m->st.live[i];
 
-		if (obj == skip || m->mark[obj->index] == m->scan)
+		if (obj == skip || m->st.mark[obj->index] == m->st.scan)
 			continue;
-		m->mark[obj->index] = m->scan;
+		m->st.mark[obj->index] = m->st.scan;
 		if (!stores_nothing(m->bvh, obj, r, base, dir))
 			try_object(best, obj, base, dir);
 	}
@@ -302,7 +302,7 @@ scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 		object_t *obj = &m->objv[bvh->side[i]];
 		double limit = best->obj && best->t < far ? best->t : far;
 
-		if (obj == skip || m->mark[obj->index] == m->scan ||
+		if (obj == skip || m->st.mark[obj->index] == m->st.scan ||
 		    (obj->rejects && obj->rejects(base, dir, obj, limit)))
 			continue;
 		try_object(best, obj, base, dir);
@@ -326,7 +326,7 @@ scan_object(model_t *m, int i, const float *ball, const struct bray *r,
 	double limit = best->obj && best->t < far ? best->t : far;
 
 	/* The ball first: it lies with the caller's list, not the object. */
-	if (ball_outside(ball, r, limit) || m->mark[i] == m->scan ||
+	if (ball_outside(ball, r, limit) || m->st.mark[i] == m->st.scan ||
 	    obj == skip)
 		return;
 	if (obj->planar && obj->rejects(base, dir, obj, limit))

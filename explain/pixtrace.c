@@ -1,7 +1,7 @@
 /*
  * explain/pixtrace.c - the story of one pixel (ray -p X,Y): the tree of its rays,
  * told by the tracer itself as it runs.  ray_trace (raytrace.c) and
- * illuminate (light.c) call these functions when m->log is set; they only
+ * illuminate (light.c) call these functions when m->st.log is set; they only
  * print, and never change what is computed.  Each ray is indented by its
  * depth; numbers are short (%.6g) or, for diffing two machines' traces,
  * full (%.17g, ray -P).
@@ -75,7 +75,7 @@ void
 pixtrace_sample(model_t *m, int i, int n, double sx, double sy,
     const vec_t *dir)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	fprintf(t->out, "sample %d of %d at (", i + 1, n);
 	num(t, sx);
@@ -90,7 +90,7 @@ pixtrace_sample(model_t *m, int i, int n, double sx, double sy,
 void
 pixtrace_sampled(model_t *m, int i, const drgb_t *sum)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	fprintf(t->out, "sample %d gives ", i + 1);
 	vec(t, &t->camera);
@@ -102,7 +102,7 @@ void
 pixtrace_ray(model_t *m, int depth, const char *kind, const vec_t *base,
     const vec_t *dir, double total_dist)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, depth);
 	fprintf(t->out, "%s ray: base ", kind);
@@ -116,7 +116,7 @@ pixtrace_ray(model_t *m, int depth, const char *kind, const vec_t *base,
 void
 pixtrace_cut(model_t *m, int depth, double total_dist)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, depth + 1);
 	if (total_dist > MAX_DIST) {
@@ -129,7 +129,7 @@ pixtrace_cut(model_t *m, int depth, double total_dist)
 		    "nothing\n", depth, MAX_DEPTH);
 	} else {
 		fprintf(t->out, "cut: the camera ray's work budget (MAX_WORK) "
-		    "is spent, %lld left: adds nothing\n", m->work_left);
+		    "is spent, %lld left: adds nothing\n", m->st.work_left);
 	}
 }
 
@@ -137,8 +137,8 @@ pixtrace_cut(model_t *m, int depth, double total_dist)
 void
 pixtrace_nothing(model_t *m, int depth)
 {
-	line(m->log, depth + 1);
-	fputs("hits nothing: adds nothing\n", m->log->out);
+	line(m->st.log, depth + 1);
+	fputs("hits nothing: adds nothing\n", m->st.log->out);
 }
 
 /* The ray hits obj at dist; its ambient colour there is *ambient. */
@@ -146,7 +146,7 @@ void
 pixtrace_hit(model_t *m, int depth, object_t *obj, double dist,
     const drgb_t *ambient)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	t->depth = depth;
 	line(t, depth + 1);
@@ -164,7 +164,7 @@ void
 pixtrace_light(model_t *m, const light_t *lt, double dist, double cosine,
     light_step_t step)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, t->depth + 1);
 	fprintf(t->out, "light '%s' at ", lt->name);
@@ -193,7 +193,7 @@ pixtrace_shadow(model_t *m, const vec_t *start, const vec_t *ldir,
     double remaining, const object_t *occ, double close, shadow_step_t step,
     const drgb_t *emiss)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, t->depth + 2);
 	if (step == SHADOW_CUT) {
@@ -232,7 +232,7 @@ pixtrace_shadow(model_t *m, const vec_t *start, const vec_t *ldir,
 void
 pixtrace_note(model_t *m, const char *what, double value)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, t->depth + 2);
 	fprintf(t->out, "%s ", what);
@@ -246,7 +246,7 @@ pixtrace_lit(model_t *m, const drgb_t *diff, const drgb_t *emiss,
     double dist, const drgb_t *term, const drgb_t *glint, double spec,
     const drgb_t *pix)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, t->depth + 2);
 	fputs("diffuse ", t->out);
@@ -271,7 +271,7 @@ void
 pixtrace_scaled(model_t *m, int depth, const drgb_t *unscaled,
     double total_dist, const drgb_t *scaled)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, depth + 1);
 	fputs("colour ", t->out);
@@ -286,7 +286,7 @@ void
 pixtrace_mixed(model_t *m, int depth, double t, const drgb_t *tint,
     const drgb_t *mixed)
 {
-	struct pixtrace_type *p = m->log;
+	struct pixtrace_type *p = m->st.log;
 
 	line(p, depth + 1);
 	fputs("transparency ", p->out);
@@ -301,7 +301,7 @@ void
 pixtrace_reflected(model_t *m, int depth, const drgb_t *specular,
     const drgb_t *sum)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, depth + 1);
 	fputs("colour + specular ", t->out);
@@ -313,7 +313,7 @@ pixtrace_reflected(model_t *m, int depth, const drgb_t *specular,
 void
 pixtrace_gives(model_t *m, int depth, const drgb_t *colour)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	if (depth == 0)
 		t->camera = *colour;
@@ -348,7 +348,7 @@ quant_tell(struct pixtrace_type *t, const drgb_t *pix, quant_t q)
 
 /*
  * Begin the trace of pixel (x, y) of the model (inside the picture),
- * rendered with the options opts, on out: its first line, and m->log set,
+ * rendered with the options opts, on out: its first line, and m->st.log set,
  * so that the tracer tells every ray of it (image_trace_pixel drives the
  * pixel).  full: every number with 17 digits.  -1 when out of memory.
  */
@@ -372,24 +372,24 @@ pixtrace_begin(model_t *m, int x, int y, const render_opts_t *opts,
 	    cam->pixel_dim[1], quant_name(opts->quant), opts->samples,
 	    opts->samples == 1 ? "" : "s", m->linear ? "the linear scan" :
 	    "the hierarchy");
-	m->log = t;
+	m->st.log = t;
 	return 0;
 }
 
 /*
  * End the trace of pixel (x, y), whose colour is pix: the colour, how the
  * quantisation of opts makes its bytes and "pixel X Y: R G B", the bytes
- * the picture has there; m->log is cleared.  -1 when the trace could not
+ * the picture has there; m->st.log is cleared.  -1 when the trace could not
  * be written.
  */
 int
 pixtrace_end(model_t *m, int x, int y, const render_opts_t *opts,
     const drgb_t *pix)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 	FILE *out = t->out;
 
-	m->log = NULL;
+	m->st.log = NULL;
 	if (opts->samples > 1)
 		fprintf(out, "the sum / %d samples = ", opts->samples);
 	else
