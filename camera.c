@@ -57,10 +57,10 @@ camera_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t camera_entity = {
-	"camera",
-	ATTR(A_PIXELDIM) | ATTR(A_WORLDDIM) | ATTR(A_VIEWPOINT),
-	ATTR(A_PIXELDIM) | ATTR(A_WORLDDIM) | ATTR(A_VIEWPOINT),
-	camera_make
+	.keyword = "camera",
+	.allowed = ATTR(A_PIXELDIM) | ATTR(A_WORLDDIM) | ATTR(A_VIEWPOINT),
+	.required = ATTR(A_PIXELDIM) | ATTR(A_WORLDDIM) | ATTR(A_VIEWPOINT),
+	.make = camera_make,
 };
 
 /* The world point of screen point (x, y), on the screen z = 0. */

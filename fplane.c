@@ -78,8 +78,16 @@ fplane_frame(attrs_t *a, size_t size, scan_t *s)
 }
 
 static const object_kind_t fplane_kind = {
-	"fplane", fplane_hits, fplane_dump, NULL, NULL, 1, fplane_bounds, 1,
-	planar_misses, fplane_rejects, plane_view
+	.id = KIND_FPLANE,
+	.type = "fplane",
+	.hits = fplane_hits,
+	.dumper = fplane_dump,
+	.cost = 1,
+	.bounds = fplane_bounds,
+	.planar = 1,
+	.misses = planar_misses,
+	.rejects = fplane_rejects,
+	.view = plane_view,
 };
 
 /* Make a finite plane entity. */
@@ -94,10 +102,10 @@ fplane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t fplane_entity = {
-	"fplane",
-	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) | ATTR(A_XDIR) |
-	    ATTR(A_DIMENSIONS),
-	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) | ATTR(A_XDIR) |
-	    ATTR(A_DIMENSIONS),
-	fplane_make
+	.keyword = "fplane",
+	.allowed = ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) |
+	    ATTR(A_XDIR) | ATTR(A_DIMENSIONS),
+	.required = ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) |
+	    ATTR(A_XDIR) | ATTR(A_DIMENSIONS),
+	.make = fplane_make,
 };

@@ -62,10 +62,10 @@ light_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t light_entity = {
-	"light",
-	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY),
-	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY),
-	light_make
+	.keyword = "light",
+	.allowed = ATTR(A_LOCATION) | ATTR(A_EMISSIVITY),
+	.required = ATTR(A_LOCATION) | ATTR(A_EMISSIVITY),
+	.make = light_make,
 };
 
 /* Free a light (a list_free callback). */
@@ -155,8 +155,8 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 		vec_diff(start, &lt->location, &to_light);
 		remaining = vec_len(&to_light);
 		/* The reference program does this, and its images show it. */
-		if (strcmp(obj->type, "plane") == 0 &&
-		    strcmp(occ->type, "sphere") == 0) {
+		if (obj->kind->id == KIND_PLANE &&
+		    occ->kind->id == KIND_SPHERE) {
 			*dist = remaining;
 			if (m->st.log)
 				pixtrace_note(m, "a plane shadowed by a sphere: "

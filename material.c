@@ -79,11 +79,11 @@ material_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t material_entity = {
-	"material",
-	ATTR(A_AMBIENT) | ATTR(A_DIFFUSE) | ATTR(A_SPECULAR) |
+	.keyword = "material",
+	.allowed = ATTR(A_AMBIENT) | ATTR(A_DIFFUSE) | ATTR(A_SPECULAR) |
 	    ATTR(A_SHININESS) | ATTR(A_TRANSPARENCY),
-	0,
-	material_make
+	.required = 0,
+	.make = material_make,
 };
 
 /* Print the material in the log's layout. */

@@ -428,9 +428,12 @@ model_index(model_t *m)
 		if (m->objv[i].mat->transparency != 0)
 			m->has_transparent = 1;
 	}
-	for (i = 0; i < m->nobj; i++)
-		if (m->objv[i].view)
-			m->objv[i].view(&m->objv[i], &m->cam->view_point);
+	for (i = 0; i < m->nobj; i++) {
+		object_t *obj = &m->objv[i];
+
+		if (obj->kind->view)
+			obj->kind->view(obj, &m->cam->view_point);
+	}
 	if (bvh_build(m) < 0)
 		return -1;
 	bvh_buffers(m);

@@ -73,6 +73,7 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	m->nobj++;
 	obj->index = m->nobj - 1;
 	snprintf(obj->name, sizeof(obj->name), "%s", name);
+	obj->kind = kind;
 	obj->type = kind->type;
 	obj->hits = kind->hits;
 	obj->dumper = kind->dumper;
@@ -81,11 +82,9 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	obj->mat = a->material;
 	obj->priv = priv;
 	obj->cost = kind->cost;
-	obj->bounds = kind->bounds;
 	obj->planar = kind->planar;
 	obj->misses = kind->misses;
 	obj->rejects = kind->rejects;
-	obj->view = kind->view;
 	obj->normal_due = NULL;
 	return 0;
 }

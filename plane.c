@@ -112,8 +112,16 @@ plane_dump(FILE *out, object_t *obj)
 }
 
 static const object_kind_t plane_kind = {
-	"plane", plane_hits, plane_dump, NULL, NULL, 1, NULL, 1,	/* unbounded */
-	planar_misses, planar_rejects, plane_view
+	.id = KIND_PLANE,
+	.type = "plane",
+	.hits = plane_hits,
+	.dumper = plane_dump,
+	.cost = 1,
+	.planar = 1,
+	.misses = planar_misses,
+	.rejects = planar_rejects,
+	.view = plane_view,
+	/* no bounds: unbounded, tested on the side of the hierarchy */
 };
 
 /* Make a plane entity. */
@@ -128,8 +136,8 @@ plane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t plane_entity = {
-	"plane",
-	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT),
-	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT),
-	plane_make
+	.keyword = "plane",
+	.allowed = ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT),
+	.required = ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT),
+	.make = plane_make,
 };

@@ -77,10 +77,12 @@ projector_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t projector_entity = {
-	"projector",
-	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY) | ATTR(A_POINT) | ATTR(A_NORMAL) |
-	    ATTR(A_XDIR) | ATTR(A_DIMENSIONS) | ATTR(A_TEXNAME) | ATTR(A_MODE),
-	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY) | ATTR(A_POINT) | ATTR(A_NORMAL) |
-	    ATTR(A_XDIR) | ATTR(A_DIMENSIONS) | ATTR(A_TEXNAME),
-	projector_make
+	.keyword = "projector",
+	.allowed = ATTR(A_LOCATION) | ATTR(A_EMISSIVITY) | ATTR(A_POINT) |
+	    ATTR(A_NORMAL) | ATTR(A_XDIR) | ATTR(A_DIMENSIONS) |
+	    ATTR(A_TEXNAME) | ATTR(A_MODE),
+	.required = ATTR(A_LOCATION) | ATTR(A_EMISSIVITY) | ATTR(A_POINT) |
+	    ATTR(A_NORMAL) | ATTR(A_XDIR) | ATTR(A_DIMENSIONS) |
+	    ATTR(A_TEXNAME),
+	.make = projector_make,
 };

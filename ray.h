@@ -194,9 +194,22 @@ typedef struct box_type {
 	double ball;
 } box_t;
 
+/* The object kinds, told apart by this (object_kind_t.id). */
+typedef enum kind_id {
+	KIND_SPHERE, KIND_PLANE, KIND_TPLANE, KIND_FPLANE, KIND_TEXPLANE,
+	KIND_TRIANGLE, KIND_REVSURF
+} kind_id_t;
+
+struct object_kind;
+
 /*
- * An object of the scene: a sphere, a plane, ...  What a test of the
- * object touches comes first, so that it shares a cache line or two.
+ * An object of the scene: a sphere, a plane, ...  It points to its kind,
+ * whose table holds the kind's hooks and constants; it keeps the course's
+ * fields (name, type, hits, the dump function, the material getters, mat,
+ * priv, hitloc, normal) and copies of the few that every test of it reads
+ * (hits, misses, rejects, planar, cost), so that a test costs no load of
+ * the kind.  What a test of the object touches comes first, so that it
+ * shares a cache line or two.
  */
 typedef struct object_type {
 	/* Distance along the unit ray dir from base to the hit, or -1. */
@@ -216,12 +229,6 @@ typedef struct object_type {
 	void (*getamb)(struct object_type *obj, drgb_t *value);
 	void (*getdiff)(struct object_type *obj, drgb_t *value);
 	/*
-	 * The box that holds every point where hits can return a hit for a
-	 * ray whose base lies within reach of the object, rounding included;
-	 * NULL for an unbounded object (bvh.c).
-	 */
-	void (*bounds)(struct object_type *obj, double reach, box_t *box);
-	/*
 	 * Does the ray from base along dir surely miss, so that hits would
 	 * return -1 and store nothing?  A quick test in plain double
 	 * arithmetic (cull.c), asked first outside ray -l; NULL: none.
@@ -235,11 +242,10 @@ typedef struct object_type {
 	 */
 	int (*rejects)(const vec_t *base, const vec_t *dir,
 	    const struct object_type *obj, double limit);
-	/* Keep what hits computes from the base view alone; NULL: nothing. */
-	void (*view)(struct object_type *obj, const vec_t *view);
 	int live;		/* rays being traced that leave from its hit point */
 	void (*dumper)(FILE *out, struct object_type *obj);
 	const char *type;	/* "sphere", "plane", ... as the log prints it */
+	const struct object_kind *kind;
 	char name[NAME_LEN + 1];
 } object_t;
 
@@ -273,15 +279,24 @@ typedef struct frame_type {
 	double dims[2];		/* width and height of the rectangle */
 } frame_t;
 
-/* What an object kind supplies: its type name and functions. */
+/*
+ * What an object kind supplies: its id, its type name, its functions and
+ * constants.  Every kind's table names its fields (designated
+ * initialisers); a field left out is NULL or 0.
+ */
 typedef struct object_kind {
+	kind_id_t id;
 	const char *type;
 	double (*hits)(vec_t *base, vec_t *dir, object_t *obj);
 	void (*dumper)(FILE *out, object_t *obj);
 	void (*getamb)(object_t *obj, drgb_t *value);	/* NULL: the material's */
 	void (*getdiff)(object_t *obj, drgb_t *value);	/* NULL: the material's */
 	long cost;		/* the work of one hits call, in sphere tests */
-	/* The object's box (see object_t); NULL: unbounded. */
+	/*
+	 * The box that holds every point where hits can return a hit for a
+	 * ray whose base lies within reach of the object, rounding included;
+	 * NULL for an unbounded object (accel/bvh.c).
+	 */
 	void (*bounds)(object_t *obj, double reach, box_t *box);
 	int planar;		/* priv begins with a plane_t (plane.c) */
 	/* Does the ray surely miss, hits storing nothing?  NULL: no such test. */

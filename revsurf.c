@@ -215,9 +215,12 @@ revsurf_dump(FILE *out, object_t *obj)
 }
 
 static const object_kind_t revsurf_kind = {
-	"revsurf", revsurf_hits, revsurf_dump, NULL, NULL,
-	REV_COST,	/* about the calls of gap() in one test */
-	revsurf_bounds, 0, NULL, NULL, NULL
+	.id = KIND_REVSURF,
+	.type = "revsurf",
+	.hits = revsurf_hits,
+	.dumper = revsurf_dump,
+	.cost = REV_COST,	/* about the calls of gap() in one test */
+	.bounds = revsurf_bounds,
 };
 
 /* Make a surface of revolution entity. */
@@ -237,10 +240,10 @@ revsurf_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t revsurf_entity = {
-	"revsurf",
-	ATTR(A_MATERIAL) | ATTR(A_SURFER) | ATTR(A_BASE) | ATTR(A_DIRECTION) |
-	    ATTR(A_HEIGHT),
-	ATTR(A_MATERIAL) | ATTR(A_SURFER) | ATTR(A_BASE) | ATTR(A_DIRECTION) |
-	    ATTR(A_HEIGHT),
-	revsurf_make
+	.keyword = "revsurf",
+	.allowed = ATTR(A_MATERIAL) | ATTR(A_SURFER) | ATTR(A_BASE) |
+	    ATTR(A_DIRECTION) | ATTR(A_HEIGHT),
+	.required = ATTR(A_MATERIAL) | ATTR(A_SURFER) | ATTR(A_BASE) |
+	    ATTR(A_DIRECTION) | ATTR(A_HEIGHT),
+	.make = revsurf_make,
 };

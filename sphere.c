@@ -104,8 +104,14 @@ sphere_bounds(object_t *obj, double reach, box_t *box)
 }
 
 static const object_kind_t sphere_kind = {
-	"sphere", sphere_hits, sphere_dump, NULL, NULL, 1, sphere_bounds, 0,
-	sphere_misses, NULL, sphere_view
+	.id = KIND_SPHERE,
+	.type = "sphere",
+	.hits = sphere_hits,
+	.dumper = sphere_dump,
+	.cost = 1,
+	.bounds = sphere_bounds,
+	.misses = sphere_misses,
+	.view = sphere_view,
 };
 
 /* Make a sphere entity. */
@@ -123,8 +129,8 @@ sphere_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t sphere_entity = {
-	"sphere",
-	ATTR(A_MATERIAL) | ATTR(A_CENTER) | ATTR(A_RADIUS),
-	ATTR(A_MATERIAL) | ATTR(A_CENTER) | ATTR(A_RADIUS),
-	sphere_make
+	.keyword = "sphere",
+	.allowed = ATTR(A_MATERIAL) | ATTR(A_CENTER) | ATTR(A_RADIUS),
+	.required = ATTR(A_MATERIAL) | ATTR(A_CENTER) | ATTR(A_RADIUS),
+	.make = sphere_make,
 };

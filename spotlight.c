@@ -67,8 +67,10 @@ spotlight_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t spotlight_entity = {
-	"spotlight",
-	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY) | ATTR(A_THETA) | ATTR(A_POINT),
-	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY) | ATTR(A_THETA) | ATTR(A_POINT),
-	spotlight_make
+	.keyword = "spotlight",
+	.allowed = ATTR(A_LOCATION) | ATTR(A_EMISSIVITY) | ATTR(A_THETA) |
+	    ATTR(A_POINT),
+	.required = ATTR(A_LOCATION) | ATTR(A_EMISSIVITY) | ATTR(A_THETA) |
+	    ATTR(A_POINT),
+	.make = spotlight_make,
 };

@@ -60,9 +60,18 @@ texplane_dump(FILE *out, object_t *obj)
 }
 
 static const object_kind_t texplane_kind = {
-	"texplane", fplane_hits, texplane_dump, texplane_getamb,
-	texplane_getdiff, 1, fplane_bounds, 1, planar_misses, fplane_rejects,
-	plane_view
+	.id = KIND_TEXPLANE,
+	.type = "texplane",
+	.hits = fplane_hits,
+	.dumper = texplane_dump,
+	.getamb = texplane_getamb,
+	.getdiff = texplane_getdiff,
+	.cost = 1,
+	.bounds = fplane_bounds,
+	.planar = 1,
+	.misses = planar_misses,
+	.rejects = fplane_rejects,
+	.view = plane_view,
 };
 
 /* Make a texplane entity. */
@@ -80,10 +89,11 @@ texplane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t texplane_entity = {
-	"texplane",
-	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) | ATTR(A_XDIR) |
-	    ATTR(A_DIMENSIONS) | ATTR(A_TEXNAME) | ATTR(A_MODE),
-	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) | ATTR(A_XDIR) |
-	    ATTR(A_DIMENSIONS) | ATTR(A_TEXNAME),
-	texplane_make
+	.keyword = "texplane",
+	.allowed = ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) |
+	    ATTR(A_XDIR) | ATTR(A_DIMENSIONS) | ATTR(A_TEXNAME) |
+	    ATTR(A_MODE),
+	.required = ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) |
+	    ATTR(A_XDIR) | ATTR(A_DIMENSIONS) | ATTR(A_TEXNAME),
+	.make = texplane_make,
 };

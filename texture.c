@@ -117,10 +117,10 @@ texture_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t texture_entity = {
-	"texture",
-	ATTR(A_FILENAME),
-	ATTR(A_FILENAME),
-	texture_make
+	.keyword = "texture",
+	.allowed = ATTR(A_FILENAME),
+	.required = ATTR(A_FILENAME),
+	.make = texture_make,
 };
 
 /* The texture called name, or NULL. */

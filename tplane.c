@@ -72,8 +72,18 @@ tplane_dump(FILE *out, object_t *obj)
 }
 
 static const object_kind_t tplane_kind = {
-	"tplane", plane_hits, tplane_dump, tplane_getamb, tplane_getdiff,
-	1, NULL, 1, planar_misses, planar_rejects, plane_view	/* unbounded */
+	.id = KIND_TPLANE,
+	.type = "tplane",
+	.hits = plane_hits,
+	.dumper = tplane_dump,
+	.getamb = tplane_getamb,
+	.getdiff = tplane_getdiff,
+	.cost = 1,
+	.planar = 1,
+	.misses = planar_misses,
+	.rejects = planar_rejects,
+	.view = plane_view,
+	/* no bounds: unbounded, tested on the side of the hierarchy */
 };
 
 /* Make a tiled plane in either form. */
@@ -108,9 +118,11 @@ tplane_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t tplane_entity = {
-	"tiled_plane",
-	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) | ATTR(A_DIMENSION) |
-	    ATTR(A_ALTMATERIAL) | ATTR(A_XDIR) | ATTR(A_DIMENSIONS),
-	ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) | ATTR(A_ALTMATERIAL),
-	tplane_make
+	.keyword = "tiled_plane",
+	.allowed = ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) |
+	    ATTR(A_DIMENSION) | ATTR(A_ALTMATERIAL) | ATTR(A_XDIR) |
+	    ATTR(A_DIMENSIONS),
+	.required = ATTR(A_MATERIAL) | ATTR(A_NORMAL) | ATTR(A_POINT) |
+	    ATTR(A_ALTMATERIAL),
+	.make = tplane_make,
 };

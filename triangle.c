@@ -69,8 +69,16 @@ triangle_bounds(object_t *obj, double reach, box_t *box)
 }
 
 static const object_kind_t triangle_kind = {
-	"triangle", triangle_hits, triangle_dump, NULL, NULL, 1,
-	triangle_bounds, 1, planar_misses, planar_rejects, plane_view
+	.id = KIND_TRIANGLE,
+	.type = "triangle",
+	.hits = triangle_hits,
+	.dumper = triangle_dump,
+	.cost = 1,
+	.bounds = triangle_bounds,
+	.planar = 1,
+	.misses = planar_misses,
+	.rejects = planar_rejects,
+	.view = plane_view,
 };
 
 /* Make a triangle entity; 'normal' and 'point' are accepted and ignored. */
@@ -97,9 +105,10 @@ triangle_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t triangle_entity = {
-	"triangle",
-	ATTR(A_MATERIAL) | ATTR(A_VERTEX1) | ATTR(A_VERTEX2) | ATTR(A_VERTEX3) |
-	    ATTR(A_NORMAL) | ATTR(A_POINT),
-	ATTR(A_MATERIAL) | ATTR(A_VERTEX1) | ATTR(A_VERTEX2) | ATTR(A_VERTEX3),
-	triangle_make
+	.keyword = "triangle",
+	.allowed = ATTR(A_MATERIAL) | ATTR(A_VERTEX1) | ATTR(A_VERTEX2) |
+	    ATTR(A_VERTEX3) | ATTR(A_NORMAL) | ATTR(A_POINT),
+	.required = ATTR(A_MATERIAL) | ATTR(A_VERTEX1) | ATTR(A_VERTEX2) |
+	    ATTR(A_VERTEX3),
+	.make = triangle_make,
 };

@@ -252,9 +252,9 @@ bvh_region(model_t *m, box_t *region)
 	for (l = m->lights->head; l; l = l->next)
 		box_add(region, &((light_t *)l->item)->location);
 	for (i = 0; i < m->nobj; i++) {
-		if (m->objv[i].bounds == NULL)
+		if (m->objv[i].kind->bounds == NULL)
 			continue;
-		m->objv[i].bounds(&m->objv[i], 0, &b);
+		m->objv[i].kind->bounds(&m->objv[i], 0, &b);
 		box_join(region, &b);
 	}
 	vec_diff(&region->lo, &region->hi, &b.lo);
@@ -315,11 +315,11 @@ bvh_build(model_t *m)
 	for (i = 0; i < m->nobj; i++) {
 		object_t *obj = &m->objv[i];
 
-		if (obj->bounds == NULL) {
+		if (obj->kind->bounds == NULL) {
 			bvh->side[bvh->nside++] = i;
 			continue;
 		}
-		obj->bounds(obj, reach, &b.boxes[i]);
+		obj->kind->bounds(obj, reach, &b.boxes[i]);
 		vec_sum(&b.boxes[i].lo, &b.boxes[i].hi, &b.centre[i]);
 		vec_scale(0.5, &b.centre[i], &b.centre[i]);
 		bvh->items[bvh->nitems++] = i;
@@ -429,10 +429,10 @@ check_subtree(const model_t *m, const box_t *held, int32_t child,
 		if (k < 0 || k >= bvh->nitems)
 			return -1;
 		obj = &m->objv[bvh->items[k]];
-		if (obj->bounds == NULL)
+		if (obj->kind->bounds == NULL)
 			return -1;
 		seen[bvh->items[k]]++;
-		obj->bounds(obj, bvh->reach, &b);
+		obj->kind->bounds(obj, bvh->reach, &b);
 		if (!box_holds(held, &b))
 			return -1;
 	}
@@ -459,7 +459,7 @@ bvh_check(const model_t *m)
 	for (i = 0; i < bvh->nside; i++)
 		seen[bvh->side[i]] += 100;
 	for (i = 0; i < m->nobj; i++)
-		if (seen[i] != (m->objv[i].bounds ? 1 : 100))
+		if (seen[i] != (m->objv[i].kind->bounds ? 1 : 100))
 			rc = -1;
 	free(seen);
 	return rc;
@@ -525,7 +525,7 @@ bvh_buffers(model_t *m)
 	int i, n = 0;
 
 	for (i = 0; i < m->nobj; i++)
-		n += m->objv[i].bounds != NULL;
+		n += m->objv[i].kind->bounds != NULL;
 	if (m->bvh == NULL || n < LB_MIN_OBJECTS ||
 	    bvh_bytes(m->bvh) >= budget)
 		return;

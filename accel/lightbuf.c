@@ -205,9 +205,9 @@ object_extent(const object_t *obj, const float *ball, double reach,
 	int f;
 
 	memset(o, 0, sizeof(*o));
-	if (obj->bounds == NULL)
+	if (obj->kind->bounds == NULL)
 		return 0;
-	obj->bounds((object_t *)obj, reach, &box);
+	obj->kind->bounds((object_t *)obj, reach, &box);
 	vec_sum(&box.lo, &box.hi, &c);
 	vec_scale(0.5, &c, &c);
 	vec_diff(&box.lo, &box.hi, &q);

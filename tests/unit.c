@@ -808,7 +808,7 @@ test_plane_culls(void)
 			if (i % 8 < 2)	/* away from the plane (never clear) */
 				vec_scale(-1, &d, &d);
 			back = uniform(&seed, 0.5, 50);
-			if (kind == 0 && obj->bounds) {
+			if (kind == 0 && obj->kind->bounds) {
 				/* At a side of the rectangle, or a hundredth out. */
 				const frame_t *f = obj->priv;
 				double w = f->dims[0], v = f->dims[1], u;
@@ -1047,9 +1047,9 @@ test_bvh(void)
 	for (k = 0; k < m->nobj; k++) {
 		object_t *obj = &m->objv[k];
 
-		if (obj->bounds == NULL)
+		if (obj->kind->bounds == NULL)
 			continue;
-		obj->bounds(obj, bvh_reach(m->bvh), &b);
+		obj->kind->bounds(obj, bvh_reach(m->bvh), &b);
 		for (i = 0; i < 400; i++) {
 			vec_set(&base, uniform(&seed, -3, 11), uniform(&seed,
 			    -3, 9), uniform(&seed, -12, 6));
@@ -1081,7 +1081,7 @@ test_bvh(void)
 		object_t *obj = &m->objv[5 + k];
 		double *a;
 
-		obj->bounds(obj, bvh_reach(m->bvh), &b);
+		obj->kind->bounds(obj, bvh_reach(m->bvh), &b);
 		for (i = 0; i < 36; i++) {
 			int axis = i % 3, across = (axis + 1 + i / 18) % 3;
 			double s = (i / 3 % 2 ? -1 : 1) * (1 - pow(10, -(4 +
@@ -1155,7 +1155,7 @@ shadow_left_out(model_t *m, const struct lightbuf_type *lb, const vec_t *at,
 		object_t *obj = &m->objv[k];
 		double t;
 
-		if (obj == self || obj->bounds == NULL)
+		if (obj == self || obj->kind->bounds == NULL)
 			continue;
 		base = *p;
 		t = obj->hits(&base, &ldir, obj);
@@ -1187,7 +1187,7 @@ camera_left_out(model_t *m, const struct lightbuf_type *lb, const vec_t *dir,
 		object_t *obj = &m->objv[k];
 		double t;
 
-		if (obj->bounds == NULL)
+		if (obj->kind->bounds == NULL)
 			continue;
 		base = m->cam->view_point;
 		t = obj->hits(&base, (vec_t *)dir, obj);
@@ -1244,7 +1244,7 @@ check_buffers(const char *text, const char *what)
 		box_t b;
 		int hit;
 
-		obj->bounds(obj, bvh_reach(m->bvh), &b);
+		obj->kind->bounds(obj, bvh_reach(m->bvh), &b);
 		vec_set(&aim, uniform(&seed, b.lo.x, b.hi.x), uniform(&seed,
 		    b.lo.y, b.hi.y), uniform(&seed, b.lo.z, b.hi.z));
 		if (i % 3 == 0)
