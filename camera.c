@@ -2,7 +2,7 @@
  * camera.c - the camera: pixel to ray mapping, pixel storage, PPM output.
  *
  * Pixel (x, y) is the world point (X x / (W - 1), Y y / (H - 1), 0) on the
- * screen z = 0, with no half-pixel offset (SPEC 1); y = 0 is the bottom row
+ * screen z = 0, with no half-pixel offset (docs/rules.md, "The camera"); y = 0 is the bottom row
  * of the picture, so it is stored in image row H - 1 - y.
  */
 #define _DEFAULT_SOURCE		/* MAP_ANONYMOUS and MAP_POPULATE, where there are */
@@ -228,7 +228,7 @@ camera_row_dirs(const camera_t *cam, int y, vec_t *dirs)
 		camera_pixel_dir(cam, x, y, &dirs[x]);
 }
 
-/* One colour channel as a byte, by the quantisation rule q (SPEC 2). */
+/* One colour channel as a byte, by the quantisation rule q (docs/rules.md). */
 unsigned char
 quantise(double v, quant_t q)
 {

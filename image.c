@@ -23,7 +23,8 @@
 /*
  * The colour of pixel (x, y) into *pix.  With samples > 1 the samples lie
  * at (x + u - 0.5, y + v - 0.5), u and v drawn from g in that order for
- * each sample, and the pixel is their sum times 1 / samples (RULES.md).
+ * each sample, and the pixel is their sum times 1 / samples
+ * (docs/rules.md, "Samples").
  */
 static void
 pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,

@@ -321,7 +321,8 @@ light_dir(model_t *m, const light_t *lt, const vec_t *hit, const vec_t *n,
 /*
  * Add the light lt's contribution at the hit point of obj to *pix: the
  * diffuse term, and the glint when the material is shiny.  base is where
- * the ray came from; it is read only when the glint is computed (RULES.md).
+ * the ray came from; it is read only when the glint is computed
+ * (docs/rules.md, "State the images depend on").
  * A light at the hit point, or nearer than a double can tell (the length
  * underflows to 0), adds nothing: the diffuse term divides by the distance.
  * A pixel's trace (m->st.log) is told each step.
@@ -358,7 +359,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	 * The glint's direction is computed before the shadow test, whose work
 	 * it then overlaps (5 % of sphfract), and kept only if the test left
 	 * the hit point and the base as they were: the glint reads the base
-	 * as the shadow test leaves it (RULES.md).
+	 * as the shadow test leaves it (docs/rules.md).
 	 */
 	early = shiny && !glint_may_be_zero(m, obj);
 	if (early) {

@@ -42,7 +42,7 @@ static const char usage[] =
     "  -V      print the version and the arithmetic of this build\n"
     "  -h      print this help\n";
 
-/* What -V says of the arithmetic (README, "The arithmetic"). */
+/* What -V says of the arithmetic (docs/arithmetic.md). */
 #if FLT_EVAL_METHOD == 2
 static const char arithmetic[] = "x87 extended precision, rounded to double "
     "where stored (the reference machine's)";

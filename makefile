@@ -13,7 +13,7 @@
 #   make bench      print speed figures
 #   make install    ray, ppmdiff and their man pages into $(DESTDIR)$(PREFIX)
 #                   (PREFIX=/usr/local); make uninstall removes them
-#   make fuzz       build the libFuzzer harness (see README)
+#   make fuzz       build the libFuzzer harness (docs/fuzzing.md)
 #   make clean
 #
 # CC, CFLAGS and LDFLAGS may be set on the command line.  The flags keep the
@@ -25,7 +25,7 @@ LDFLAGS =
 LDLIBS  = -lm -pthread
 STRICT  = -std=c99 -Wall -Wextra -pedantic -ffp-contract=off -pthread
 
-# The arithmetic (README, "The arithmetic"): x87 extended precision, each
+# The arithmetic (docs/arithmetic.md): x87 extended precision, each
 # expression in a 64-bit-mantissa register and rounded to double where it
 # is stored, as the instructor's machine computed; or plain double where
 # the compiler cannot do that (clang, or a machine without x87).  The

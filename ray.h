@@ -110,7 +110,7 @@ typedef struct irgb_type {
 	unsigned char r, g, b;
 } irgb_t;
 
-/* The quantisation rules of the course (SPEC 2). */
+/* The quantisation rules (docs/rules.md, "Colours and quantisation"). */
 typedef enum {
 	QUANT_FLOOR255,		/* floor(255 v): the instructor's images */
 	QUANT_ROUND255,		/* floor(255 v + 0.5): the 2014-15 notes */

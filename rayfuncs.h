@@ -57,8 +57,8 @@ dump_head(FILE *out, const char *kind, const char *name)
  * truncates toward zero, and a value out of int range (or NaN) would be
  * undefined behaviour, so those give 0.  It takes a long double so that an
  * expression passed to it is truncated as computed: in the x87 arithmetic
- * that is extended precision, not rounded to a double first (RULES.md,
- * texplane: 2.0 / 0.0125000000000000007 truncates to 159, not 160).
+ * that is extended precision, not rounded to a double first (docs/rules.md,
+ * "Textures": 2.0 / 0.0125000000000000007 truncates to 159, not 160).
  */
 static inline int
 trunc_int(long double v)

@@ -1,5 +1,6 @@
 /*
- * raytrace.c - following a ray through the scene (SPEC 5, RULES.md).
+ * raytrace.c - following a ray through the scene (docs/rules.md,
+ * "Tracing a ray").
  */
 #include <math.h>
 

@@ -5,8 +5,8 @@
  *
  *   1: r = 4 - 2h/3 (a cone)   2: r = 1 + 0.5 cos h   3: r = 1 + 0.5 sin h
  *
- * There is no closed form for the hit.  The course's root finder (RULES.md,
- * revsurf, step by step) bisects between the ray's base and its closest
+ * There is no closed form for the hit.  The course's root finder (docs/rules.md,
+ * "Surfaces of revolution", step by step) bisects between the ray's base and its closest
  * approach to the axis, to a bracket of REV_BRACKET: no further, since the
  * reference images show exactly that precision.
  */
@@ -111,7 +111,8 @@ store_hit(object_t *obj, const vec_t *base, const vec_t *dir, double t)
 }
 
 /*
- * The distance to the hit, or -1 (RULES.md, revsurf).  The ray hits only
+ * The distance to the hit, or -1 (docs/rules.md, "Surfaces of
+ * revolution").  The ray hits only
  * when it is inside the surface at its closest approach t_c to the axis
  * and outside at its base; the root between is bisected.  The hit point
  * and normal are stored before any rejection: on height, then t <= 0, then

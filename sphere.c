@@ -24,7 +24,8 @@ sphere_normal(object_t *obj)
  * The distance from base along the unit vector dir to where the ray enters
  * the sphere, or -1: a miss, a tangent, or an entry point at z > 0.  The
  * hit point and normal are stored whenever the ray meets the sphere, even
- * when the z test then rejects it (RULES.md: the images depend on that);
+ * when the z test then rejects it (docs/rules.md, "State the images
+ * depend on");
  * the normal is left due, made when it is read (object_normal).
  */
 double

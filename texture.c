@@ -1,6 +1,6 @@
 /*
  * texture.c - textures: PPM images named in the scene and looked up by
- * texplanes and projectors.  A texel's colour is byte / 256 (RULES.md),
+ * texplanes and projectors.  A texel's colour is byte / 256 (docs/rules.md, "Textures"),
  * and texel (i, j) counts j from the bottom row.
  */
 #define _POSIX_C_SOURCE 200809L	/* fileno, fstat */
@@ -147,7 +147,7 @@ texture_texel(texture_t *tex, int mode, const frame_t *f, const camera_t *cam,
     const vec_t *r, drgb_t *texel)
 {
 	int xdim = tex->size[0], ydim = tex->size[1], i, j;
-	double pw, ph;		/* stored, so rounded to double (RULES.md) */
+	double pw, ph;		/* stored: rounded to double (docs/rules.md) */
 	irgb_t *p;
 
 	if (mode == 0) {

@@ -4,7 +4,7 @@
  * The course's argument order: inputs first, the output last.
  * vec_diff(a, b, c) is c = b - a; vec_scale(s, v, w) takes the scalar first.
  * Every output may alias an input.  The arithmetic is written out in the
- * order the reference images depend on (RULES.md): do not "simplify" it.
+ * order the reference images depend on (docs/rules.md, "State the images depend on"): do not "simplify" it.
  */
 #ifndef VECTOR_H
 #define VECTOR_H

@@ -4,7 +4,7 @@
  * plain double arithmetic (SSE2 on x86-64, where the makefile says so),
  * which is some three times faster than the x87 arithmetic rounded at
  * every store that the hits functions keep, and they answer only with a
- * margin above the rounding of both.  Two questions (RULES.md, "Arithmetic
+ * margin above the rounding of both.  Two questions (docs/rules.md, "State
  * the images depend on"):
  *
  * - misses: hits would return -1 before it stores anything, so skipping

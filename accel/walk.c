@@ -3,7 +3,8 @@
  * bounding-volume hierarchy of accel/bvh.c, or of a light buffer's lists,
  * with the unbounded objects (planes, tiled planes) tested on the side.
  * It finds what the course's linear scan finds, and leaves every object
- * that is read later in the state the linear scan leaves it in (RULES.md, "Arithmetic the images depend on"):
+ * that is read later in the state the linear scan leaves it in (docs/rules.md,
+ * "State the images depend on"):
  *
  * - The nearest object (smallest t > 0, ties to the earlier in the file)
  *   is found by testing every object whose box the ray meets; every object

@@ -9,7 +9,7 @@ the scene cut at every token boundary (some followed by blank lines and a
 comment, which do not move the error); binary garbage, an empty file, a
 10 MB line, unbalanced braces, unknown names, a material used before it is
 defined, two cameras, no camera.  The expected messages are written from
-the rules of the scene language (README), not taken from ray's output.
+the rules of the scene language (README.md, docs/rules.md), not taken from ray's output.
 
 python3 tests/gen_bad.py DIR writes the cases into DIR (for fuzz seeds).
 """

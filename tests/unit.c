@@ -1,8 +1,8 @@
 /*
  * tests/unit.c - unit tests of the vector functions, the camera, the hits
- * functions and quantisation, against the test vectors of SPEC.md (printed
+ * functions and quantisation, against the course's test vectors (docs/rules.md; printed
  * to the digits the course prints) and hand-computed values; CRC-32 and
- * Adler-32 of png.c against their published check values.
+ * Adler-32 of out/png.c against their published check values.
  *
  * Prints one line per failure and "unit: N passed, M failed".
  */
@@ -145,7 +145,7 @@ test_camera(void)
 /*
  * Call hits (sphere_hits or plane_hits) for the ray from (4, 3, 5) along dir
  * against the object "KIND s { material g ATTRS }"; check the distance and,
- * when hit is not NULL, the hit point (SPEC 4).
+ * when hit is not NULL, the hit point (docs/rules.md, "The hits functions").
  */
 static void
 hits_case(const char *what, double (*hits)(vec_t *, vec_t *, object_t *),
@@ -542,7 +542,7 @@ test_revsurf(void)
 
 	/*
 	 * surfer 2 about the y axis through (0, 0, -5): r(0) = 1.5.  The rule
-	 * (RULES.md) bisects [0, t_c] = [0, 10] to a bracket of at most 1e-4:
+	 * (docs/rules.md) bisects [0, t_c] = [0, 10] to a bracket of at most 1e-4:
 	 * 17 halvings, u = 10 / 2^17.  The root 8.5 = 111411.2 u lies in
 	 * [111411 u, 111412 u], so t = 111411.5 u = 8.50002288818359375.
 	 */
@@ -1322,8 +1322,8 @@ test_lightbuf(void)
 }
 
 /*
- * The arithmetic of the build (RULES.md, "The arithmetic of the reference
- * machine"), through the project's own code: results that differ between
+ * The arithmetic of the build (docs/rules.md, "The
+ * arithmetic"), through the project's own code: results that differ between
  * x87 extended evaluation, rounded where stored, and double evaluation.
  * RAY_ARITH (set by the makefile) says which the build must have.
  */
