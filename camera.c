@@ -105,9 +105,8 @@ pixels_free(camera_t *cam)
  * Allocate the pixel map, n zeroed pixels; -1 when out of memory.  Where
  * the system can, its pages are mapped and filled in one call
  * (MAP_POPULATE) rather than one fault at a time as the threads first
- * write them: on this project's virtual machine a fault costs some
- * microseconds, and a 640 x 480 picture has 225 pages (the instructor's
- * set takes 1.4 % less time).
+ * write them: on a virtual machine a page fault is a trip through the
+ * hypervisor, and a picture has hundreds of pages.
  */
 int
 camera_alloc_pixmap(camera_t *cam)

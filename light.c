@@ -267,10 +267,9 @@ light_geometry(const light_t *lt, const vec_t *hit, const vec_t *n,
  * Make the directions of the first LIGHTS_AHEAD lights from obj's hit
  * point, before any of them is traced: they do not depend on each other,
  * so the processor overlaps their square roots and divisions, which one
- * light's shadow rays would otherwise wait for before the next (the
- * instructor's scenes of two or three lights take 0.93 to 0.98 of the
- * time).  Not with one light, or one object, whose shadow rays test
- * nothing: then there is nothing to overlap, and the copies cost 2 to 7 %.
+ * light's shadow rays would otherwise wait for before the next.  Not with
+ * one light, or one object, whose shadow rays test nothing: then there is
+ * nothing to overlap, and the copies only cost.
  * Nor in ray -l or a pixel's trace, which make each as the course does.
  */
 void
@@ -357,7 +356,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 		pixtrace_light(m, lt, dist, cosine, LIGHT_FACES);
 	/*
 	 * The glint's direction is computed before the shadow test, whose work
-	 * it then overlaps (5 % of sphfract), and kept only if the test left
+	 * it then overlaps, and kept only if the test left
 	 * the hit point and the base as they were: the glint reads the base
 	 * as the shadow test leaves it (docs/rules.md).
 	 */

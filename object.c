@@ -29,8 +29,8 @@ default_getdiff(object_t *obj, drgb_t *value)
  * A new zeroed slot at the end of m->objv, which grows by doubling (a
  * large block grows in place, mapped anew), or NULL when out of memory.
  * The objects are made in the array they are traced in: made one by one
- * and copied there, ten thousand spheres touched 2.4 MB more, and this
- * machine takes microseconds for each new page.
+ * and copied there, they would touch twice the pages, and on a virtual
+ * machine each new page is a trip through the hypervisor.
  */
 static object_t *
 object_slot(model_t *m)

@@ -82,8 +82,8 @@
 #define MAX_WORK_RAYS   64
 /*
  * Scenes of at most this many objects are traced by the linear scan: there
- * the hierarchy's bookkeeping costs more than the tests it saves (6 to 16 %
- * on the instructor's scenes, which hold 1 to 4).
+ * the hierarchy's bookkeeping costs more than the tests it saves (the
+ * instructor's scenes hold 1 to 4).
  */
 #define LINEAR_OBJECTS  4
 /* Largest scene file, in bytes. */

@@ -446,8 +446,8 @@ lightbuf_free(struct lightbuf_type *lb)
 
 /*
  * What making a buffer needs for a while, per object: its extent from the
- * point, and the objects sorted by it.  The buffers of a scene share one
- * (each new page costs microseconds on this machine).
+ * point, and the objects sorted by it: allocated once for a buffer, for
+ * all its objects, rather than object by object.
  */
 struct lb_scratch {
 	struct lb_obj *o;

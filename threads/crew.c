@@ -1,15 +1,14 @@
 /*
- * threads/crew.c - the threads of a render.  On this project's virtual machine a
- * thread started while the other processor sleeps reaches it 0.2 to 4 ms
+ * threads/crew.c - the threads of a render.  On a virtual machine a thread
+ * started while the other processor sleeps may reach it milliseconds
  * later, often after a scheduler tick on the processor of the thread that
- * started it: a tenth of the time of one of the instructor's pictures.  So
- * the program starts "warmers" first, which spin while the scene loads
- * (for at most CREW_WARM_MS) and keep the other processors awake; when
- * the render begins they stop, and the helpers it starts find the
- * processors awake.  Measured on the 25 instructor scenes at two threads: 8 % less
- * wall time than helpers started at the render alone (and than helpers
- * started first that spin until the render: they share the first
- * processor until a tick moves them).
+ * started it: a good part of the time of one of the instructor's
+ * pictures.  So the program starts "warmers" first, which spin while the
+ * scene loads (for at most CREW_WARM_MS) and keep the other processors
+ * awake; when the render begins they stop, and the helpers it starts find
+ * the processors awake.  (Helpers started first that spin until the render
+ * do not do as well: they share the first processor until a tick moves
+ * them.)
  */
 #define _POSIX_C_SOURCE 200809L	/* clock_gettime, sched_yield */
 #include <pthread.h>
@@ -53,8 +52,7 @@ since(const struct timespec *t0)
 /*
  * A warmer: spin until the render begins, or for CREW_WARM_MS.  It yields
  * at every turn: alone on its processor it goes on at once, and on the
- * loading thread's it lets that run (sphfract's start took 2.4 to 6.9 ms
- * without, 2.5 to 2.9 ms with).
+ * loading thread's it lets that run.
  */
 static void *
 warmer_main(void *arg)
