@@ -96,8 +96,10 @@ $(P)ray: $(B)main.o $(LIBOBJ)
 $(P)ppmdiff: $(PPMDIFF_OBJ)
 	$(CC) $(LDFLAGS) -o $@ $(PPMDIFF_OBJ) $(LDLIBS)
 
-$(B)tests/unit: $(B)tests/unit.o $(LIBOBJ)
-	$(CC) $(LDFLAGS) -o $@ $(B)tests/unit.o $(LIBOBJ) $(LDLIBS)
+UNIT_OBJ = $(B)tests/unit.o $(B)tests/unit_accel.o $(B)tests/unit_build.o
+
+$(B)tests/unit: $(UNIT_OBJ) $(LIBOBJ)
+	$(CC) $(LDFLAGS) -o $@ $(UNIT_OBJ) $(LIBOBJ) $(LDLIBS)
 
 # The fuzz harness as a plain program that replays files (make test).
 $(B)tests/fuzz/replay: $(B)tests/fuzz/replay.o $(LIBOBJ)
