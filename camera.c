@@ -2,7 +2,7 @@
  * camera.c - the camera: pixel to ray mapping, pixel storage, PPM output.
  *
  * Pixel (x, y) is the world point (X x / (W - 1), Y y / (H - 1), 0) on the
- * screen z = 0, with no half-pixel offset (SPEC 1); y = 0 is the bottom row
+ * screen z = 0, with no half-pixel offset (docs/rules.md, "The camera"); y = 0 is the bottom row
  * of the picture, so it is stored in image row H - 1 - y.
  */
 #define _DEFAULT_SOURCE		/* MAP_ANONYMOUS and MAP_POPULATE, where there are */
@@ -57,10 +57,10 @@ camera_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t camera_entity = {
-	"camera",
-	ATTR(A_PIXELDIM) | ATTR(A_WORLDDIM) | ATTR(A_VIEWPOINT),
-	ATTR(A_PIXELDIM) | ATTR(A_WORLDDIM) | ATTR(A_VIEWPOINT),
-	camera_make
+	.keyword = "camera",
+	.allowed = ATTR(A_PIXELDIM) | ATTR(A_WORLDDIM) | ATTR(A_VIEWPOINT),
+	.required = ATTR(A_PIXELDIM) | ATTR(A_WORLDDIM) | ATTR(A_VIEWPOINT),
+	.make = camera_make,
 };
 
 /* The world point of screen point (x, y), on the screen z = 0. */
@@ -105,9 +105,8 @@ pixels_free(camera_t *cam)
  * Allocate the pixel map, n zeroed pixels; -1 when out of memory.  Where
  * the system can, its pages are mapped and filled in one call
  * (MAP_POPULATE) rather than one fault at a time as the threads first
- * write them: on this project's virtual machine a fault costs some
- * microseconds, and a 640 x 480 picture has 225 pages (the instructor's
- * set takes 1.4 % less time).
+ * write them: on a virtual machine a page fault is a trip through the
+ * hypervisor, and a picture has hundreds of pages.
  */
 int
 camera_alloc_pixmap(camera_t *cam)
@@ -228,7 +227,7 @@ camera_row_dirs(const camera_t *cam, int y, vec_t *dirs)
 		camera_pixel_dir(cam, x, y, &dirs[x]);
 }
 
-/* One colour channel as a byte, by the quantisation rule q (SPEC 2). */
+/* One colour channel as a byte, by the quantisation rule q (docs/rules.md). */
 unsigned char
 quantise(double v, quant_t q)
 {

@@ -59,7 +59,7 @@ jitter_width(int samples)
  * is computed as x + u - 0.5, the course code's expression: the 16-sample
  * image pins its rounding.
  */
-void
+static void
 pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
     drgb_t *pix)
 {
@@ -71,7 +71,7 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 	vec_set(pix, 0, 0, 0);
 	if (opts->samples <= 1) {
 		camera_pixel_dir(cam, x, y, &dir);
-		if (m->log)
+		if (m->st.log)
 			pixtrace_ray(m, 0, "camera", &cam->view_point, &dir, 0);
 		ray_trace(m, &cam->view_point, &dir, pix, 0, NULL);
 		return;
@@ -91,13 +91,39 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 			sy = y + w * (v - 0.5);
 		}
 		camera_getdir(cam, sx, sy, &dir);
-		if (m->log)
+		if (m->st.log)
 			pixtrace_sample(m, i, opts->samples, sx, sy, &dir);
 		ray_trace(m, &cam->view_point, &dir, pix, 0, NULL);
-		if (m->log)
+		if (m->st.log)
 			pixtrace_sampled(m, i, pix);
 	}
 	vec_scale(1.0 / opts->samples, pix, pix);
+}
+
+/*
+ * Trace pixel (x, y) of the model (inside the picture) with the options
+ * opts, telling its rays on out (explain/pixtrace.c), and end with "pixel
+ * X Y: R G B", the bytes the picture has there.  full: every number with
+ * 17 digits.  The random generator is advanced to the pixel's place in the
+ * serial order, two draws a sample, so that this costs one pixel, not a
+ * render.  -1 when out cannot be written, -2 when out of memory.
+ */
+int
+image_trace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
+    int full, const char *scene, FILE *out)
+{
+	drgb_t pix;
+	rng_t g;
+
+	if (pixtrace_begin(m, x, y, opts, full, scene, out) < 0)
+		return -2;
+	rng_seed(&g, 1);
+	if (opts->samples > 1)
+		rng_skip(&g, 2ULL * (unsigned long long)opts->samples *
+		    ((unsigned long long)y * (unsigned long long)
+		    m->cam->pixel_dim[0] + (unsigned long long)x));
+	pixel_colour(m, x, y, opts, &g, &pix);
+	return pixtrace_end(m, x, y, opts, &pix);
 }
 
 /* Compute pixel (x, y) and store it. */
@@ -208,7 +234,7 @@ row_alloc(const model_t *m, const render_opts_t *opts, struct row *row)
 
 	row->dirs = NULL;
 	row->hits = NULL;
-	if (opts->samples > 1 || m->log != NULL || m->linear)
+	if (opts->samples > 1 || m->st.log != NULL || m->linear)
 		return;
 	row->dirs = malloc(w * sizeof(*row->dirs));
 	row->hits = malloc(w * sizeof(*row->hits));
@@ -221,7 +247,7 @@ tracer_free(model_t *t)
 	if (t == NULL)
 		return;
 	free(t->objv);
-	free(t->mark);
+	free(t->st.mark);
 	free(t);
 }
 
@@ -255,18 +281,16 @@ tracer_copy(const model_t *m)
 	if (t == NULL)
 		return NULL;
 	*t = *m;
+	memset(&t->st, 0, sizeof(t->st));
 	t->objv = alloc_lines((size_t)m->nobj * sizeof(object_t));
-	t->mark = alloc_lines(((size_t)m->nobj + 1) * sizeof(unsigned));
-	if (t->objv == NULL || t->mark == NULL) {
+	t->st.mark = alloc_lines(((size_t)m->nobj + 1) * sizeof(unsigned));
+	if (t->objv == NULL || t->st.mark == NULL) {
 		tracer_free(t);
 		return NULL;
 	}
-	memset(t->mark, 0, ((size_t)m->nobj + 1) * sizeof(unsigned));
+	memset(t->st.mark, 0, ((size_t)m->nobj + 1) * sizeof(unsigned));
 	if (m->nobj > 0)	/* m->objv is NULL in a scene of no objects */
 		memcpy(t->objv, m->objv, (size_t)m->nobj * sizeof(object_t));
-	t->scan = 0;
-	t->nlive = 0;
-	t->log = NULL;
 	return t;
 }
 

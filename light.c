@@ -62,10 +62,10 @@ light_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t light_entity = {
-	"light",
-	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY),
-	ATTR(A_LOCATION) | ATTR(A_EMISSIVITY),
-	light_make
+	.keyword = "light",
+	.allowed = ATTR(A_LOCATION) | ATTR(A_EMISSIVITY),
+	.required = ATTR(A_LOCATION) | ATTR(A_EMISSIVITY),
+	.make = light_make,
 };
 
 /* Free a light (a list_free callback). */
@@ -108,7 +108,7 @@ find_occluder(model_t *m, light_t *lt, vec_t *start, vec_t *ldir,
 	    bvh_covers(m->bvh, start))
 		return bvh_any(m, lt->buf, start, ldir, skip, remaining, close);
 	/* The trace of a pixel tells of the nearest, even beyond the light. */
-	return find_nearer_object(m, start, ldir, skip, m->log ? HUGE_VAL :
+	return find_nearer_object(m, start, ldir, skip, m->st.log ? HUGE_VAL :
 	    remaining, close);
 }
 
@@ -133,13 +133,13 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 	for (depth = 0; depth <= MAX_DEPTH; depth++) {
 		occ = find_occluder(m, lt, start, ldir, skip, remaining, &close);
 		if (occ == NULL || close >= remaining) {
-			if (m->log)
+			if (m->st.log)
 				pixtrace_shadow(m, start, ldir, remaining, occ,
 				    close, SHADOW_LIT, emiss);
 			return 1;
 		}
 		if (occ->mat->transparency == 0) {
-			if (m->log)
+			if (m->st.log)
 				pixtrace_shadow(m, start, ldir, remaining, occ,
 				    close, SHADOW_OPAQUE, emiss);
 			return 0;
@@ -147,7 +147,7 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 		object_tint(occ, &tint);
 		vec_scale(occ->mat->transparency, emiss, emiss);
 		vec_mult(emiss, &tint, emiss);
-		if (m->log)
+		if (m->st.log)
 			pixtrace_shadow(m, start, ldir, remaining, occ, close,
 			    SHADOW_PASSED, emiss);
 		start = &occ->hitloc;
@@ -155,16 +155,16 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 		vec_diff(start, &lt->location, &to_light);
 		remaining = vec_len(&to_light);
 		/* The reference program does this, and its images show it. */
-		if (strcmp(obj->type, "plane") == 0 &&
-		    strcmp(occ->type, "sphere") == 0) {
+		if (obj->kind->id == KIND_PLANE &&
+		    occ->kind->id == KIND_SPHERE) {
 			*dist = remaining;
-			if (m->log)
+			if (m->st.log)
 				pixtrace_note(m, "a plane shadowed by a sphere: "
 				    "the distance is the sphere's to the light,",
 				    remaining);
 		}
 	}
-	if (m->log)
+	if (m->st.log)
 		pixtrace_shadow(m, start, ldir, remaining, NULL, 0, SHADOW_CUT,
 		    emiss);
 	return 0;
@@ -180,22 +180,22 @@ same_vec(const vec_t *a, const vec_t *b)
 /*
  * The glint's halfway direction at hit for a ray from base,
  * unit(unit(hit - base) + ldir).  unit(hit - base) is made again only for
- * another hit point or base than the last (m->view): the lights of a hit
+ * another hit point or base than the last (m->st.view): the lights of a hit
  * point share it.
  */
 static void
 glint_dir(model_t *m, const vec_t *hit, const vec_t *base, const vec_t *ldir,
     vec_t *h)
 {
-	if (!m->view.valid || !same_vec(&m->view.hit, hit) ||
-	    !same_vec(&m->view.base, base)) {
-		m->view.hit = *hit;
-		m->view.base = *base;
-		vec_diff(hit, base, &m->view.dir);
-		vec_unit(&m->view.dir, &m->view.dir);
-		m->view.valid = 1;
+	if (!m->st.view.valid || !same_vec(&m->st.view.hit, hit) ||
+	    !same_vec(&m->st.view.base, base)) {
+		m->st.view.hit = *hit;
+		m->st.view.base = *base;
+		vec_diff(hit, base, &m->st.view.dir);
+		vec_unit(&m->st.view.dir, &m->st.view.dir);
+		m->st.view.valid = 1;
 	}
-	vec_sum(&m->view.dir, ldir, h);
+	vec_sum(&m->st.view.dir, ldir, h);
 	vec_unit(h, h);
 }
 
@@ -209,13 +209,13 @@ vec_modest(const vec_t *v)
 
 /*
  * May obj's glints be left out where glint_is_zero says?  Not in ray -l,
- * the course's arithmetic step by step, nor in a pixel's trace (m->log),
+ * the course's arithmetic step by step, nor in a pixel's trace (m->st.log),
  * which shows every glint.
  */
 static int
 glint_may_be_zero(const model_t *m, const object_t *obj)
 {
-	return obj->mat->dull && !m->linear && !m->log;
+	return obj->mat->dull && !m->linear && !m->st.log;
 }
 
 /*
@@ -267,10 +267,9 @@ light_geometry(const light_t *lt, const vec_t *hit, const vec_t *n,
  * Make the directions of the first LIGHTS_AHEAD lights from obj's hit
  * point, before any of them is traced: they do not depend on each other,
  * so the processor overlaps their square roots and divisions, which one
- * light's shadow rays would otherwise wait for before the next (the
- * instructor's scenes of two or three lights take 0.93 to 0.98 of the
- * time).  Not with one light, or one object, whose shadow rays test
- * nothing: then there is nothing to overlap, and the copies cost 2 to 7 %.
+ * light's shadow rays would otherwise wait for before the next.  Not with
+ * one light, or one object, whose shadow rays test nothing: then there is
+ * nothing to overlap, and the copies only cost.
  * Nor in ray -l or a pixel's trace, which make each as the course does.
  */
 void
@@ -280,20 +279,20 @@ lights_ahead(model_t *m, object_t *obj)
 	link_t *l;
 	int i;
 
-	m->ahead.n = 0;
-	if (m->linear || m->log || m->lights->count < 2 || m->nobj < 2)
+	m->st.ahead.n = 0;
+	if (m->linear || m->st.log || m->lights->count < 2 || m->nobj < 2)
 		return;
 	n = object_normal(obj);
-	m->ahead.hit = obj->hitloc;
-	m->ahead.normal = *n;
+	m->st.ahead.hit = obj->hitloc;
+	m->st.ahead.normal = *n;
 	for (i = 0, l = m->lights->head; l && i < LIGHTS_AHEAD; l = l->next,
 	    i++) {
-		struct light_dir *a = &m->ahead.dir[i];
+		struct light_dir *a = &m->st.ahead.dir[i];
 
-		light_geometry(l->item, &m->ahead.hit, n, &a->ldir, &a->dist,
+		light_geometry(l->item, &m->st.ahead.hit, n, &a->ldir, &a->dist,
 		    &a->cosine);
 	}
-	m->ahead.n = i;
+	m->st.ahead.n = i;
 }
 
 /*
@@ -307,9 +306,9 @@ light_dir(model_t *m, const light_t *lt, const vec_t *hit, const vec_t *n,
 {
 	const struct light_dir *a;
 
-	if (lt->index < m->ahead.n && same_vec(&m->ahead.hit, hit) &&
-	    same_vec(&m->ahead.normal, n)) {
-		a = &m->ahead.dir[lt->index];
+	if (lt->index < m->st.ahead.n && same_vec(&m->st.ahead.hit, hit) &&
+	    same_vec(&m->st.ahead.normal, n)) {
+		a = &m->st.ahead.dir[lt->index];
 		*ldir = a->ldir;
 		*dist = a->dist;
 		*cosine = a->cosine;
@@ -321,10 +320,11 @@ light_dir(model_t *m, const light_t *lt, const vec_t *hit, const vec_t *n,
 /*
  * Add the light lt's contribution at the hit point of obj to *pix: the
  * diffuse term, and the glint when the material is shiny.  base is where
- * the ray came from; it is read only when the glint is computed (RULES.md).
+ * the ray came from; it is read only when the glint is computed
+ * (docs/rules.md, "State the images depend on").
  * A light at the hit point, or nearer than a double can tell (the length
  * underflows to 0), adds nothing: the diffuse term divides by the distance.
- * A pixel's trace (m->log) is told each step.
+ * A pixel's trace (m->st.log) is told each step.
  */
 void
 illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
@@ -337,28 +337,28 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 
 	light_dir(m, lt, hit, n, &ldir, &dist, &cosine);
 	if (!(dist > 0)) {
-		if (m->log)
+		if (m->st.log)
 			pixtrace_light(m, lt, dist, 0, LIGHT_AT_HIT);
 		return;		/* the light is at the hit point, as doubles tell */
 	}
 	if (cosine <= 0) {
-		if (m->log)
+		if (m->st.log)
 			pixtrace_light(m, lt, dist, cosine, LIGHT_BEHIND);
 		return;
 	}
 	emiss = lt->emissivity;
 	if (lt->visible && !lt->visible(lt, hit, &emiss)) {
-		if (m->log)
+		if (m->st.log)
 			pixtrace_light(m, lt, dist, cosine, LIGHT_HIDDEN);
 		return;
 	}
-	if (m->log)
+	if (m->st.log)
 		pixtrace_light(m, lt, dist, cosine, LIGHT_FACES);
 	/*
 	 * The glint's direction is computed before the shadow test, whose work
-	 * it then overlaps (5 % of sphfract), and kept only if the test left
+	 * it then overlaps, and kept only if the test left
 	 * the hit point and the base as they were: the glint reads the base
-	 * as the shadow test leaves it (RULES.md).
+	 * as the shadow test leaves it (docs/rules.md).
 	 */
 	early = shiny && !glint_may_be_zero(m, obj);
 	if (early) {
@@ -369,7 +369,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist))
 		return;
 	if (!(dist > 0)) {
-		if (m->log)
+		if (m->st.log)
 			pixtrace_note(m, "no light: the distance to divide by "
 			    "is", dist);
 		return;
@@ -379,7 +379,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	vec_scale(cosine / dist, &term, &term);
 	vec_sum(pix, &term, pix);
 	if (!shiny || glint_is_zero(m, obj, hit, base, &emiss)) {
-		if (m->log)
+		if (m->st.log)
 			pixtrace_lit(m, &diff, &emiss, dist, &term, NULL, 0,
 			    pix);
 		return;
@@ -392,6 +392,6 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	vec_scale(spec, &obj->mat->specular, &glint);
 	vec_mult(&emiss, &glint, &glint);
 	vec_sum(pix, &glint, pix);
-	if (m->log)
+	if (m->st.log)
 		pixtrace_lit(m, &diff, &emiss, dist, &term, &glint, spec, pix);
 }

@@ -418,8 +418,8 @@ model_index(model_t *m)
 {
 	int i;
 
-	m->mark = calloc((size_t)m->nobj + 1, sizeof(unsigned));
-	if (m->mark == NULL)
+	m->st.mark = calloc((size_t)m->nobj + 1, sizeof(unsigned));
+	if (m->st.mark == NULL)
 		return -1;
 	for (i = 0; i < m->nobj; i++) {
 		if (list_add(m->objs, &m->objv[i]) < 0)
@@ -428,12 +428,15 @@ model_index(model_t *m)
 		if (m->objv[i].mat->transparency != 0)
 			m->has_transparent = 1;
 	}
-	for (i = 0; i < m->nobj; i++)
-		if (m->objv[i].view)
-			m->objv[i].view(&m->objv[i], &m->cam->view_point);
+	for (i = 0; i < m->nobj; i++) {
+		object_t *obj = &m->objv[i];
+
+		if (obj->kind->view)
+			obj->kind->view(obj, &m->cam->view_point);
+	}
 	if (bvh_build(m) < 0)
 		return -1;
-	lightbuf_build(m);
+	bvh_buffers(m);
 	return 0;
 }
 
@@ -528,7 +531,7 @@ model_free(model_t *m)
 		free(m->objv[i].priv);
 	list_free(m->objs, NULL);
 	free(m->objv);
-	free(m->mark);
+	free(m->st.mark);
 	bvh_free(m->bvh);
 	lightbuf_free(m->viewbuf);
 	list_free(m->lights, light_free);

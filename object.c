@@ -29,8 +29,8 @@ default_getdiff(object_t *obj, drgb_t *value)
  * A new zeroed slot at the end of m->objv, which grows by doubling (a
  * large block grows in place, mapped anew), or NULL when out of memory.
  * The objects are made in the array they are traced in: made one by one
- * and copied there, ten thousand spheres touched 2.4 MB more, and this
- * machine takes microseconds for each new page.
+ * and copied there, they would touch twice the pages, and on a virtual
+ * machine each new page is a trip through the hypervisor.
  */
 static object_t *
 object_slot(model_t *m)
@@ -73,6 +73,7 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	m->nobj++;
 	obj->index = m->nobj - 1;
 	snprintf(obj->name, sizeof(obj->name), "%s", name);
+	obj->kind = kind;
 	obj->type = kind->type;
 	obj->hits = kind->hits;
 	obj->dumper = kind->dumper;
@@ -81,11 +82,9 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	obj->mat = a->material;
 	obj->priv = priv;
 	obj->cost = kind->cost;
-	obj->bounds = kind->bounds;
 	obj->planar = kind->planar;
 	obj->misses = kind->misses;
 	obj->rejects = kind->rejects;
-	obj->view = kind->view;
 	obj->normal_due = NULL;
 	return 0;
 }

@@ -82,8 +82,8 @@
 #define MAX_WORK_RAYS   64
 /*
  * Scenes of at most this many objects are traced by the linear scan: there
- * the hierarchy's bookkeeping costs more than the tests it saves (6 to 16 %
- * on the instructor's scenes, which hold 1 to 4).
+ * the hierarchy's bookkeeping costs more than the tests it saves (the
+ * instructor's scenes hold 1 to 4).
  */
 #define LINEAR_OBJECTS  4
 /* Largest scene file, in bytes. */
@@ -110,7 +110,7 @@ typedef struct irgb_type {
 	unsigned char r, g, b;
 } irgb_t;
 
-/* The quantisation rules of the course (SPEC 2). */
+/* The quantisation rules (docs/rules.md, "Colours and quantisation"). */
 typedef enum {
 	QUANT_FLOOR255,		/* floor(255 v): the instructor's images */
 	QUANT_ROUND255,		/* floor(255 v + 0.5): the 2014-15 notes */
@@ -194,9 +194,22 @@ typedef struct box_type {
 	double ball;
 } box_t;
 
+/* The object kinds, told apart by this (object_kind_t.id). */
+typedef enum kind_id {
+	KIND_SPHERE, KIND_PLANE, KIND_TPLANE, KIND_FPLANE, KIND_TEXPLANE,
+	KIND_TRIANGLE, KIND_REVSURF
+} kind_id_t;
+
+struct object_kind;
+
 /*
- * An object of the scene: a sphere, a plane, ...  What a test of the
- * object touches comes first, so that it shares a cache line or two.
+ * An object of the scene: a sphere, a plane, ...  It points to its kind,
+ * whose table holds the kind's hooks and constants; it keeps the course's
+ * fields (name, type, hits, the dump function, the material getters, mat,
+ * priv, hitloc, normal) and copies of the few that every test of it reads
+ * (hits, misses, rejects, planar, cost), so that a test costs no load of
+ * the kind.  What a test of the object touches comes first, so that it
+ * shares a cache line or two.
  */
 typedef struct object_type {
 	/* Distance along the unit ray dir from base to the hit, or -1. */
@@ -216,12 +229,6 @@ typedef struct object_type {
 	void (*getamb)(struct object_type *obj, drgb_t *value);
 	void (*getdiff)(struct object_type *obj, drgb_t *value);
 	/*
-	 * The box that holds every point where hits can return a hit for a
-	 * ray whose base lies within reach of the object, rounding included;
-	 * NULL for an unbounded object (bvh.c).
-	 */
-	void (*bounds)(struct object_type *obj, double reach, box_t *box);
-	/*
 	 * Does the ray from base along dir surely miss, so that hits would
 	 * return -1 and store nothing?  A quick test in plain double
 	 * arithmetic (cull.c), asked first outside ray -l; NULL: none.
@@ -235,11 +242,10 @@ typedef struct object_type {
 	 */
 	int (*rejects)(const vec_t *base, const vec_t *dir,
 	    const struct object_type *obj, double limit);
-	/* Keep what hits computes from the base view alone; NULL: nothing. */
-	void (*view)(struct object_type *obj, const vec_t *view);
 	int live;		/* rays being traced that leave from its hit point */
 	void (*dumper)(FILE *out, struct object_type *obj);
 	const char *type;	/* "sphere", "plane", ... as the log prints it */
+	const struct object_kind *kind;
 	char name[NAME_LEN + 1];
 } object_t;
 
@@ -273,15 +279,24 @@ typedef struct frame_type {
 	double dims[2];		/* width and height of the rectangle */
 } frame_t;
 
-/* What an object kind supplies: its type name and functions. */
+/*
+ * What an object kind supplies: its id, its type name, its functions and
+ * constants.  Every kind's table names its fields (designated
+ * initialisers); a field left out is NULL or 0.
+ */
 typedef struct object_kind {
+	kind_id_t id;
 	const char *type;
 	double (*hits)(vec_t *base, vec_t *dir, object_t *obj);
 	void (*dumper)(FILE *out, object_t *obj);
 	void (*getamb)(object_t *obj, drgb_t *value);	/* NULL: the material's */
 	void (*getdiff)(object_t *obj, drgb_t *value);	/* NULL: the material's */
 	long cost;		/* the work of one hits call, in sphere tests */
-	/* The object's box (see object_t); NULL: unbounded. */
+	/*
+	 * The box that holds every point where hits can return a hit for a
+	 * ray whose base lies within reach of the object, rounding included;
+	 * NULL for an unbounded object (accel/bvh.c).
+	 */
 	void (*bounds)(object_t *obj, double reach, box_t *box);
 	int planar;		/* priv begins with a plane_t (plane.c) */
 	/* Does the ray surely miss, hits storing nothing?  NULL: no such test. */
@@ -324,26 +339,12 @@ struct bvh_type;
 struct pixtrace_type;
 
 /*
- * A loaded scene, and the state of one tracer of it: each thread traces
- * its own copy (image.c), whose objects hold that thread's hit points.
+ * The state of one tracer of a scene: what tracing a ray changes besides
+ * the objects' hit points.  Each thread traces with its own (image.c),
+ * which starts zeroed but for its marks.
  */
-typedef struct model_type {
-	camera_t *cam;
-	list_t *mats;
-	material_t *mat_hash[MAT_HASH];	/* materials by name (material.c) */
-	list_t *objs;		/* objv as a list, once loaded */
-	list_t *lights;
-	list_t *textures;
-	long long ray_work;	/* the work of one ray and its shadow rays */
+typedef struct trace_state {
 	long long work_left;	/* what the camera ray being traced may still cost */
-	object_t *objv;		/* the objects in file order: what rays change */
-	int nobj;
-	int objcap;		/* the slots of objv while it is loaded */
-	long scan_cost;		/* the work of testing every object once */
-	int has_transparent;	/* some object lets light through */
-	int linear;		/* trace with the course's linear scan */
-	struct bvh_type *bvh;	/* the hierarchy over the bounded objects */
-	struct lightbuf_type *viewbuf;	/* the viewpoint's buffer, or NULL */
 	unsigned *mark;		/* per object: the scan that tested it last */
 	unsigned scan;		/* the number of the current scan */
 	/* The objects of the rays being traced, outermost first (raytrace.c). */
@@ -373,6 +374,30 @@ typedef struct model_type {
 		} dir[LIGHTS_AHEAD];
 		int n;
 	} ahead;
+} trace_state_t;
+
+/*
+ * A loaded scene and the state of one tracer of it (st).  Each thread
+ * traces its own copy (image.c): the scene as it is, with its own objects
+ * (they hold that thread's hit points), and a fresh state.
+ */
+typedef struct model_type {
+	camera_t *cam;
+	list_t *mats;
+	material_t *mat_hash[MAT_HASH];	/* materials by name (material.c) */
+	list_t *objs;		/* objv as a list, once loaded */
+	list_t *lights;
+	list_t *textures;
+	long long ray_work;	/* the work of one ray and its shadow rays */
+	object_t *objv;		/* the objects in file order: what rays change */
+	int nobj;
+	int objcap;		/* the slots of objv while it is loaded */
+	long scan_cost;		/* the work of testing every object once */
+	int has_transparent;	/* some object lets light through */
+	int linear;		/* trace with the course's linear scan */
+	struct bvh_type *bvh;	/* the hierarchy over the bounded objects */
+	struct lightbuf_type *viewbuf;	/* the viewpoint's buffer, or NULL */
+	trace_state_t st;	/* the tracer's state */
 } model_t;
 
 /* What a light does at a hit point, as a pixel's trace tells it (pixtrace.c). */

@@ -5,8 +5,8 @@
  *
  *   1: r = 4 - 2h/3 (a cone)   2: r = 1 + 0.5 cos h   3: r = 1 + 0.5 sin h
  *
- * There is no closed form for the hit.  The course's root finder (RULES.md,
- * revsurf, step by step) bisects between the ray's base and its closest
+ * There is no closed form for the hit.  The course's root finder (docs/rules.md,
+ * "Surfaces of revolution", step by step) bisects between the ray's base and its closest
  * approach to the axis, to a bracket of REV_BRACKET: no further, since the
  * reference images show exactly that precision.
  */
@@ -111,7 +111,8 @@ store_hit(object_t *obj, const vec_t *base, const vec_t *dir, double t)
 }
 
 /*
- * The distance to the hit, or -1 (RULES.md, revsurf).  The ray hits only
+ * The distance to the hit, or -1 (docs/rules.md, "Surfaces of
+ * revolution").  The ray hits only
  * when it is inside the surface at its closest approach t_c to the axis
  * and outside at its base; the root between is bisected.  The hit point
  * and normal are stored before any rejection: on height (which then makes
@@ -210,7 +211,7 @@ revsurf_bounds(object_t *obj, double reach, box_t *box)
 	box_add(box, &end);
 	vec_diff(&d, &box->lo, &box->lo);
 	vec_sum(&box->hi, &d, &box->hi);
-	box_grow(box, bvh_slack(reach, box));
+	box_grow(box, box_slack(reach, box));
 }
 
 /* Print a surface of revolution in the log's layout. */
@@ -227,9 +228,12 @@ revsurf_dump(FILE *out, object_t *obj)
 }
 
 static const object_kind_t revsurf_kind = {
-	"revsurf", revsurf_hits, revsurf_dump, NULL, NULL,
-	REV_COST,	/* about the calls of gap() in one test */
-	revsurf_bounds, 0, NULL, NULL, NULL
+	.id = KIND_REVSURF,
+	.type = "revsurf",
+	.hits = revsurf_hits,
+	.dumper = revsurf_dump,
+	.cost = REV_COST,	/* about the calls of gap() in one test */
+	.bounds = revsurf_bounds,
 };
 
 /* Make a surface of revolution entity. */
@@ -249,10 +253,10 @@ revsurf_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t revsurf_entity = {
-	"revsurf",
-	ATTR(A_MATERIAL) | ATTR(A_SURFER) | ATTR(A_BASE) | ATTR(A_DIRECTION) |
-	    ATTR(A_HEIGHT),
-	ATTR(A_MATERIAL) | ATTR(A_SURFER) | ATTR(A_BASE) | ATTR(A_DIRECTION) |
-	    ATTR(A_HEIGHT),
-	revsurf_make
+	.keyword = "revsurf",
+	.allowed = ATTR(A_MATERIAL) | ATTR(A_SURFER) | ATTR(A_BASE) |
+	    ATTR(A_DIRECTION) | ATTR(A_HEIGHT),
+	.required = ATTR(A_MATERIAL) | ATTR(A_SURFER) | ATTR(A_BASE) |
+	    ATTR(A_DIRECTION) | ATTR(A_HEIGHT),
+	.make = revsurf_make,
 };

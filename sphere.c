@@ -24,7 +24,8 @@ sphere_normal(object_t *obj)
  * The distance from base along the unit vector dir to where the ray enters
  * the sphere, or -1: a miss, a tangent, or an entry point at z > 0.  The
  * hit point and normal are stored whenever the ray meets the sphere, even
- * when the z test then rejects it (RULES.md: the images depend on that);
+ * when the z test then rejects it (docs/rules.md, "State the images
+ * depend on");
  * the normal is left due, made when it is read (object_normal).
  */
 double
@@ -99,13 +100,19 @@ sphere_bounds(object_t *obj, double reach, box_t *box)
 	vec_set(&d, r, r, r);
 	vec_diff(&d, &sp->center, &box->lo);
 	vec_sum(&sp->center, &d, &box->hi);
-	box_grow(box, bvh_slack(reach, box));
-	box->ball = r + bvh_slack(reach, box);
+	box_grow(box, box_slack(reach, box));
+	box->ball = r + box_slack(reach, box);
 }
 
 static const object_kind_t sphere_kind = {
-	"sphere", sphere_hits, sphere_dump, NULL, NULL, 1, sphere_bounds, 0,
-	sphere_misses, NULL, sphere_view
+	.id = KIND_SPHERE,
+	.type = "sphere",
+	.hits = sphere_hits,
+	.dumper = sphere_dump,
+	.cost = 1,
+	.bounds = sphere_bounds,
+	.misses = sphere_misses,
+	.view = sphere_view,
 };
 
 /* Make a sphere entity. */
@@ -123,8 +130,8 @@ sphere_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 }
 
 const entity_t sphere_entity = {
-	"sphere",
-	ATTR(A_MATERIAL) | ATTR(A_CENTER) | ATTR(A_RADIUS),
-	ATTR(A_MATERIAL) | ATTR(A_CENTER) | ATTR(A_RADIUS),
-	sphere_make
+	.keyword = "sphere",
+	.allowed = ATTR(A_MATERIAL) | ATTR(A_CENTER) | ATTR(A_RADIUS),
+	.required = ATTR(A_MATERIAL) | ATTR(A_CENTER) | ATTR(A_RADIUS),
+	.make = sphere_make,
 };

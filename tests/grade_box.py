@@ -362,10 +362,7 @@ def concurrent_runs(c, tarball):
         x.start()
     for x in th:
         x.join()
-    ids = {}
-    for n, (status, out, err, _) in done.items():
-        line = next((l for l in out.splitlines() if l.startswith('sandbox:')), '')
-        ids[n] = set(w.strip(',') for w in line.split('as user ids ')[-1].split(' (')[0].split())
+    ids = {n: t.box_uids(out) for n, (status, out, err, _) in done.items()}
     ra, rb = t.grade_table(done['a'][1]), t.grade_table(done['b'][1])
     n = 4 if have else 1
     t.result(ra.get('exact') == ['ok', 'ok'] + ['exact'] * n + ['%d/%d' % (n, n)] and

@@ -1,14 +1,14 @@
 /*
- * pixtrace.c - the story of one pixel (ray -p X,Y): the tree of its rays,
+ * explain/pixtrace.c - the story of one pixel (ray -p X,Y): the tree of its rays,
  * told by the tracer itself as it runs.  ray_trace (raytrace.c) and
- * illuminate (light.c) call these functions when m->log is set; they only
+ * illuminate (light.c) call these functions when m->st.log is set; they only
  * print, and never change what is computed.  Each ray is indented by its
  * depth; numbers are short (%.6g) or, for diffing two machines' traces,
  * full (%.17g, ray -P).
  */
 #include <math.h>
 #include <stdio.h>
-#include <string.h>
+#include <stdlib.h>
 
 #include "ray.h"
 #include "rayhdrs.h"
@@ -76,7 +76,7 @@ void
 pixtrace_sample(model_t *m, int i, int n, double sx, double sy,
     const vec_t *dir)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	fprintf(t->out, "sample %d of %d at (", i + 1, n);
 	num(t, sx);
@@ -91,7 +91,7 @@ pixtrace_sample(model_t *m, int i, int n, double sx, double sy,
 void
 pixtrace_sampled(model_t *m, int i, const drgb_t *sum)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	fprintf(t->out, "sample %d gives ", i + 1);
 	vec(t, &t->camera);
@@ -103,7 +103,7 @@ void
 pixtrace_ray(model_t *m, int depth, const char *kind, const vec_t *base,
     const vec_t *dir, double total_dist)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, depth);
 	fprintf(t->out, "%s ray: base ", kind);
@@ -121,14 +121,14 @@ pixtrace_ray(model_t *m, int depth, const char *kind, const vec_t *base,
 void
 pixtrace_normal(model_t *m, int depth, const object_t *obj, const vec_t *n)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	if (!isnan(n->x) && !isnan(n->y) && !isnan(n->z))
 		return;
 	line(t, depth + 1);
 	fprintf(t->out, "it leaves %s '%s' from an unusable (NaN) normal%s: "
 	    "the direction is NaN\n", obj->type, obj->name,
-	    strcmp(obj->type, "revsurf") == 0 ? ", stored when the object's "
+	    obj->kind->id == KIND_REVSURF ? ", stored when the object's "
 	    "last test rejected a ray on height" : "");
 }
 
@@ -136,7 +136,7 @@ pixtrace_normal(model_t *m, int depth, const object_t *obj, const vec_t *n)
 void
 pixtrace_cut(model_t *m, int depth, double total_dist)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, depth + 1);
 	if (total_dist > MAX_DIST) {
@@ -149,7 +149,7 @@ pixtrace_cut(model_t *m, int depth, double total_dist)
 		    "nothing\n", depth, MAX_DEPTH);
 	} else {
 		fprintf(t->out, "cut: the camera ray's work budget (MAX_WORK) "
-		    "is spent, %lld left: adds nothing\n", m->work_left);
+		    "is spent, %lld left: adds nothing\n", m->st.work_left);
 	}
 }
 
@@ -157,8 +157,8 @@ pixtrace_cut(model_t *m, int depth, double total_dist)
 void
 pixtrace_nothing(model_t *m, int depth)
 {
-	line(m->log, depth + 1);
-	fputs("hits nothing: adds nothing\n", m->log->out);
+	line(m->st.log, depth + 1);
+	fputs("hits nothing: adds nothing\n", m->st.log->out);
 }
 
 /* The ray hits obj at dist; its ambient colour there is *ambient. */
@@ -166,7 +166,7 @@ void
 pixtrace_hit(model_t *m, int depth, object_t *obj, double dist,
     const drgb_t *ambient)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	t->depth = depth;
 	line(t, depth + 1);
@@ -184,7 +184,7 @@ void
 pixtrace_light(model_t *m, const light_t *lt, double dist, double cosine,
     light_step_t step)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, t->depth + 1);
 	fprintf(t->out, "light '%s' at ", lt->name);
@@ -213,7 +213,7 @@ pixtrace_shadow(model_t *m, const vec_t *start, const vec_t *ldir,
     double remaining, const object_t *occ, double close, shadow_step_t step,
     const drgb_t *emiss)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, t->depth + 2);
 	if (step == SHADOW_CUT) {
@@ -252,7 +252,7 @@ pixtrace_shadow(model_t *m, const vec_t *start, const vec_t *ldir,
 void
 pixtrace_note(model_t *m, const char *what, double value)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, t->depth + 2);
 	fprintf(t->out, "%s ", what);
@@ -266,7 +266,7 @@ pixtrace_lit(model_t *m, const drgb_t *diff, const drgb_t *emiss,
     double dist, const drgb_t *term, const drgb_t *glint, double spec,
     const drgb_t *pix)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, t->depth + 2);
 	fputs("diffuse ", t->out);
@@ -291,7 +291,7 @@ void
 pixtrace_scaled(model_t *m, int depth, const drgb_t *unscaled,
     double total_dist, const drgb_t *scaled)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, depth + 1);
 	fputs("colour ", t->out);
@@ -306,7 +306,7 @@ void
 pixtrace_mixed(model_t *m, int depth, double t, const drgb_t *tint,
     const drgb_t *mixed)
 {
-	struct pixtrace_type *p = m->log;
+	struct pixtrace_type *p = m->st.log;
 
 	line(p, depth + 1);
 	fputs("transparency ", p->out);
@@ -321,7 +321,7 @@ void
 pixtrace_reflected(model_t *m, int depth, const drgb_t *specular,
     const drgb_t *sum)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	line(t, depth + 1);
 	fputs("colour + specular ", t->out);
@@ -333,7 +333,7 @@ pixtrace_reflected(model_t *m, int depth, const drgb_t *specular,
 void
 pixtrace_gives(model_t *m, int depth, const drgb_t *colour)
 {
-	struct pixtrace_type *t = m->log;
+	struct pixtrace_type *t = m->st.log;
 
 	if (depth == 0)
 		t->camera = *colour;
@@ -367,26 +367,25 @@ quant_tell(struct pixtrace_type *t, const drgb_t *pix, quant_t q)
 }
 
 /*
- * Trace pixel (x, y) of the model (inside the picture) with the options
- * opts, telling its rays on out, and end with "pixel X Y: R G B", the bytes
- * the picture has there.  full: every number with 17 digits.  The random
- * generator is advanced to the pixel's place in the serial order, so that
- * this costs one pixel, not a render.  -1 when out cannot be written.
+ * Begin the trace of pixel (x, y) of the model (inside the picture),
+ * rendered with the options opts, on out: its first line, and m->st.log set,
+ * so that the tracer tells every ray of it (image_trace_pixel drives the
+ * pixel).  full: every number with 17 digits.  -1 when out of memory.
  */
 int
-pixtrace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
+pixtrace_begin(model_t *m, int x, int y, const render_opts_t *opts,
     int full, const char *scene, FILE *out)
 {
-	struct pixtrace_type t;
+	struct pixtrace_type *t = malloc(sizeof(*t));
 	camera_t *cam = m->cam;
-	drgb_t pix;
-	rng_t g;
 
-	t.out = out;
-	t.num = full ? "%.17g" : "%.6g";
-	t.base = opts->samples > 1;
-	t.depth = 0;
-	vec_set(&t.camera, 0, 0, 0);
+	if (t == NULL)
+		return -1;
+	t->out = out;
+	t->num = full ? "%.17g" : "%.6g";
+	t->base = opts->samples > 1;
+	t->depth = 0;
+	vec_set(&t->camera, 0, 0, 0);
 	fprintf(out, "pixel %d %d (file row %d) of %s: %d x %d pixels, %s, "
 	    "%d sample%s", x, y, cam->pixel_dim[1] - 1 - y,
 	    scene ? scene : "standard input", cam->pixel_dim[0],
@@ -404,23 +403,34 @@ pixtrace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
 	}
 	fprintf(out, ", %s\n", m->linear ? "the linear scan" :
 	    "the hierarchy");
-	rng_seed(&g, 1);
-	if (opts->samples > 1)
-		rng_skip(&g, 2ULL * (unsigned long long)opts->samples *
-		    ((unsigned long long)y * (unsigned long long)
-		    cam->pixel_dim[0] + (unsigned long long)x));
-	m->log = &t;
-	pixel_colour(m, x, y, opts, &g, &pix);
-	m->log = NULL;
+	m->st.log = t;
+	return 0;
+}
+
+/*
+ * End the trace of pixel (x, y), whose colour is pix: the colour, how the
+ * quantisation of opts makes its bytes and "pixel X Y: R G B", the bytes
+ * the picture has there; m->st.log is cleared.  -1 when the trace could not
+ * be written.
+ */
+int
+pixtrace_end(model_t *m, int x, int y, const render_opts_t *opts,
+    const drgb_t *pix)
+{
+	struct pixtrace_type *t = m->st.log;
+	FILE *out = t->out;
+
+	m->st.log = NULL;
 	if (opts->samples > 1)
 		fprintf(out, "the sum / %d samples = ", opts->samples);
 	else
 		fputs("the pixel's colour ", out);
-	vec(&t, &pix);
+	vec(t, pix);
 	fputc('\n', out);
-	quant_tell(&t, &pix, opts->quant);
+	quant_tell(t, pix, opts->quant);
 	fprintf(out, "pixel %d %d: %d %d %d\n", x, y,
-	    quantise(pix.x, opts->quant), quantise(pix.y, opts->quant),
-	    quantise(pix.z, opts->quant));
+	    quantise(pix->x, opts->quant), quantise(pix->y, opts->quant),
+	    quantise(pix->z, opts->quant));
+	free(t);
 	return ferror(out) ? -1 : 0;
 }

@@ -1,10 +1,10 @@
 /*
- * cull.c - quick tests that a ray surely gets nothing from an object's
+ * accel/cull.c - quick tests that a ray surely gets nothing from an object's
  * hits function, asked before it outside ray -l.  They are computed in
  * plain double arithmetic (SSE2 on x86-64, where the makefile says so),
  * which is some three times faster than the x87 arithmetic rounded at
  * every store that the hits functions keep, and they answer only with a
- * margin above the rounding of both.  Two questions (RULES.md, "Arithmetic
+ * margin above the rounding of both.  Two questions (docs/rules.md, "State
  * the images depend on"):
  *
  * - misses: hits would return -1 before it stores anything, so skipping

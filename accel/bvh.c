@@ -1,0 +1,541 @@
+/*
+ * accel/bvh.c - building the bounding-volume hierarchy over the bounded
+ * objects (spheres, finite planes, texplanes, triangles, surfaces of
+ * revolution) that accel/walk.c walks, and the light buffers of
+ * accel/lightbuf.c within the memory budget the two share.  The unbounded
+ * objects (planes, tiled planes) are kept on the side.
+ *
+ * Boxes are conservative: each kind's bounds function widens its box by
+ * the rounding of its hits function for a base within "reach"; rays whose
+ * base lies outside the region that reach covers go to the linear scan.
+ * The boxes are stored as floats rounded outwards, 32 bytes a node.
+ */
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ray.h"
+#include "rayhdrs.h"
+#include "rayfuncs.h"
+#include "vector.h"
+#include "accel/bvh.h"
+
+/* Bins of the surface area heuristic. */
+#define BVH_BINS	16
+/* A leaf holds at most this many objects, unless they cannot be split. */
+#define BVH_LEAF	4
+/* Bases this far outside the scene (at least) still use the hierarchy. */
+#define BVH_REACH_MIN	1e3
+/* Scenes with fewer bounded objects have no light buffers: the walk is as quick. */
+#define LB_MIN_OBJECTS	8
+/* The hierarchy and the light buffers together hold at most this, per object. */
+#define LB_BUDGET	100
+
+/* What a build works on: the objects' boxes and centres. */
+struct build {
+	box_t *boxes;
+	vec_t *centre;
+	int *items;
+	bvh_node_t *nodes;
+	int nnodes;
+};
+
+/* The float just below (or, up != 0, above) the double v. */
+static float
+round_out(double v, int up)
+{
+	float f = (float)v;
+
+	if (!up && (double)f > v)
+		f = nextafterf(f, -HUGE_VALF);
+	if (up && (double)f < v)
+		f = nextafterf(f, HUGE_VALF);
+	return f;
+}
+
+/* Store the box b as child c of the node n, in floats that hold it. */
+void
+bvh_node_box(bvh_node_t *n, int c, const box_t *b)
+{
+	n->lo[0][c] = round_out(b->lo.x, 0);
+	n->lo[1][c] = round_out(b->lo.y, 0);
+	n->lo[2][c] = round_out(b->lo.z, 0);
+	n->hi[0][c] = round_out(b->hi.x, 1);
+	n->hi[1][c] = round_out(b->hi.y, 1);
+	n->hi[2][c] = round_out(b->hi.z, 1);
+}
+
+/* Round b outwards to floats, as the nodes store boxes. */
+static void
+round_box(box_t *b)
+{
+	bvh_node_t n;
+
+	bvh_node_box(&n, 0, b);
+	vec_set(&b->lo, n.lo[0][0], n.lo[1][0], n.lo[2][0]);
+	vec_set(&b->hi, n.hi[0][0], n.hi[1][0], n.hi[2][0]);
+}
+
+/* Split items[first .. first+count) at the median along axis; 0 when out of memory. */
+static int
+split_median(struct build *b, int first, int count, int axis)
+{
+	keyed_t *k = malloc((size_t)count * sizeof(*k));
+	int i;
+
+	if (k == NULL)
+		return 0;
+	for (i = 0; i < count; i++) {
+		k[i].item = b->items[first + i];
+		k[i].key = vec_axis(&b->centre[k[i].item], axis);
+	}
+	qsort(k, (size_t)count, sizeof(*k), keyed_cmp);
+	for (i = 0; i < count; i++)
+		b->items[first + i] = k[i].item;
+	free(k);
+	return count / 2;
+}
+
+/* The bin of centre c along axis, for centres from lo spread over ext. */
+static int
+bin_of(double c, double lo, double ext)
+{
+	int i = (int)((c - lo) / ext * BVH_BINS);
+
+	return i < 0 ? 0 : i >= BVH_BINS ? BVH_BINS - 1 : i;
+}
+
+/* The box of the centres of items[first .. first+count) and its longest axis. */
+static int
+centre_axis(struct build *b, int first, int count, box_t *cb)
+{
+	int i, axis = 0;
+
+	box_empty(cb);
+	for (i = 0; i < count; i++)
+		box_add(cb, &b->centre[b->items[first + i]]);
+	if (cb->hi.y - cb->lo.y > cb->hi.x - cb->lo.x)
+		axis = 1;
+	if (cb->hi.z - cb->lo.z > vec_axis(&cb->hi, axis) -
+	    vec_axis(&cb->lo, axis))
+		axis = 2;
+	return axis;
+}
+
+/*
+ * Choose where to split items[first .. first+count) by the binned surface
+ * area heuristic along axis, the longest of their centres' box cb, and
+ * partition them there.  Returns how many go to the first child: 0 for a
+ * leaf, -1 to split at the median instead.
+ */
+static int
+split_sah(struct build *b, int first, int count, const box_t *all,
+    const box_t *cb, int axis)
+{
+	box_t bins[BVH_BINS], acc;
+	int n[BVH_BINS], right_n[BVH_BINS], i, j, best = -1, left;
+	double ext, lo, cost, bestcost, right_area[BVH_BINS];
+
+	lo = vec_axis(&cb->lo, axis);
+	ext = vec_axis(&cb->hi, axis) - lo;
+	if (!(ext > 0))
+		return 0;	/* every centre in one place: a leaf */
+	for (i = 0; i < BVH_BINS; i++) {
+		n[i] = 0;
+		box_empty(&bins[i]);
+	}
+	for (i = 0; i < count; i++) {
+		int it = b->items[first + i];
+
+		j = bin_of(vec_axis(&b->centre[it], axis), lo, ext);
+		n[j]++;
+		box_join(&bins[j], &b->boxes[it]);
+	}
+	box_empty(&acc);
+	for (i = BVH_BINS - 1, j = 0; i > 0; i--) {
+		box_join(&acc, &bins[i]);
+		j += n[i];
+		right_area[i] = box_area(&acc);
+		right_n[i] = j;
+	}
+	box_empty(&acc);
+	bestcost = count * box_area(all);
+	for (i = 0, j = 0; i < BVH_BINS - 1; i++) {
+		box_join(&acc, &bins[i]);
+		j += n[i];
+		if (j == 0 || right_n[i + 1] == 0)
+			continue;
+		cost = 0.5 * box_area(all) + j * box_area(&acc) +
+		    right_n[i + 1] * right_area[i + 1];
+		if (cost < bestcost) {
+			bestcost = cost;
+			best = i;
+		}
+	}
+	if (best < 0)
+		return count <= BVH_LEAF ? 0 : -1;
+	for (i = first, j = first + count - 1; i <= j;) {
+		if (bin_of(vec_axis(&b->centre[b->items[i]], axis), lo, ext) <=
+		    best) {
+			i++;
+		} else {
+			int t = b->items[i];
+
+			b->items[i] = b->items[j];
+			b->items[j--] = t;
+		}
+	}
+	left = i - first;
+	return left > 0 && left < count ? left : -1;
+}
+
+/*
+ * Build the subtree of items[first .. first+count) at depth: its box in
+ * *all, and in *child and *n the reference a parent keeps (see bvh_node).
+ * -1 when out of memory.
+ */
+static int
+build_node(struct build *b, int first, int count, int depth, box_t *all,
+    int32_t *child, int32_t *n)
+{
+	int me, left, axis, i, c;
+	box_t cb, sub;
+
+	box_empty(all);
+	for (i = 0; i < count; i++)
+		box_join(all, &b->boxes[b->items[first + i]]);
+	*child = first;
+	*n = count;
+	if (count <= 1)
+		return 0;
+	axis = centre_axis(b, first, count, &cb);
+	left = split_sah(b, first, count, all, &cb, axis);
+	if (left > 0 && depth >= BVH_DEEP)
+		left = -1;
+	if (left < 0) {
+		left = split_median(b, first, count, axis);
+		if (left == 0)
+			return -1;
+	}
+	if (left == 0)
+		return 0;	/* a leaf */
+	me = b->nnodes++;
+	*child = me;
+	*n = 0;
+	for (c = 0; c < 2; c++) {
+		if (build_node(b, c ? first + left : first, c ? count - left :
+		    left, depth + 1, &sub, &b->nodes[me].child[c],
+		    &b->nodes[me].count[c]) < 0)
+			return -1;
+		bvh_node_box(&b->nodes[me], c, &sub);
+	}
+	return 0;
+}
+
+/*
+ * The region whose bases the hierarchy serves: the scene's bounded objects,
+ * the viewpoint and the lights, widened by BVH_REACH_MIN or ten times its
+ * size.  Returns the reach: how far a base in it can be from an object.
+ */
+static double
+bvh_region(model_t *m, box_t *region)
+{
+	box_t b;
+	link_t *l;
+	double size;
+	int i;
+
+	box_empty(region);
+	box_add(region, &m->cam->view_point);
+	for (l = m->lights->head; l; l = l->next)
+		box_add(region, &((light_t *)l->item)->location);
+	for (i = 0; i < m->nobj; i++) {
+		if (m->objv[i].kind->bounds == NULL)
+			continue;
+		m->objv[i].kind->bounds(&m->objv[i], 0, &b);
+		box_join(region, &b);
+	}
+	vec_diff(&region->lo, &region->hi, &b.lo);
+	size = vec_len(&b.lo);
+	box_grow(region, fmax(BVH_REACH_MIN, 10 * size));
+	vec_diff(&region->lo, &region->hi, &b.lo);
+	return vec_len(&b.lo);
+}
+
+/*
+ * The ball of each item as floats: the centre rounded, the radius rounded
+ * up and widened by the centre's rounding; a radius of -1 when the object
+ * has no ball.
+ */
+static void
+set_balls(struct bvh_type *bvh, const box_t *boxes, const vec_t *centre)
+{
+	int k;
+
+	for (k = 0; k < bvh->nitems; k++) {
+		int i = bvh->items[k];
+		const vec_t *c = &centre[i];
+		double mag = fmax(fabs(c->x), fmax(fabs(c->y), fabs(c->z)));
+
+		bvh->balls[k][0] = (float)c->x;
+		bvh->balls[k][1] = (float)c->y;
+		bvh->balls[k][2] = (float)c->z;
+		bvh->balls[k][3] = boxes[i].ball > 0 ? round_out(boxes[i].ball +
+		    2 * mag * FLT_EPSILON, 1) : -1;
+	}
+}
+
+/* Build m->bvh over m->objv; -1 when out of memory. */
+int
+bvh_build(model_t *m)
+{
+	struct bvh_type *bvh = calloc(1, sizeof(*bvh));
+	struct build b;
+	double reach;
+	int i, rc = -1;
+
+	memset(&b, 0, sizeof(b));
+	if (bvh == NULL)
+		return -1;
+	m->bvh = bvh;
+	bvh->items = malloc((size_t)m->nobj * sizeof(int) + 1);
+	bvh->side = malloc((size_t)m->nobj * sizeof(int) + 1);
+	b.boxes = malloc((size_t)m->nobj * sizeof(box_t) + 1);
+	b.centre = malloc((size_t)m->nobj * sizeof(vec_t) + 1);
+	bvh->nodes = malloc((size_t)m->nobj * sizeof(bvh_node_t) + 1);
+	bvh->balls = malloc((size_t)m->nobj * sizeof(*bvh->balls) + 1);
+	bvh->slot = malloc((size_t)m->nobj * sizeof(int) + 1);
+	if (!bvh->items || !bvh->side || !b.boxes || !b.centre || !bvh->nodes ||
+	    !bvh->balls || !bvh->slot)
+		goto done;
+	reach = bvh_region(m, &bvh->region);
+	bvh->reach = reach;
+	for (i = 0; i < m->nobj; i++) {
+		object_t *obj = &m->objv[i];
+
+		if (obj->kind->bounds == NULL) {
+			bvh->side[bvh->nside++] = i;
+			continue;
+		}
+		obj->kind->bounds(obj, reach, &b.boxes[i]);
+		vec_sum(&b.boxes[i].lo, &b.boxes[i].hi, &b.centre[i]);
+		vec_scale(0.5, &b.centre[i], &b.centre[i]);
+		bvh->items[bvh->nitems++] = i;
+	}
+	b.items = bvh->items;
+	b.nodes = bvh->nodes;
+	rc = 0;
+	if (bvh->nitems > 0)
+		rc = build_node(&b, 0, bvh->nitems, 0, &bvh->root_box,
+		    &bvh->root, &bvh->root_count);
+	bvh->nnodes = b.nnodes;
+	round_box(&bvh->root_box);	/* so that it holds its children's */
+	set_balls(bvh, b.boxes, b.centre);
+	for (i = 0; i < m->nobj; i++)
+		bvh->slot[i] = -1;
+	for (i = 0; i < bvh->nitems; i++)
+		bvh->slot[bvh->items[i]] = i;
+done:
+	free(b.boxes);
+	free(b.centre);
+	return rc;
+}
+
+/* Free a hierarchy; NULL is fine. */
+void
+bvh_free(struct bvh_type *bvh)
+{
+	if (bvh == NULL)
+		return;
+	free(bvh->nodes);
+	free(bvh->items);
+	free(bvh->balls);
+	free(bvh->slot);
+	free(bvh->side);
+	free(bvh);
+}
+
+/* The memory the hierarchy holds, in bytes. */
+size_t
+bvh_bytes(const struct bvh_type *bvh)
+{
+	return sizeof(*bvh) + (size_t)bvh->nnodes * sizeof(bvh_node_t) +
+	    /* the items, the side and the slots */
+	    2 * (size_t)(bvh->nitems + bvh->nside) * sizeof(int) +
+	    (size_t)bvh->nitems * sizeof(*bvh->balls);
+}
+
+/* The reach the boxes were made for (for the unit tests). */
+double
+bvh_reach(const struct bvh_type *bvh)
+{
+	return bvh->reach;
+}
+
+/* Is base inside the region the hierarchy serves? */
+int
+bvh_covers(const struct bvh_type *bvh, const vec_t *base)
+{
+	const box_t *r = &bvh->region;
+
+	return base->x >= r->lo.x && base->x <= r->hi.x &&
+	    base->y >= r->lo.y && base->y <= r->hi.y &&
+	    base->z >= r->lo.z && base->z <= r->hi.z;
+}
+
+/* Does the box a hold the box b? */
+static int
+box_holds(const box_t *a, const box_t *b)
+{
+	return a->lo.x <= b->lo.x && a->lo.y <= b->lo.y && a->lo.z <= b->lo.z &&
+	    a->hi.x >= b->hi.x && a->hi.y >= b->hi.y && a->hi.z >= b->hi.z;
+}
+
+/*
+ * Check the subtree behind the reference (child, count), which the box
+ * held must hold: every box below inside the one above, and each item
+ * counted in seen[].  -1 when something is wrong.
+ */
+static int
+check_subtree(const model_t *m, const box_t *held, int32_t child,
+    int32_t count, int depth, int *seen)
+{
+	const struct bvh_type *bvh = m->bvh;
+	box_t b;
+	int k;
+
+	if (depth >= BVH_STACK)
+		return -1;
+	if (count == 0) {
+		const bvh_node_t *n;
+
+		if (child < 0 || child >= bvh->nnodes)
+			return -1;
+		n = &bvh->nodes[child];
+		for (k = 0; k < 2; k++) {
+			vec_set(&b.lo, n->lo[0][k], n->lo[1][k], n->lo[2][k]);
+			vec_set(&b.hi, n->hi[0][k], n->hi[1][k], n->hi[2][k]);
+			if (!box_holds(held, &b) || check_subtree(m, &b,
+			    n->child[k], n->count[k], depth + 1, seen) < 0)
+				return -1;
+		}
+		return 0;
+	}
+	for (k = child; k < child + count; k++) {
+		object_t *obj;
+
+		if (k < 0 || k >= bvh->nitems)
+			return -1;
+		obj = &m->objv[bvh->items[k]];
+		if (obj->kind->bounds == NULL)
+			return -1;
+		seen[bvh->items[k]]++;
+		obj->kind->bounds(obj, bvh->reach, &b);
+		if (!box_holds(held, &b))
+			return -1;
+	}
+	return 0;
+}
+
+/*
+ * Check the hierarchy of m: every bounded object in exactly one leaf, each
+ * leaf's box holding its objects' boxes, every unbounded object on the
+ * side, and the depth within the traversal's stack.  0 when all is well.
+ * (For the unit tests.)
+ */
+int
+bvh_check(const model_t *m)
+{
+	const struct bvh_type *bvh = m->bvh;
+	int *seen = calloc((size_t)m->nobj + 1, sizeof(int)), i, rc = 0;
+
+	if (seen == NULL)
+		return -1;
+	if (bvh->nitems > 0 && check_subtree(m, &bvh->root_box, bvh->root,
+	    bvh->root_count, 0, seen) < 0)
+		rc = -1;
+	for (i = 0; i < bvh->nside; i++)
+		seen[bvh->side[i]] += 100;
+	for (i = 0; i < m->nobj; i++)
+		if (seen[i] != (m->objv[i].kind->bounds ? 1 : 100))
+			rc = -1;
+	free(seen);
+	return rc;
+}
+
+/*
+ * The ball of object i that holds its hits, as floats (x, y, z, r), or
+ * NULL when it has none (lightbuf.c orders its lists by it).
+ */
+static const float *
+bvh_ball(const struct bvh_type *bvh, int i)
+{
+	int k = bvh->slot[i];
+
+	return k >= 0 && bvh->balls[k][3] > 0 ? bvh->balls[k] : NULL;
+}
+
+/*
+ * The light buffer of the point at over the objects of m (m->bvh made),
+ * made from the objects' balls in the hierarchy and its reach, if it holds
+ * at most left bytes; else NULL (also when out of memory).
+ */
+struct lightbuf_type *
+bvh_light_buffer(const model_t *m, const vec_t *at, size_t left)
+{
+	const float **balls = malloc(((size_t)m->nobj + 1) * sizeof(*balls));
+	struct lightbuf_type *lb;
+	int i;
+
+	if (balls == NULL)
+		return NULL;
+	for (i = 0; i < m->nobj; i++)
+		balls[i] = bvh_ball(m->bvh, i);
+	lb = lightbuf_make(m->objv, m->nobj, balls, m->bvh->reach, at, left);
+	free(balls);
+	return lb;
+}
+
+/* The buffer of the point at, if it fits in what is left, *left bytes. */
+static struct lightbuf_type *
+buffer_within(const model_t *m, const vec_t *at, size_t *left)
+{
+	struct lightbuf_type *lb = bvh_light_buffer(m, at, *left);
+
+	if (lb)
+		*left -= lightbuf_bytes(lb);
+	return lb;
+}
+
+/*
+ * Give the viewpoint its buffer (m->viewbuf), for the camera's rays, and
+ * then m's lights theirs (light_t.buf), where shadow rays may use them
+ * (nothing in the scene is transparent), while the hierarchy and the
+ * buffers hold at most LB_BUDGET bytes per object; only when there are
+ * enough bounded objects.  A ray without a buffer walks the hierarchy, so
+ * a buffer that cannot be made is simply not made.
+ */
+void
+bvh_buffers(model_t *m)
+{
+	size_t budget = (size_t)LB_BUDGET * (size_t)m->nobj, left;
+	link_t *l;
+	int i, n = 0;
+
+	for (i = 0; i < m->nobj; i++)
+		n += m->objv[i].kind->bounds != NULL;
+	if (m->bvh == NULL || n < LB_MIN_OBJECTS ||
+	    bvh_bytes(m->bvh) >= budget)
+		return;
+	left = budget - bvh_bytes(m->bvh);
+	m->viewbuf = buffer_within(m, &m->cam->view_point, &left);
+	if (m->has_transparent)
+		return;
+	for (l = m->lights->head; l; l = l->next) {
+		light_t *lt = l->item;
+
+		lt->buf = buffer_within(m, &lt->location, &left);
+	}
+}
