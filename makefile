@@ -207,9 +207,15 @@ test-tsan:
 	RAY_BUILD=build/tsan TSAN_OPTIONS="halt_on_error=1 exitcode=66" \
 	    MODES_EVERY=10 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py modes progress
 
-# The instructor's scenes against their reference images (tools/refcheck.py).
+# The instructor's scenes against their reference images (tools/refcheck.py):
+# REFS=DIR names the folder of the instructor's test set, for make refcheck
+# and for the tests that use it (make test REFS=DIR); without it, the one
+# beside the project.
 REFS = ../shared/course-refs/mp3
+export RAY_REFS = $(abspath $(REFS))
 refcheck: all
+	@test -d '$(REFS)' || { echo "make refcheck: no reference folder '$(REFS)': give the \
+	instructor's test set (NAME.txt with NAME.ppm) as make refcheck REFS=DIR"; exit 2; }
 	python3 tools/refcheck.py $(REFS)
 
 # Speed figures (tools/bench.py): they print numbers, they test nothing.
@@ -218,14 +224,24 @@ bench: all
 endif
 
 # The programs and the man pages, under DESTDIR (for packaging) and PREFIX.
+# grade goes with the two modules it imports into LIBDIR, and is linked
+# from BINDIR by a relative link (it finds them beside its real path).
+LIBDIR  = $(PREFIX)/lib/ray
+GRADE   = tools/grade tools/pnm.py tools/report.py
 install: all
-	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR)
+	$(INSTALL) -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR) $(DESTDIR)$(LIBDIR)
 	$(INSTALL) -m 755 ray ppmdiff $(DESTDIR)$(BINDIR)
 	$(INSTALL) -m 644 $(MANPAGES) $(DESTDIR)$(MANDIR)
+	$(INSTALL) -m 755 tools/grade $(DESTDIR)$(LIBDIR)
+	$(INSTALL) -m 644 tools/pnm.py tools/report.py $(DESTDIR)$(LIBDIR)
+	ln -sf "$$(realpath -m --relative-to=$(DESTDIR)$(BINDIR) $(DESTDIR)$(LIBDIR))/grade" \
+	    $(DESTDIR)$(BINDIR)/grade
 
 uninstall:
-	rm -f $(DESTDIR)$(BINDIR)/ray $(DESTDIR)$(BINDIR)/ppmdiff
+	rm -f $(DESTDIR)$(BINDIR)/ray $(DESTDIR)$(BINDIR)/ppmdiff $(DESTDIR)$(BINDIR)/grade
 	rm -f $(MANPAGES:man/%=$(DESTDIR)$(MANDIR)/%)
+	rm -f $(GRADE:tools/%=$(DESTDIR)$(LIBDIR)/%)
+	-rmdir $(DESTDIR)$(LIBDIR) 2>/dev/null
 
 # The submission: everything needed to build, in sphere.tar.gz.
 TARFILES = makefile $(HEADERS) main.c $(LIBSRC) tools/ppmdiff.c $(MANPAGES) README.md scenes

@@ -346,7 +346,7 @@ def concurrent_runs(c, tarball):
         os.mkdir(os.path.join(x.subs, 'exact'))
         shutil.copy(tarball, os.path.join(x.subs, 'exact', 'sphere.tar.gz'))
         grade_cases.killer(x.sub('killer'))
-    mp3 = os.path.join(t.refs, 'mp3')
+    mp3 = t.refs
     scenes = [os.path.join(mp3, 'files', s) for s in ('texplane/texplane1.txt', 'texplane/texplane2.txt',
                                                      'proj/proj1.txt', 'proj/proj2.txt')]
     have = all(os.path.exists(s) for s in scenes)
@@ -395,11 +395,11 @@ def run(t):
             return
         nob = os.path.join(tmp, 'nobody')
         os.mkdir(nob)
-        tools = os.path.join(tmp, 'tools')     # grade and ppmdiff where the user may run them
-        os.mkdir(tools)
-        for f in ('grade', 'ppmdiff'):
-            shutil.copy(os.path.join(t.root, f), tools)
-        t = types.SimpleNamespace(**dict(vars(t), grade=os.path.join(tools, 'grade')))
+        copy = os.path.join(tmp, 'copy')       # grade and ppmdiff where the user may run them
+        os.makedirs(os.path.join(copy, 'tools'))
+        for f in ('tools/grade', 'tools/pnm.py', 'tools/report.py', 'ppmdiff'):
+            shutil.copy(os.path.join(t.root, f), os.path.join(copy, f))
+        t = types.SimpleNamespace(**dict(vars(t), grade=os.path.join(copy, 'tools', 'grade')))
         c = Case(t, nob, NOBODY)
         for dirpath, dirs, files in os.walk(nob):
             os.chown(dirpath, NOBODY, NOBODY)

@@ -26,7 +26,12 @@ RAY = os.path.join(BUILD, 'ray')
 PPMDIFF = os.path.join(BUILD, 'ppmdiff')
 TESTBIN = os.path.join(ROOT, OTHER_BUILD or 'build')
 UNIT = os.path.join(TESTBIN, 'tests', 'unit')
-REFS = os.path.join(ROOT, '..', 'shared', 'course-refs')
+# The instructor's test set (NAME.txt with NAME.ppm, files/...): RAY_REFS
+# (make test REFS=DIR sets it), or where the course's folder lies beside
+# the project.  Where it is missing the checks that need it say skipped.
+REFS = os.path.abspath(os.environ.get('RAY_REFS') or
+                       os.path.join(ROOT, '..', 'shared', 'course-refs', 'mp3'))
+NO_REFS = 'no reference folder %s (make test REFS=DIR names one)' % REFS
 WRAP = shlex.split(os.environ.get('RAY_WRAP', ''))
 # The arithmetic the programs compute in (the makefile exports it): x87, or
 # double for a double build and under valgrind, which simulates x87 in double.
@@ -166,3 +171,53 @@ def read_only_output(tmp, scene, name, what):
             out = os.path.join(ro, name)
             rc, _, err = ray(['-s', scene, out])
             result(rc == 1 and err == "ray: cannot write '%s': Read-only file system\n" % out, what, err)
+
+
+# Where the browser's screenshots of the report pages go, for a person to
+# look at (build/ is the build's folder, ignored by git).
+SHOTS = os.path.join(ROOT, 'build', 'screenshots')
+BROWSER_PYTHON = '/usr/bin/python3'     # Debian's, which has python3-selenium
+
+
+def browser_check(what, index, tmp, png_decode):
+    """Open the report page index in headless Chromium (tests/browser.py)
+    and check it as a reader sees it: every picture loads, every link of
+    the page leads somewhere, the figures are labelled, the flip shows the
+    other picture and back, and the crop of the differences, as drawn,
+    shows a single differing pixel as a square of 8 x 8 screen pixels at
+    the least.  Writes a screenshot of the page into SHOTS.  Skipped where
+    Chromium, chromedriver or python3-selenium are missing."""
+    import base64
+    import json
+    have = all(os.path.exists(p) for p in ('/usr/bin/chromium', '/usr/bin/chromedriver', BROWSER_PYTHON))
+    if not have or subprocess.run([BROWSER_PYTHON, '-c', 'import selenium'], stderr=subprocess.DEVNULL).returncode:
+        skip('%s in a browser: no chromium, chromedriver or python3-selenium '
+             '(.ci/run installs chromium chromium-driver python3-selenium)' % what)
+        return
+    os.makedirs(SHOTS, exist_ok=True)
+    shot = os.path.join(SHOTS, what.replace(' ', '-') + '.png')
+    profile = tempfile.mkdtemp(dir=tmp)
+    p = subprocess.run([BROWSER_PYTHON, os.path.join(ROOT, 'tests', 'browser.py'), os.path.abspath(index),
+                        shot, profile], stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=300)
+    try:
+        got = json.loads(p.stdout.decode().strip().splitlines()[-1])
+    except (ValueError, IndexError):
+        result(False, '%s in a browser: the page opens' % what, p.stderr.decode()[-2000:])
+        return
+    unloaded = [src for src, width in got['images'] if not width]
+    result(got['images'] and not unloaded, '%s in a browser: every picture loads (%d)' % (what, len(got['images'])),
+           '%r' % unloaded)
+    result(not got['missing'], '%s in a browser: every link of the page leads to a section' % what,
+           '%r' % got['missing'])
+    result(got['labels'] and all(l.strip() for l in got['labels']),
+           '%s in a browser: every figure is labelled' % what, '%r' % got['labels'])
+    flip = got['flip']
+    result(len(flip) == 3 and flip[0][0] == 'reference' and flip[0][1] == ['reference'] and
+           flip[1][0] != 'reference' and flip[1][1] == [flip[1][0]] and flip[2] == flip[0],
+           '%s in a browser: flip shows the other picture in place, and back' % what, '%r' % flip)
+    reds = 0
+    if got['crop']:
+        w, h, px = png_decode(base64.b64decode(got['crop']), alpha=True)[:3]
+        reds = sum(1 for j in range(0, len(px), 3) if px[j] > 200 and px[j + 1] < 100 and px[j + 2] < 100)
+    result(reds >= 64, '%s in a browser: the crop shows the differing pixel (%d red screen pixels)' % (what, reds))
+    result(os.path.exists(shot), '%s in a browser: a screenshot of the page is in %s' % (what, shot))

@@ -9,7 +9,9 @@ import sys
 import tempfile
 import types
 
-from harness import REFS, ROOT, WRAP, result, skip
+from harness import REFS, ROOT, WRAP, browser_check, result, skip
+from sec_png import png_decode
+from sec_refcheck import check_page
 
 
 def grade_table(out):
@@ -143,7 +145,7 @@ def test_grade():
         return
     sys.path.insert(0, os.path.join(ROOT, 'tests'))
     import grade_cases
-    grade = os.path.join(ROOT, 'grade')
+    grade = os.path.join(ROOT, "tools", "grade")
     tar = os.path.join(ROOT, 'sphere.tar.gz')
     p = subprocess.run(['make', '-s', 'tar'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     if p.returncode != 0:
@@ -207,7 +209,7 @@ def test_grade():
                ('sandbox: bubblewrap' in page) == sandbox and ('WARNING' in page) != sandbox,
                'grade: index.html lists every student and the sandbox', page[:2000])
         pngs = [os.path.join(report, 'students', 'pixels', '%s%s.png' % (s, k)) for s in scenes
-                for k in ('', '-diff', '-zoom')]
+                for k in ('', '-diff', '-crop-reference', '-crop-submitted', '-crop-differences')]
         ok = True
         for png in pngs:
             head = b''
@@ -216,6 +218,12 @@ def test_grade():
                     head = f.read(24)
             ok = ok and head.startswith(b'\x89PNG\r\n\x1a\n') and os.path.basename(png) in page
         result(ok, 'grade: the differing scenes have PNG pictures in index.html', ' '.join(pngs))
+        order = [n for n in subs if rows.get(n, [''])[-1] != '2/2'] + [n for n in subs if rows.get(n, [''])[-1] == '2/2']
+        check_page('grade report', os.path.join(report, 'index.html'), order,
+                   [{'reference', 'submitted', 'differences (red)'}])
+        result(re.search(r'<pre>[^<]*main\.c:\d+:\d+: error: [^<]*</pre>', page) is not None,
+               "grade report: a build's errors are shown in the page", page[:3000])
+        browser_check('grade report', os.path.join(report, 'index.html'), tmp, png_decode)
         # Containment: nothing outside the sandboxes changed.
         if sandbox:
             check_contained('folders in %s' % os.path.dirname(tmp), report, spy,

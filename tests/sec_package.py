@@ -7,7 +7,7 @@ import shutil
 import subprocess
 import tempfile
 
-from harness import ROOT, PPMDIFF, result, skip, ray, ppmdiff
+from harness import PPMDIFF, RAY, ROOT, result, skip, ray, ppmdiff
 
 
 def test_tarball():
@@ -28,6 +28,43 @@ def test_tarball():
         b = ray(['-s', 'scenes/lab4.txt', ours])
         rc, diff = ppmdiff(theirs, ours)
         result(a.returncode == 0 and b[0] == 0 and rc == 0, 'the tarball renders lab4 as the tree does', diff)
+        p = subprocess.run(['make', 'test'], cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        out = p.stdout.decode()
+        result(p.returncode != 0 and 'not part of the hand-in' in out and 'No rule to make target' not in out,
+               "make test in the tarball says that the tests are not part of the hand-in", out)
+    test_readme_documents()
+
+
+def readme_block(readme, heading):
+    """The text of the README's section heading, up to the next heading."""
+    start = readme.find('\n' + heading + '\n')
+    if start < 0:
+        return ''
+    end = readme.find('\n#', start + len(heading) + 2)
+    return readme[start:end if end >= 0 else len(readme)]
+
+
+def test_readme_documents():
+    """What the README says of the hand-in and of the lab 4 scene is true: the
+    tarball is made and sent from the project folder, and the example written
+    out as the lab 4 scene renders the picture of scenes/lab4.txt."""
+    with open(os.path.join(ROOT, 'README.md')) as f:
+        readme = f.read()
+    hand_in = readme_block(readme, '## Handing in the lab')
+    result('make tar' in hand_in and 'sendlab.102.<section> 4 sphere.tar.gz' in hand_in and 'cd ..' not in hand_in
+           and os.path.exists(os.path.join(ROOT, 'sphere.tar.gz')),
+           'README: the tarball is sent from the folder make tar makes it in', hand_in)
+    example = readme_block(readme, '## Examples')
+    m = re.search(r'`scenes/lab4.txt`[^\n]*\n(?:[^\n]+\n)*\n((?:    [^\n]*\n)+)', example)
+    scene = ''.join(l[4:] + '\n' for l in m.group(1).splitlines()) if m else ''
+    with tempfile.TemporaryDirectory() as tmp:
+        with open(os.path.join(tmp, 'readme-lab4.txt'), 'w') as f:
+            f.write(scene)
+        a = ray(['-s', os.path.join(tmp, 'readme-lab4.txt'), os.path.join(tmp, 'a.ppm')])
+        b = ray(['-s', 'scenes/lab4.txt', os.path.join(tmp, 'b.ppm')])
+        rc, diff = ppmdiff(os.path.join(tmp, 'a.ppm'), os.path.join(tmp, 'b.ppm')) if a[0] == 0 else (1, a[2])
+        result(scene and rc == 0, "README: the lab 4 example is the lab 4 scene (the same picture)",
+               scene + diff)
 
 
 def usage_options(text):
@@ -54,6 +91,22 @@ def test_man():
             p = subprocess.run(cmd + [page], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
             out = p.stdout.decode('utf-8', 'replace')
             result(p.returncode == 0 and out == '', '%s %s: no warnings' % (name, page), out)
+    # Each option starts an entry of its own in the OPTIONS section, as groff
+    # sets it: the option at the entry's indent (a missing .TP runs it into
+    # the entry before).
+    if shutil.which('groff'):
+        for page, prog in zip(pages, ('ray', 'ppmdiff')):
+            p = subprocess.run(['groff', '-man', '-Tascii', '-P', '-cbou', page], cwd=ROOT, stdout=subprocess.PIPE,
+                               stderr=subprocess.DEVNULL)
+            text = p.stdout.decode('ascii', 'replace')
+            section = text[text.find('\nOPTIONS\n'):]
+            section = section[:re.search(r'\n[A-Z][A-Z ]+\n', section[1:]).start() + 1] if '\nOPTIONS' in text else ''
+            h = subprocess.run([RAY if prog == 'ray' else PPMDIFF, '-h'], stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT).stdout.decode()
+            opts = sorted(set(re.findall(r'(?<![\w-])-[A-Za-z]\b', h)))
+            alone = [o for o in opts if not re.search(r'^ {7}%s\b' % re.escape(o), section, re.M)]
+            result(section and not alone, '%s: every option starts an entry of its own in OPTIONS' % page,
+                   'not at an entry: %s' % ' '.join(alone))
     rc, so, _ = ray(['-h'])
     p = subprocess.run([PPMDIFF], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     for page, usage in (('man/ray.1', so.decode()), ('man/ppmdiff.1', p.stderr.decode())):
@@ -70,7 +123,9 @@ def test_man():
 def test_install():
     """make install and make uninstall into a temporary DESTDIR, with the default PREFIX and another."""
     want = {'bin/ray': ('ray', 0o755), 'bin/ppmdiff': ('ppmdiff', 0o755),
-            'share/man/man1/ray.1': ('man/ray.1', 0o644), 'share/man/man1/ppmdiff.1': ('man/ppmdiff.1', 0o644)}
+            'share/man/man1/ray.1': ('man/ray.1', 0o644), 'share/man/man1/ppmdiff.1': ('man/ppmdiff.1', 0o644),
+            'lib/ray/grade': ('tools/grade', 0o755), 'lib/ray/pnm.py': ('tools/pnm.py', 0o644),
+            'lib/ray/report.py': ('tools/report.py', 0o644)}
     with tempfile.TemporaryDirectory() as dest:
         for prefix in (None, '/opt/ray'):
             make = ['make', '-s', 'DESTDIR=' + dest] + (['PREFIX=' + prefix] if prefix else [])
@@ -89,6 +144,10 @@ def test_install():
                        'present and equal %s, mode %s' % (ok, oct(got) if got is not None else 'none'))
             p = subprocess.run([os.path.join(root, 'bin', 'ray'), '-h'], stdout=subprocess.PIPE)
             result(p.returncode == 0 and p.stdout.startswith(b'usage: ray'), 'the installed ray runs, %s' % where)
+            grade = os.path.join(root, 'bin', 'grade')
+            p = subprocess.run([grade, '-h'], stdout=subprocess.PIPE) if os.path.islink(grade) else None
+            result(p is not None and p.returncode == 0 and p.stdout.startswith(b'usage: grade'),
+                   'the installed grade runs, with its modules, %s' % where)
             p = subprocess.run(make + ['uninstall'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
             left = [os.path.relpath(os.path.join(d, f), dest) for d, _, files in os.walk(dest) for f in files]
             result(p.returncode == 0 and left == [], 'make uninstall, %s, removes every file' % where,

@@ -101,20 +101,22 @@ def png_chunks(data):
     return chunks
 
 
-def png_decode(data):
+def png_decode(data, alpha=False):
     """Decode an 8-bit RGB PNG independently of png.c, with Python's zlib.
 
     Checks the signature, every chunk's CRC, the IHDR fields, that the IDATs
     follow each other, that IEND ends the file, the zlib stream and the
     filter types, and undoes the five filters.  Returns (w, h, RGB bytes top
     row first, the set of filter types used, the zlib stream); raises
-    ValueError on anything wrong."""
+    ValueError on anything wrong.  alpha: an 8-bit RGBA picture (a
+    browser's screenshot) is taken too, its alpha dropped."""
     chunks = png_chunks(data)
     kinds = [k for k, _ in chunks]
     if not chunks or kinds[0] != b'IHDR' or len(chunks[0][1]) != 13:
         raise ValueError('IHDR is not the first chunk')
     w, h, depth, colour, method, filt, interlace = struct.unpack('>IIBBBBB', chunks[0][1])
-    if w < 1 or h < 1 or (depth, colour, method, filt, interlace) != (8, 2, 0, 0, 0):
+    bpp = 4 if alpha and colour == 6 else 3
+    if w < 1 or h < 1 or (depth, colour if bpp == 3 else 2, method, filt, interlace) != (8, 2, 0, 0, 0):
         raise ValueError('IHDR %r is not an 8-bit RGB picture' % ((w, h, depth, colour, method, filt, interlace),))
     if kinds[-1] != b'IEND' or chunks[-1][1] != b'' or kinds.count(b'IEND') != 1:
         raise ValueError('IEND does not end the file: %r' % kinds)
@@ -129,7 +131,7 @@ def png_decode(data):
         raise ValueError('zlib: %s' % e)
     if not z.eof or z.unused_data:
         raise ValueError('the zlib stream is incomplete or has trailing bytes')
-    n = 3 * w
+    n = bpp * w
     if len(raw) != h * (n + 1):
         raise ValueError('%d bytes of image data, want %d' % (len(raw), h * (n + 1)))
     out, prev, types = bytearray(), bytearray(n), set()
@@ -138,17 +140,17 @@ def png_decode(data):
         row = bytearray(raw[y * (n + 1) + 1:(y + 1) * (n + 1)])
         types.add(f)
         if f == 1:
-            for i in range(3, n):
-                row[i] = (row[i] + row[i - 3]) & 255
+            for i in range(bpp, n):
+                row[i] = (row[i] + row[i - bpp]) & 255
         elif f == 2:
             row = bytearray((r + p) & 255 for r, p in zip(row, prev))
         elif f == 3:
             for i in range(n):
-                row[i] = (row[i] + ((row[i - 3] if i >= 3 else 0) + prev[i]) // 2) & 255
+                row[i] = (row[i] + ((row[i - bpp] if i >= bpp else 0) + prev[i]) // 2) & 255
         elif f == 4:
             for i in range(n):
-                a, b = (row[i - 3] if i >= 3 else 0), prev[i]
-                c = prev[i - 3] if i >= 3 else 0
+                a, b = (row[i - bpp] if i >= bpp else 0), prev[i]
+                c = prev[i - bpp] if i >= bpp else 0
                 p = a + b - c
                 pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
                 row[i] = (row[i] + (a if pa <= pb and pa <= pc else b if pb <= pc else c)) & 255
@@ -156,6 +158,8 @@ def png_decode(data):
             raise ValueError('row %d: filter type %d' % (y, f))
         out += row
         prev = row
+    if bpp == 4:
+        out = bytearray(v for i, v in enumerate(out) if i % 4 != 3)
     return w, h, bytes(out), types, stream
 
 

@@ -9,47 +9,86 @@ import subprocess
 import sys
 import tempfile
 
-from harness import ROOT, result, skip, ray
+from harness import ROOT, browser_check, result, skip, ray
 from sec_png import png_decode, ppm_pixels
 
 
-class PageImages(html.parser.HTMLParser):
-    """A refcheck report: its rows (their cells' text, [img NAME] for a picture, and the
-    verdict, in bold) and every picture it names (img src and a href)."""
+class Page(html.parser.HTMLParser):
+    """A report page (tools/report.py): the table's rows (their cells' text
+    and links), the ids, every picture it names (img src, a href) with the
+    label of its figure, and the scripts."""
     def __init__(self):
         super().__init__()
-        self.rows, self.names, self.imgs, self.tags = [], [], [], set()
-        self.in_row = self.bold = False
+        self.rows, self.ids, self.imgs, self.hrefs, self.labels, self.scripts = [], set(), [], [], [], []
+        self.in_cell = self.in_label = False
 
     def handle_starttag(self, tag, attrs):
         a = dict(attrs)
-        self.tags.add(tag)
+        if 'id' in a:
+            self.ids.add(a['id'])
         if tag == 'tr':
-            self.rows.append({'cells': [], 'verdict': ''})
-            self.in_row = True
-        elif tag == 'td' and self.in_row:
+            self.rows.append({'cells': [], 'links': []})
+        elif tag in ('td', 'th') and self.rows:
             self.rows[-1]['cells'].append('')
-        elif tag == 'b' and self.in_row:
-            self.bold = True
+            self.in_cell = True
+        elif tag == 'a':
+            self.hrefs.append(a.get('href', ''))
+            if self.in_cell:
+                self.rows[-1]['links'].append(a.get('href', ''))
         elif tag == 'img':
             self.imgs.append(a)
-            self.names.append(a.get('src'))
-            if self.in_row and self.rows[-1]['cells']:
-                self.rows[-1]['cells'][-1] += '[img %s]' % a.get('src')
-        elif tag == 'a':
-            self.names.append(a.get('href'))
+        elif tag == 'span' and a.get('class') == 'label':
+            self.labels.append('')
+            self.in_label = True
+        elif tag == 'script':
+            self.scripts.append(a)
 
     def handle_endtag(self, tag):
-        if tag == 'tr':
-            self.in_row = False
-        elif tag == 'b':
-            self.bold = False
+        if tag in ('td', 'th'):
+            self.in_cell = False
+        elif tag == 'span':
+            self.in_label = False
 
     def handle_data(self, data):
-        if self.in_row and self.rows[-1]['cells']:
+        if self.in_cell:
             self.rows[-1]['cells'][-1] += data
-            if self.bold:
-                self.rows[-1]['verdict'] += data
+        if self.in_label:
+            self.labels[-1] += data
+
+
+def check_page(what, index, rows_want, label_sets):
+    """The checks both report pages share: every link of the table goes to
+    a section of the page, every picture and file it names exists (the
+    pictures decode), the pictures are labelled, and the page opens from
+    disk (its own inline script only, relative names)."""
+    page = Page()
+    with open(index) as f:
+        source = f.read()
+    page.feed(source)
+    out = os.path.dirname(index)
+    body = [r for r in page.rows if r['cells'] and r['links']]
+    result([r['cells'][0] for r in body] == rows_want, '%s: the table\'s rows, failures first' % what,
+           '%r\nwant %r' % ([r['cells'][0] for r in body], rows_want))
+    dangling = [l for r in body for l in r['links'] if not (l.startswith('#') and l[1:] in page.ids)]
+    result(body and all(len(r['links']) == len(r['cells']) for r in body) and not dangling,
+           '%s: every cell of the table links to its section' % what, '%r' % dangling)
+    bad = []
+    for name in sorted({i.get('src', '') for i in page.imgs} |
+                       {h for h in page.hrefs if h and not h.startswith('#')}):
+        try:
+            with open(os.path.join(out, name), 'rb') as f:
+                data = f.read()
+            if name.endswith('.png'):
+                png_decode(data)
+        except (OSError, ValueError) as e:
+            bad.append('%s: %s' % (name, e))
+    result(not bad, '%s: every picture and file it names exists (and decodes)' % what, '\n'.join(bad))
+    result(all(set(l) <= set(page.labels) for l in label_sets) and
+           all(i.get('alt') for i in page.imgs), '%s: the pictures are labelled' % what,
+           '%r' % sorted(set(page.labels)))
+    result(all('src' not in s for s in page.scripts) and not re.search(r'(src|href)="(https?:|/)', source),
+           '%s opens from disk: no script of its own file, no server, relative names only' % what)
+    return page
 
 
 def test_refcheck():
@@ -110,45 +149,24 @@ def test_refcheck():
         if not os.path.exists(index):
             result(False, 'refcheck writes index.html', os.listdir(out) if os.path.isdir(out) else out)
             return
-        page = PageImages()
-        with open(index) as f:
-            source = f.read()
-        page.feed(source)
-        rows = {r['cells'][0]: r['cells'] for r in page.rows if r['cells']}
-        verdicts = {r['cells'][0]: r['verdict'] for r in page.rows if r['cells']}
+        want = ['broken.ppm', 'walls.ppm'] + ([krel] if known else []) + ['lab4.ppm', 'sub/texplane1.ppm']
+        page = check_page('refcheck report', index, want,
+                          [{'reference', 'ours', 'differences (red)'}])
+        rows = {r['cells'][0]: r['cells'] for r in page.rows if r['cells'] and r['links']}
+        verdicts = {k: r[1] for k, r in rows.items()}
         want = {'broken.ppm': 'FAILED to render', 'lab4.ppm': 'exact', 'sub/texplane1.ppm': 'exact',
                 'walls.ppm': 'FAILED'}
         if known:
             want[krel] = 'known difference'
-        result(verdicts == want and all(len(r) == 5 for r in rows.values()),
-               'refcheck report: one row per scene with its verdict', '%r\nwant %r' % (verdicts, want))
+        result(verdicts == want, 'refcheck report: one row per scene with its verdict',
+               '%r\nwant %r' % (verdicts, want))
         result('1 of %d pixels' % (w * h) in ''.join(rows.get('walls.ppm', [])) and
                (not known or '%d of %d pixels' % (nchanged, lw * lh) in ''.join(rows.get(krel, []))),
                'refcheck report: the numbers of the differences', repr(rows.get('walls.ppm')))
-        shown = {k: sum('[img' in c for c in r[1:4]) for k, r in rows.items()}
-        result(shown == {k: 1 if k == 'broken.ppm' else 3 for k in want},
-               'refcheck report: three pictures a row, the reference only when ray fails', '%r' % shown)
-        result('script' not in page.tags and not re.search(r'(src|href)="(https?:|/)', source),
-               'refcheck report opens from disk: no script, no server, relative names only')
-        bad, sizes = [], {}
-        for name in sorted(set(page.names)):
-            path = os.path.join(out, name)
-            try:
-                with open(path, 'rb') as f:
-                    sizes[name] = png_decode(f.read())[:2]
-            except (OSError, ValueError) as e:
-                bad.append('%s: %s' % (name, e))
-        result(len(page.names) == 2 * (3 * len(want) - 2) and not bad, 'refcheck report: every picture it names exists and decodes',
-               '%d names\n%s' % (len(page.names), '\n'.join(bad)))
-        wrong = []
-        for i in page.imgs:
-            pw, ph = sizes.get(i.get('src'), (0, 0))
-            tw, th = i.get('width', ''), i.get('height', '')
-            if not (tw.isdigit() and th.isdigit() and 0 < int(tw) <= pw and 0 < int(th) <= ph and
-                    abs(int(tw) * ph - int(th) * pw) <= pw):
-                wrong.append('%s %sx%s of %dx%d' % (i.get('src'), tw, th, pw, ph))
-        result(not wrong, 'refcheck report: every thumbnail has the width and height of its picture, scaled',
-               '\n'.join(wrong))
+        with open(index) as f:
+            source = f.read()
+        result('walls.txt' in source and re.search(r'trace it: \S*ray -p 5,%d \S*walls.txt' % (h - 3), source),
+               'refcheck report: the trace hint is a command one can paste', source[:3000])
         # The pictures hold what they say: ours and the reference of lab4, the red pixel of walls.
         img = os.path.join(out, 'img')
         names = sorted(os.listdir(img))
@@ -166,6 +184,15 @@ def test_refcheck():
         red = [k for k in range(len(diff) // 3) if diff[3 * k] == 255 and diff[3 * k + 1] < 128]
         result(red == [2 * w + 5], 'refcheck report: the differences picture marks the changed pixel',
                'red pixels %r' % red[:10])
+        crop = decoded('crop-differences', 'walls') or b''
+        k = int(len(crop) ** 0.5 // 3 ** 0.5) and re.search(r'differences, x \d+\.\.\d+, y \d+\.\.\d+, (\d+) times',
+                                                          ''.join(page.labels))
+        zoom = int(k.group(1)) if k else 0
+        reds = sum(1 for j in range(len(crop) // 3) if crop[3 * j] == 255 and crop[3 * j + 1] < 128)
+        result(zoom >= 8 and reds == zoom * zoom,
+               'refcheck report: the magnified crop shows the one changed pixel as a %d x %d square' % (zoom, zoom),
+               '%d red pixels' % reds)
+        browser_check('refcheck report', index, tmp, png_decode)
         if known:
             result(decoded('ref', re.sub(r'[^A-Za-z0-9.-]+', '_', krel[:-4])) == bytes(lpx),
                    'refcheck report: a P3 reference is shown as it is')

@@ -8,7 +8,7 @@ import shutil
 import subprocess
 import tempfile
 
-from harness import ROOT, TESTBIN, UNIT, REFS, WRAP, ARITH, CORPUS_EVERY, MODES_EVERY, RESULTS, result, skip, ray, ppmdiff, scene_args, normalise_log
+from harness import ROOT, TESTBIN, UNIT, REFS, NO_REFS, WRAP, ARITH, CORPUS_EVERY, MODES_EVERY, RESULTS, result, skip, ray, ppmdiff, scene_args, normalise_log
 
 
 def test_unit():
@@ -142,9 +142,9 @@ def test_corpus():
 
 
 def test_logs():
-    mp3 = os.path.join(REFS, 'mp3')
+    mp3 = REFS
     if not os.path.isdir(mp3):
-        skip('logs: %s is absent' % mp3)
+        skip('logs: %s' % NO_REFS)
         return
     for dirpath, _, files in sorted(os.walk(mp3)):
         for name in sorted(files):
@@ -239,7 +239,7 @@ def test_modes():
             scene = os.path.join('scenes', name)
             ok, detail = render_modes(scene, ROOT, scene_args(scene), tmp)
             result(ok, 'modes %s' % scene, detail)
-        mp3 = os.path.join(REFS, 'mp3')
+        mp3 = REFS
         if os.path.isdir(mp3):
             jobs = []
             for dirpath, dirs, files in os.walk(mp3):
@@ -250,7 +250,7 @@ def test_modes():
                 ok, detail = render_modes(f, dirpath, ['-I', os.path.join(mp3, 'files', 'images')], tmp)
                 result(ok, 'modes %s' % os.path.relpath(os.path.join(dirpath, f), REFS), detail)
         else:
-            skip('modes of the instructor scenes: no %s' % mp3)
+            skip('modes of the instructor scenes: %s' % NO_REFS)
         anchors = os.path.join(ROOT, '..', 'shared', 'anchors')
         if os.path.isdir(anchors):
             for name, w, h in (('sphfract', 80, 60), ('spheres-100', 64, 48),

@@ -1,11 +1,12 @@
 """tools/pnm.py - the pictures of the Python tools: reading PPM, writing PNG.
 
-One reader and one writer for tools/refcheck.py, tools/bench.py and the
-tests (tests/run.py and its sections):
+One reader and one writer for tools/refcheck.py, tools/grade,
+tools/bench.py and the tests (tests/run.py and its sections):
 
-    parse_ppm(data)          (w, h, RGB bytes on the 0..255 scale) of a P6
-                             or P3 picture; ValueError when it is not one
-    read_ppm(path, cap)      the same of a file (at most cap bytes read)
+    parse_ppm(data, size)    (w, h, RGB bytes on the 0..255 scale) of a P6
+                             or P3 picture (of that size, when given);
+                             ValueError when it is not one
+    read_ppm(path, cap, size) the same of a file (at most cap bytes read)
     png_chunk(kind, body)    one PNG chunk, its length and CRC around it
     png_bytes(w, h, px)      an 8-bit RGB PNG of the pixels (filter None)
     write_png(path, w, h, px)
@@ -15,8 +16,11 @@ valid header, comments and white space in it, a maxval from 1 to 255, text
 values no greater than the maxval; and it scales a maxval other than 255
 as ppmdiff does, rounding to nearest: (v * 255 + maxval / 2) / maxval.
 """
+import re
 import struct
 import zlib
+
+_VALUE = re.compile(rb'\S+')      # a P3 value, or what stands in its place
 
 
 def _header(data):
@@ -52,29 +56,38 @@ def scale(px, maxval):
     return bytes((v * 255 + maxval // 2) // maxval for v in px)
 
 
-def parse_ppm(data):
-    """(w, h, RGB bytes on the 0..255 scale) of the P6 or P3 picture data."""
+def parse_ppm(data, size=None):
+    """(w, h, RGB bytes on the 0..255 scale) of the P6 or P3 picture data;
+    with size=(w, h) a picture of another size is a ValueError.  Memory
+    stays within the data's and the picture's: P3 values are parsed one at
+    a time, only as many as the picture has."""
     w, h, maxval, pos = _header(data)
+    if size is not None and (w, h) != tuple(size):
+        raise ValueError('a picture of %d x %d, not %d x %d' % ((w, h) + tuple(size)))
     n = 3 * w * h
     if data[:2] == b'P6':
         px = data[pos + 1:pos + 1 + n]
     else:
-        fields = data[pos:].split()[:n]
-        if not all(t.isdigit() and len(t) <= 3 and int(t) <= maxval for t in fields):
-            raise ValueError('bad PPM value')
-        px = bytes(int(t) for t in fields)
+        px = bytearray()
+        for m in _VALUE.finditer(data, pos):
+            t = m.group()
+            if not t.isdigit() or len(t) > 3 or int(t) > maxval:
+                raise ValueError('bad PPM value')
+            px.append(int(t))
+            if len(px) == n:
+                break
     if len(px) != n:
         raise ValueError('the image data is cut short')
     return w, h, scale(px, maxval)
 
 
-def read_ppm(path, cap=None):
+def read_ppm(path, cap=None, size=None):
     """(w, h, RGB bytes on the 0..255 scale) of the PPM file path; OSError
-    or ValueError when it cannot be read or is not one.  cap bounds what is
-    read (a picture of a submission may be huge)."""
+    or ValueError when it cannot be read or is not one (or, with size, not
+    of that size).  cap bounds what is read (a submission's may be huge)."""
     with open(path, 'rb') as f:
         data = f.read() if cap is None else f.read(cap)
-    return parse_ppm(data)
+    return parse_ppm(data, size)
 
 
 def png_chunk(kind, body):

@@ -21,53 +21,23 @@ renders our picture as PNG and ppmdiff -o writes the differences as PNG;
 the reference PPM is converted here.  RAY_BUILD names another build folder
 of the programs (build/san), as for tests/run.py.
 """
-import html
 import os
 import re
+import shlex
 import subprocess
 import sys
 import tempfile
 
+import report
 from pnm import read_ppm, write_png
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BUILD = os.path.join(ROOT, os.environ.get('RAY_BUILD', ''))
 RAY = os.path.join(BUILD, 'ray')
 PPMDIFF = os.path.join(BUILD, 'ppmdiff')
-THUMB = 160         # the width of a thumbnail in the report, in pixels
 
 # Reference images made with anti-aliasing: image name -> (scene, samples).
 AA = {'aademo.ppm': ('aademo.txt', 16), 'aademo12.ppm': ('aademo.txt', 12)}
-
-PAGE = """<!DOCTYPE html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<title>ray: refcheck</title>
-<style>
-body { font-family: sans-serif; }
-table { border-collapse: collapse; }
-td, th { border: 1px solid #ccc; padding: 4px; vertical-align: top; text-align: left; }
-img { image-rendering: pixelated; }
-tr.exact td.verdict { background: #dfd; }
-tr.known td.verdict { background: #ffd; }
-tr.failed td.verdict { background: #fdd; }
-</style>
-</head>
-<body>
-<h1>ray against the reference images</h1>
-<p>%(summary)s</p>
-<p>REFS: %(refs)s.  Each picture links to its full-size PNG.  The
-differences: our picture dimmed where it equals the reference, red where
-it differs (the larger the difference, the purer the red).</p>
-<table>
-<tr><th>scene</th><th>reference</th><th>ours</th><th>differences</th><th>verdict</th></tr>
-%(rows)s
-</table>
-</body>
-</html>
-"""
-
 
 def load_known():
     known = {}
@@ -102,40 +72,75 @@ def within(cols, box):
     return m is not None and lo <= int(m.group(1)) and int(m.group(2)) <= hi
 
 
-def thumb(href, w, h, alt):
-    """A thumbnail of the PNG href (a w x h picture) that links to it."""
-    tw = min(THUMB, w)
-    th = max(1, round(h * tw / w))
-    return ('<a href="%s"><img src="%s" width="%d" height="%d" alt="%s"></a>'
-            % (html.escape(href), html.escape(href), tw, th, html.escape(alt)))
+ORDER = {'failed': 0, 'known': 1, 'exact': 2}       # failures first
 
 
 def write_report(outdir, refs, rows, summary):
-    """Write outdir/index.html: one row per scene (see the comment at the top)."""
-    cells = []
+    """Write outdir/index.html: the summary, a table of the scenes, failures
+    first, each linking to its section; a section per scene with its
+    pictures side by side, and for those that differ the crops and the
+    command that traces the first differing pixel."""
+    rows = sorted(rows, key=lambda r: (ORDER[r['class']], r['key']))
+    table = ['<table>', '<tr><th>scene</th><th>verdict</th><th>numbers</th></tr>']
+    body = []
     for r in rows:
-        pics = ''.join('<td>%s</td>' % (thumb(r[kind], r['w'], r['h'], '%s: %s' % (kind, r['rel']))
-                                        if r.get(kind) else '&mdash;')
-                       for kind in ('ref', 'ours', 'diff'))
-        cells.append('<tr class="%s"><td>%s</td>%s<td class="verdict"><b>%s</b><br>%s</td></tr>'
-                      % (r['class'], html.escape(r['rel']), pics, html.escape(r['verdict']),
-                         '<br>'.join(html.escape(l) for l in r['numbers'].splitlines())))
-    page = PAGE % {'summary': html.escape(summary), 'refs': html.escape(refs), 'rows': '\n'.join(cells)}
+        sid = 's-' + r['key']
+        first = r['numbers'].splitlines()[0] if r['numbers'] else ''
+        table.append('<tr class="%s"><td><a href="#%s">%s</a></td><td><a href="#%s">%s</a></td>'
+                     '<td><a href="#%s">%s</a></td></tr>' % (r['class'], sid, report.e(r['rel']), sid,
+                                                            report.e(r['verdict']), sid, report.e(first)))
+        body.append('<section id="%s">' % sid)
+        body.append('<h2>%s: <span class="%s">%s</span></h2>' % (report.e(r['rel']), r['class'],
+                                                                 report.e(r['verdict'])))
+        if r['numbers']:
+            body.append('<pre>%s</pre>' % report.e(r['numbers']))
+        pics = [(r[k], label) for k, label in (('ref', 'reference'), ('ours', 'ours'),
+                                               ('diff', 'differences (red)')) if r.get(k)]
+        flip = (r['ours'], 'ours') if r.get('ours') and r.get('ref') and r['class'] != 'exact' else None
+        if pics:
+            body.append(report.figures(pics, flip))
+        if r.get('crops'):
+            body.append('<p>Around the differences, magnified:</p>')
+            body.append(report.figures(r['crops'], crop=True))
+        body.append('</section>')
+    table.append('</table>')
+    intro = ('<p>REFS: %s. The differences: our picture dimmed where it equals the reference, red '
+             'where it differs (the larger the difference, the purer the red). Press <b>flip</b> '
+             'under a reference to see ours in its place.</p>' % report.e(refs))
+    cls = 'exact' if ' 0 failed' in summary else 'failed'
+    text = report.page('ray against the reference images', summary, cls, intro + '\n'.join(table + body))
     tmp = os.path.join(outdir, '.index.html.tmp')
     with open(tmp, 'w') as f:
-        f.write(page)
+        f.write(text)
     os.replace(tmp, os.path.join(outdir, 'index.html'))
+
+
+def hint(text, scene_path, samples, includes):
+    """ppmdiff's 'trace it' line made a command one can paste: ./ray (or the
+    path of the ray that ran) with the scene's path and flags."""
+    m = re.search(r'trace it: ray -p (\d+),(\d+)', text)
+    if not m:
+        return text
+    here = os.getcwd()
+    rel = lambda p: p if os.path.isabs(p) and not p.startswith(here + '/') else os.path.relpath(p, here)
+    ray = rel(RAY)
+    ray = ray if '/' in ray else './' + ray
+    cmd = [ray, '-p', '%s,%s' % m.groups()] + (['-a', str(samples)] if samples > 1 else [])
+    for i in range(0, len(includes), 2):
+        cmd += ['-I', rel(includes[i + 1])]
+    cmd.append(rel(scene_path))
+    return re.sub(r'trace it: ray -p .*', 'trace it: ' + ' '.join(shlex.quote(c) for c in cmd), text)
 
 
 def check(image, scene, samples, rel, includes, known, imgdir, key, tmp):
     """Render and compare one scene; returns its row of the report ('class' is the verdict's kind)."""
-    row = {'rel': rel, 'class': 'failed', 'numbers': ''}
+    row = {'rel': rel, 'key': key, 'class': 'failed', 'numbers': ''}
+    ref = None
     try:
-        row['w'], row['h'], px = read_ppm(image)
-        write_png(os.path.join(imgdir, key + '-ref.png'), row['w'], row['h'], px)
+        row['w'], row['h'], ref = read_ppm(image)
+        write_png(os.path.join(imgdir, key + '-ref.png'), row['w'], row['h'], ref)
         row['ref'] = 'img/%s-ref.png' % key
     except (ValueError, OSError) as e:
-        row['w'] = row['h'] = THUMB
         row['numbers'] = 'the reference cannot be shown: %s\n' % e
     out = os.path.join(tmp, 'ours.ppm')
     cmd = [RAY, '-s', '-a', str(samples)] + includes + [scene]
@@ -146,14 +151,21 @@ def check(image, scene, samples, rel, includes, known, imgdir, key, tmp):
         row['verdict'] = 'FAILED to render'
         row['numbers'] += err
         return row
-    if subprocess.run(cmd + [os.path.join(imgdir, key + '-ours.png')], cwd=os.path.dirname(image)).returncode == 0:
-        row['ours'] = 'img/%s-ours.png' % key
-    diff = os.path.join(imgdir, key + '-diff.png')
+    ours = read_ppm(out)[2]
+    write_png(os.path.join(imgdir, key + '-ours.png'), row['w'], row['h'], ours)
+    row['ours'] = 'img/%s-ours.png' % key
+    diff = os.path.join(tmp, 'diff.ppm')
     d = subprocess.run([PPMDIFF, '-o', diff, 'ours.ppm', image], cwd=tmp, stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT)
-    text = d.stdout.decode().replace(image, rel)
-    if d.returncode in (0, 1) and os.path.exists(diff):
+    text = hint(d.stdout.decode().replace(image, rel), os.path.join(os.path.dirname(image), scene),
+                samples, includes)
+    if d.returncode == 1 and os.path.exists(diff):
+        w, h, dpx = read_ppm(diff)
+        write_png(os.path.join(imgdir, key + '-diff.png'), w, h, dpx)
         row['diff'] = 'img/%s-diff.png' % key
+        made, _ = report.crops({'reference': ref, 'ours': ours, 'differences': dpx}, w, h,
+                               report.ppmdiff_box(text), os.path.join(imgdir, key))
+        row['crops'] = [('img/' + os.path.basename(f), label) for f, label in made]
     row['numbers'] += text.strip()
     if d.returncode == 0:
         print('%-32s exact' % rel)
@@ -172,7 +184,10 @@ def check(image, scene, samples, rel, includes, known, imgdir, key, tmp):
         row['numbers'] += '\nlisted: at most %d pixels, largest %d, columns %s (%s: %s)' % k
     else:
         box = re.search(r'box: .*', text)
+        trace = re.search(r'trace it: .*', text)
         print('%-32s %d pixels differ, largest %d, %s  FAILED' % (rel, pixels, maxd, box.group(0) if box else ''))
+        if trace:
+            print('%-32s %s' % ('', trace.group(0)))
         row['verdict'] = 'FAILED'
     return row
 
@@ -182,8 +197,12 @@ def main():
     outdir = os.path.join(ROOT, 'refcheck')
     if args[:1] == ['-o'] and len(args) > 1:
         outdir, args = os.path.abspath(args[1]), args[2:]
-    if len(args) != 1 or not os.path.isdir(args[0]):
+    if len(args) != 1:
         print('usage: refcheck.py [-o DIR] REFS (a folder of NAME.txt and NAME.ppm)')
+        return 2
+    if not os.path.isdir(args[0]):
+        print("refcheck: no references in %s: it is not a folder. Give the instructor's reference "
+              "folder (its NAME.txt with NAME.ppm) as REFS: make refcheck REFS=DIR" % args[0])
         return 2
     refs = os.path.abspath(args[0])
     known = load_known()
