@@ -309,6 +309,7 @@ typedef struct object_kind {
 } object_kind_t;
 
 struct lightbuf_type;
+struct lightbuf_maker;
 
 /* The grids of a light buffer's face: a fine one and a coarse one. */
 #define LB_LEVELS 2

@@ -174,8 +174,11 @@ object_t *bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base,
     vec_t *dir, object_t *skip, double maxdist, double *dist);
 
 /* accel/lightbuf.c */
-struct lightbuf_type *lightbuf_make(const object_t *objv, int nobj,
-    const float *const *balls, double reach, const vec_t *at, size_t left);
+struct lightbuf_maker *lightbuf_maker_new(const object_t *objv, int nobj,
+    const float *const *balls, double reach);
+void lightbuf_maker_free(struct lightbuf_maker *mk);
+struct lightbuf_type *lightbuf_make(struct lightbuf_maker *mk,
+    const vec_t *at, size_t left);
 void lightbuf_free(struct lightbuf_type *lb);
 int lightbuf_lists(const struct lightbuf_type *lb, const vec_t *p,
     lb_lists_t *out);

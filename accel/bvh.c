@@ -28,9 +28,9 @@
 #define BVH_LEAF	4
 /* Bases this far outside the scene (at least) still use the hierarchy. */
 #define BVH_REACH_MIN	1e3
-/* Scenes with fewer bounded objects have no light buffers: the walk is as quick. */
+/* Scenes of fewer bounded objects have no light buffers: walks are as quick. */
 #define LB_MIN_OBJECTS	8
-/* The hierarchy and the light buffers together hold at most this, per object. */
+/* The hierarchy and the light buffers hold at most this, per object. */
 #define LB_BUDGET	100
 
 /* What a build works on: the objects' boxes and centres. */
@@ -478,31 +478,53 @@ bvh_ball(const struct bvh_type *bvh, int i)
 }
 
 /*
+ * A maker of light buffers over the objects of m (m->bvh made), from the
+ * objects' balls in the hierarchy, which go into *balls (free it after the
+ * maker), and its reach; NULL when out of memory.
+ */
+static struct lightbuf_maker *
+buffer_maker(const model_t *m, const float ***balls)
+{
+	struct lightbuf_maker *mk;
+	int i;
+
+	*balls = malloc(((size_t)m->nobj + 1) * sizeof(**balls));
+	if (*balls == NULL)
+		return NULL;
+	for (i = 0; i < m->nobj; i++)
+		(*balls)[i] = bvh_ball(m->bvh, i);
+	mk = lightbuf_maker_new(m->objv, m->nobj, (const float *const *)*balls,
+	    m->bvh->reach);
+	if (mk == NULL) {
+		free(*balls);
+		*balls = NULL;
+	}
+	return mk;
+}
+
+/*
  * The light buffer of the point at over the objects of m (m->bvh made),
- * made from the objects' balls in the hierarchy and its reach, if it holds
- * at most left bytes; else NULL (also when out of memory).
+ * if it holds at most left bytes; else NULL (also when out of memory).
  */
 struct lightbuf_type *
 bvh_light_buffer(const model_t *m, const vec_t *at, size_t left)
 {
-	const float **balls = malloc(((size_t)m->nobj + 1) * sizeof(*balls));
-	struct lightbuf_type *lb;
-	int i;
+	const float **balls;
+	struct lightbuf_maker *mk = buffer_maker(m, &balls);
+	struct lightbuf_type *lb = NULL;
 
-	if (balls == NULL)
-		return NULL;
-	for (i = 0; i < m->nobj; i++)
-		balls[i] = bvh_ball(m->bvh, i);
-	lb = lightbuf_make(m->objv, m->nobj, balls, m->bvh->reach, at, left);
+	if (mk)
+		lb = lightbuf_make(mk, at, left);
+	lightbuf_maker_free(mk);
 	free(balls);
 	return lb;
 }
 
 /* The buffer of the point at, if it fits in what is left, *left bytes. */
 static struct lightbuf_type *
-buffer_within(const model_t *m, const vec_t *at, size_t *left)
+buffer_within(struct lightbuf_maker *mk, const vec_t *at, size_t *left)
 {
-	struct lightbuf_type *lb = bvh_light_buffer(m, at, *left);
+	struct lightbuf_type *lb = lightbuf_make(mk, at, *left);
 
 	if (lb)
 		*left -= lightbuf_bytes(lb);
@@ -521,6 +543,8 @@ void
 bvh_buffers(model_t *m)
 {
 	size_t budget = (size_t)LB_BUDGET * (size_t)m->nobj, left;
+	struct lightbuf_maker *mk;
+	const float **balls;
 	link_t *l;
 	int i, n = 0;
 
@@ -530,12 +554,15 @@ bvh_buffers(model_t *m)
 	    bvh_bytes(m->bvh) >= budget)
 		return;
 	left = budget - bvh_bytes(m->bvh);
-	m->viewbuf = buffer_within(m, &m->cam->view_point, &left);
-	if (m->has_transparent)
+	mk = buffer_maker(m, &balls);
+	if (mk == NULL)
 		return;
-	for (l = m->lights->head; l; l = l->next) {
+	m->viewbuf = buffer_within(mk, &m->cam->view_point, &left);
+	for (l = m->lights->head; l && !m->has_transparent; l = l->next) {
 		light_t *lt = l->item;
 
-		lt->buf = buffer_within(m, &lt->location, &left);
+		lt->buf = buffer_within(mk, &lt->location, &left);
 	}
+	lightbuf_maker_free(mk);
+	free(balls);
 }

@@ -445,37 +445,62 @@ lightbuf_free(struct lightbuf_type *lb)
 }
 
 /*
- * What making a buffer needs for a while, per object: its extent from the
- * point, and the objects sorted by it: allocated once for a buffer, for
- * all its objects, rather than object by object.
+ * A maker of light buffers: the objects, their balls and the reach their
+ * boxes were made for, and what making a buffer needs for a while, per
+ * object (its extent from the point, and the objects sorted by it).  The
+ * buffers of a scene share one, so that its scratch is allocated once:
+ * each new page is a trip through the hypervisor on a virtual machine.
  */
-struct lb_scratch {
+struct lightbuf_maker {
+	const object_t *objv;
+	int nobj;
+	const float *const *balls;	/* per object: its ball, or NULL */
+	double reach;
 	struct lb_obj *o;
 	uint32_t *key;		/* the bits of each o[i].near */
 	int32_t *order, *tmp;
 };
 
-/* Allocate sc for nobj objects; -1 when out of memory. */
-static int
-scratch_alloc(int nobj, struct lb_scratch *sc)
+/*
+ * A maker of buffers over the objects objv[0 .. nobj), whose balls in the
+ * hierarchy are balls[i] (NULL: none; the array must outlive the maker)
+ * and whose boxes are made for reach (accel/bvh.c gives both); NULL when
+ * out of memory.
+ */
+struct lightbuf_maker *
+lightbuf_maker_new(const object_t *objv, int nobj, const float *const *balls,
+    double reach)
 {
+	struct lightbuf_maker *mk = calloc(1, sizeof(*mk));
 	size_t n = (size_t)nobj + 1;
 
-	sc->o = malloc(n * sizeof(*sc->o));
-	sc->key = malloc(n * sizeof(*sc->key));
-	sc->order = malloc(n * sizeof(*sc->order));
-	sc->tmp = malloc(n * sizeof(*sc->tmp));
-	return sc->o && sc->key && sc->order && sc->tmp ? 0 : -1;
+	if (mk == NULL)
+		return NULL;
+	mk->objv = objv;
+	mk->nobj = nobj;
+	mk->balls = balls;
+	mk->reach = reach;
+	mk->o = malloc(n * sizeof(*mk->o));
+	mk->key = malloc(n * sizeof(*mk->key));
+	mk->order = malloc(n * sizeof(*mk->order));
+	mk->tmp = malloc(n * sizeof(*mk->tmp));
+	if (mk->o && mk->key && mk->order && mk->tmp)
+		return mk;
+	lightbuf_maker_free(mk);
+	return NULL;
 }
 
-/* Free what scratch_alloc allocated (all of it, also when it failed). */
-static void
-scratch_free(struct lb_scratch *sc)
+/* Free a maker (not the buffers it made); NULL is fine. */
+void
+lightbuf_maker_free(struct lightbuf_maker *mk)
 {
-	free(sc->o);
-	free(sc->key);
-	free(sc->order);
-	free(sc->tmp);
+	if (mk == NULL)
+		return;
+	free(mk->o);
+	free(mk->key);
+	free(mk->order);
+	free(mk->tmp);
+	free(mk);
 }
 
 /* The bits of a float >= 0, which are in the order of the values. */
@@ -517,51 +542,29 @@ sort_by_key(const uint32_t *key, int n, int32_t *order, int32_t *tmp)
 }
 
 /*
- * The buffer of a point "at" (a light or the viewpoint) over the objects
- * objv[0 .. nobj), whose balls are balls[i] (NULL: none) and whose boxes
- * are made for reach, made in sc; or NULL when out of memory, when its
- * lists would be too long or when it would hold more than left bytes.
+ * The buffer of a point "at" (a light or the viewpoint) over the maker's
+ * objects, if it holds at most left bytes; else NULL (also when out of
+ * memory or when its lists would be too long).
  */
-static struct lightbuf_type *
-make_buffer(const object_t *objv, int nobj, const float *const *balls,
-    double reach, const vec_t *at, struct lb_scratch *sc, size_t left)
+struct lightbuf_type *
+lightbuf_make(struct lightbuf_maker *mk, const vec_t *at, size_t left)
 {
 	struct lightbuf_type *lb = calloc(1, sizeof(*lb));
-	struct lb_obj *o = sc->o;
+	struct lb_obj *o = mk->o;
 	int i;
 
 	if (lb == NULL)
 		return NULL;
 	lb->at = *at;
-	for (i = 0; i < nobj; i++) {
-		object_extent(&objv[i], balls[i], reach, at, &o[i]);
-		sc->key[i] = float_bits(o[i].near);
+	for (i = 0; i < mk->nobj; i++) {
+		object_extent(&mk->objv[i], mk->balls[i], mk->reach, at, &o[i]);
+		mk->key[i] = float_bits(o[i].near);
 	}
-	sort_by_key(sc->key, nobj, sc->order, sc->tmp);
-	if (make_lists(lb, o, sc->order, nobj, left) < 0) {
+	sort_by_key(mk->key, mk->nobj, mk->order, mk->tmp);
+	if (make_lists(lb, o, mk->order, mk->nobj, left) < 0) {
 		lightbuf_free(lb);
 		return NULL;
 	}
-	return lb;
-}
-
-/*
- * The buffer of a point "at" (a light or the viewpoint) over the objects
- * objv[0 .. nobj), whose balls in the hierarchy are balls[i] (NULL: none)
- * and whose boxes are made for reach (accel/bvh.c gives both), if it
- * holds at most left bytes; else NULL (also when out of memory or when its
- * lists would be too long).
- */
-struct lightbuf_type *
-lightbuf_make(const object_t *objv, int nobj, const float *const *balls,
-    double reach, const vec_t *at, size_t left)
-{
-	struct lb_scratch sc;
-	struct lightbuf_type *lb = NULL;
-
-	if (scratch_alloc(nobj, &sc) == 0)
-		lb = make_buffer(objv, nobj, balls, reach, at, &sc, left);
-	scratch_free(&sc);
 	return lb;
 }
 
