@@ -17,10 +17,10 @@ instructor's set in turn with this one.  Benchmarks print figures; they pass
 or fail nothing.
 
 The runs of one thread (ray -t 1, -l, the peers, RAY_BEFORE) are pinned to
-one CPU, the fastest of a short calibration (or BENCH_CPU): the two vCPUs
-of this project's machine differ in speed by up to half, and a program that
-lands on the slow one in one run and on the fast one in the next makes any
-ratio of runs taken in turn a matter of luck.  Runs of more threads are not
+one CPU, the fastest of a short calibration (or BENCH_CPU): the vCPUs of a
+virtual machine need not be equally fast, and a program that lands on the
+slow one in one run and on the fast one in the next makes any ratio of runs
+taken in turn a matter of luck.  Runs of more threads are not
 pinned.
 """
 import os
