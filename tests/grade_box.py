@@ -187,6 +187,8 @@ def attacks(c, who, tarball):
     rows = t.grade_table(out)
     t.result(status == 0 and 'Traceback' not in err, 'grade box (%s): the attacks are graded' % who,
              out + err)
+    if status != 0:
+        return
     logs = {n: logs_of(report, n) for n in names + ['environ', 'unlinked', 'hidden', 'deep', 'bigbuild']}
     build = lambda n: logs[n].get('build.log', '')
     # 1. The instructor's tracer, the grader's, other sections' and older
