@@ -56,15 +56,20 @@ def test_readme_documents():
            'README: the tarball is sent from the folder make tar makes it in', hand_in)
     example = readme_block(readme, '## Examples')
     m = re.search(r'`scenes/lab4.txt`[^\n]*\n(?:[^\n]+\n)*\n((?:    [^\n]*\n)+)', example)
-    scene = ''.join(l[4:] + '\n' for l in m.group(1).splitlines()) if m else ''
+    from_readme = ''.join(l[4:] + '\n' for l in m.group(1).splitlines()) if m else ''
+    with open(os.path.join(ROOT, 'man', 'ray.1')) as f:
+        man = f.read()
+    m = re.search(r'the lab 4 scene\n(?:.*\n)*?\.nf\n((?:.*\n)*?)\.fi', man)
+    from_man = m.group(1).replace('\\-', '-') if m else ''
     with tempfile.TemporaryDirectory() as tmp:
-        with open(os.path.join(tmp, 'readme-lab4.txt'), 'w') as f:
-            f.write(scene)
-        a = ray(['-s', os.path.join(tmp, 'readme-lab4.txt'), os.path.join(tmp, 'a.ppm')])
         b = ray(['-s', 'scenes/lab4.txt', os.path.join(tmp, 'b.ppm')])
-        rc, diff = ppmdiff(os.path.join(tmp, 'a.ppm'), os.path.join(tmp, 'b.ppm')) if a[0] == 0 else (1, a[2])
-        result(scene and rc == 0, "README: the lab 4 example is the lab 4 scene (the same picture)",
-               scene + diff)
+        for where, scene in (('README', from_readme), ('man/ray.1', from_man)):
+            with open(os.path.join(tmp, 'example.txt'), 'w') as f:
+                f.write(scene)
+            a = ray(['-s', os.path.join(tmp, 'example.txt'), os.path.join(tmp, 'a.ppm')])
+            rc, diff = ppmdiff(os.path.join(tmp, 'a.ppm'), os.path.join(tmp, 'b.ppm')) if a[0] == 0 else (1, a[2])
+            result(scene and b[0] == 0 and rc == 0,
+                   "%s: the lab 4 example is the lab 4 scene (the same picture)" % where, scene + diff)
 
 
 def usage_options(text):
