@@ -115,7 +115,8 @@ image_trace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
 	drgb_t pix;
 	rng_t g;
 
-	if (pixtrace_begin(m, x, y, opts, full, scene, out) < 0)
+	if (pixtrace_begin(m, x, y, opts, jitter_width(opts->samples), full,
+	    scene, out) < 0)
 		return -2;
 	rng_seed(&g, 1);
 	if (opts->samples > 1)

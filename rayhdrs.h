@@ -237,7 +237,7 @@ void progress_end(progress_t *p);
 #define COLD
 #endif
 int pixtrace_begin(model_t *m, int x, int y, const render_opts_t *opts,
-    int full, const char *scene, FILE *out);
+    double jitter, int full, const char *scene, FILE *out);
 int pixtrace_end(model_t *m, int x, int y, const render_opts_t *opts,
     const drgb_t *pix);
 void pixtrace_sample(model_t *m, int i, int n, double sx, double sy,

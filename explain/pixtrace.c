@@ -370,11 +370,12 @@ quant_tell(struct pixtrace_type *t, const drgb_t *pix, quant_t q)
  * Begin the trace of pixel (x, y) of the model (inside the picture),
  * rendered with the options opts, on out: its first line, and m->st.log set,
  * so that the tracer tells every ray of it (image_trace_pixel drives the
- * pixel).  full: every number with 17 digits.  -1 when out of memory.
+ * pixel).  jitter: the width the samples are jittered over (image.c's
+ * table).  full: every number with 17 digits.  -1 when out of memory.
  */
 int
 pixtrace_begin(model_t *m, int x, int y, const render_opts_t *opts,
-    int full, const char *scene, FILE *out)
+    double jitter, int full, const char *scene, FILE *out)
 {
 	struct pixtrace_type *t = malloc(sizeof(*t));
 	camera_t *cam = m->cam;
@@ -391,16 +392,11 @@ pixtrace_begin(model_t *m, int x, int y, const render_opts_t *opts,
 	    scene ? scene : "standard input", cam->pixel_dim[0],
 	    cam->pixel_dim[1], quant_name(opts->quant), opts->samples,
 	    opts->samples == 1 ? "" : "s");
-	if (opts->samples > 1) {
-		/* The width of the table of image.c (docs/rules.md). */
-		double w = jitter_width(opts->samples);
-
-		if (w == 1)
-			fputs(" jittered over the whole pixel", out);
-		else
-			fprintf(out, " jittered over the central %g x %g "
-			    "of the pixel", w, w);
-	}
+	if (opts->samples > 1 && jitter == 1)
+		fputs(" jittered over the whole pixel", out);
+	else if (opts->samples > 1)
+		fprintf(out, " jittered over the central %g x %g of the pixel",
+		    jitter, jitter);
 	fprintf(out, ", %s\n", m->linear ? "the linear scan" :
 	    "the hierarchy");
 	m->st.log = t;
