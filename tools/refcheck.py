@@ -100,7 +100,7 @@ def write_report(outdir, refs, rows, summary):
         if pics:
             body.append(report.figures(pics, flip))
         if r.get('crops'):
-            body.append('<p>Around the differences, magnified:</p>')
+            body.append('<p>Around %s, magnified:</p>' % r['around'])
             body.append(report.figures(r['crops'], crop=True))
         body.append('</section>')
     table.append('</table>')
@@ -163,7 +163,7 @@ def check(image, scene, samples, rel, includes, known, imgdir, key, tmp):
         w, h, dpx = read_ppm(diff)
         write_png(os.path.join(imgdir, key + '-diff.png'), w, h, dpx)
         row['diff'] = 'img/%s-diff.png' % key
-        made, _ = report.crops({'reference': ref, 'ours': ours, 'differences': dpx}, w, h,
+        made, row['around'] = report.crops({'reference': ref, 'ours': ours, 'differences': dpx}, w, h,
                                report.ppmdiff_box(text), os.path.join(imgdir, key))
         row['crops'] = [('img/' + os.path.basename(f), label) for f, label in made]
     row['numbers'] += text.strip()

@@ -9,7 +9,7 @@ page each; the first of them flips between the reference and ours in place
 around the differences, nearest-neighbour, so that a single pixel is a
 square of at least CROP_MIN_ZOOM screen pixels.
 
-    crops(ref, ours, diff, w, h, box, prefix)  write the three crops' PNGs
+    crops(pics, w, h, box, prefix)             write the crops' PNGs
     figures(items)                             the HTML of labelled pictures
     page(title, summary, body)                 the whole page
     ppmdiff_box(text)                          the box ppmdiff reports
@@ -80,14 +80,15 @@ def _first_diff(ref, ours):
 
 
 def crop_square(w, h, box, ref, ours):
-    """(left, top, side) of the square crop, in file rows from the top: the
-    box of the differences with a margin when it fits CROP_SIDE, else the
-    square around the first differing pixel."""
+    """(left, top, side, whole) of the square crop, in file rows from the
+    top: the box of the differences with a margin when it fits CROP_SIDE
+    (whole), else the square around the first differing pixel."""
     if box is None:
         return None
     x0, x1, y0, y1 = box
     side = max(x1 - x0, y1 - y0) + 1 + 8
-    if side <= CROP_SIDE:
+    whole = side <= CROP_SIDE
+    if whole:
         cx, cy = (x0 + x1) // 2, h - 1 - (y0 + y1) // 2
     else:
         first = _first_diff(ref, ours)
@@ -98,17 +99,19 @@ def crop_square(w, h, box, ref, ours):
     side = min(max(side, 16), w, h)
     left = min(max(cx - side // 2, 0), w - side)
     top = min(max(cy - side // 2, 0), h - side)
-    return left, top, side
+    return left, top, side, whole
 
 
 def crops(pics, w, h, box, prefix):
     """Write the crops of the pictures pics ({label: RGB bytes}, all w x h)
-    around box as prefix-LABEL.png; [(file name, label)] and the zoom."""
+    around box as prefix-LABEL.png; [(file name, label)], and what they
+    show: 'the differences', or 'the first difference' when they spread
+    wider than a crop."""
     ref, ours = list(pics.values())[:2]
     sq = crop_square(w, h, box, ref, ours)
     if sq is None:
-        return [], 0
-    left, top, side = sq
+        return [], ''
+    left, top, side, whole = sq
     k = max(CROP_MIN_ZOOM, CROP_SCREEN // side)
     out = []
     for label, px in pics.items():
@@ -120,7 +123,7 @@ def crops(pics, w, h, box, prefix):
         write_png(name, side * k, side * k, b''.join(rows))
         out.append((name, '%s, x %d..%d, y %d..%d, %d times' % (
             label, left, left + side - 1, h - top - side, h - 1 - top, k)))
-    return out, k
+    return out, 'the differences' if whole else 'the first difference'
 
 
 def figures(items, flip=None, crop=False):
