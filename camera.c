@@ -67,8 +67,8 @@ const entity_t camera_entity = {
 static void
 camera_screen(const camera_t *cam, double x, double y, vec_t *world)
 {
-	world->x = cam->world_dim[0] * x / (cam->pixel_dim[0] - 1);
-	world->y = cam->world_dim[1] * y / (cam->pixel_dim[1] - 1);
+	world->x = (ext_t)cam->world_dim[0] * x / (cam->pixel_dim[0] - 1);
+	world->y = (ext_t)cam->world_dim[1] * y / (cam->pixel_dim[1] - 1);
 	world->z = 0;
 }
 
@@ -138,7 +138,7 @@ static void
 aim_set(struct aim *a, double d)
 {
 	a->d = d;
-	a->dd = d * d;	/* unrounded where the arithmetic is x87 (double_t) */
+	a->dd = (ext_t)d * d;	/* unrounded, as the x87 kept it (ext_t) */
 }
 
 /*
@@ -211,7 +211,7 @@ camera_pixel_dir(const camera_t *cam, int x, int y, vec_t *dir)
 	vec_set(dir, ax->d, ay->d, cam->aim_z.d);
 	len = vec_sqrt(ax->dd + ay->dd + cam->aim_z.dd);
 	if (len != 0)
-		vec_scale(1 / len, dir, dir);
+		vec_scale(1 / (ext_t)len, dir, dir);
 }
 
 /*
@@ -243,13 +243,13 @@ quantise(double v, quant_t q)
 	 */
 	switch (q) {
 	case QUANT_ROUND255:
-		x = 255 * v + 0.5;
+		x = 255 * (ext_t)v + 0.5;
 		break;
 	case QUANT_TRUNC256:
-		x = 256 * v;
+		x = 256 * (ext_t)v;
 		break;
 	default:
-		x = 255 * v;
+		x = 255 * (ext_t)v;
 		break;
 	}
 	return x >= 255 ? 255 : (unsigned char)x;

@@ -40,8 +40,8 @@ fplane_bounds(object_t *obj, double reach, box_t *box)
 	box_empty(box);
 	for (u = 0; u < 2; u++) {
 		for (v = 0; v < 2; v++) {
-			vec_scale(u * f->dims[0], &f->row[0], &c);
-			vec_scale(v * f->dims[1], &f->row[1], &s);
+			vec_scale((ext_t)u * f->dims[0], &f->row[0], &c);
+			vec_scale((ext_t)v * f->dims[1], &f->row[1], &s);
 			vec_sum(&c, &s, &c);
 			vec_sum(&c, &f->plane.point, &c);
 			box_add(box, &c);

@@ -23,7 +23,7 @@ frame_init(frame_t *f, attrs_t *a, scan_t *s)
 	f->xdir = a->v[A_XDIR];
 	vec_scale(vec_dot(&f->xdir, n), n, &proj);
 	vec_diff(&proj, &f->xdir, &proj);
-	if (vec_len(&proj) <= 1e-9 * vec_len(&f->xdir))
+	if (vec_len(&proj) <= EXT(1e-9) * vec_len(&f->xdir))
 		return scan_error(s, a->line[A_XDIR], "'xdir' must not be "
 		    "parallel to 'normal'");
 	vec_unit(&proj, &f->row[0]);

@@ -78,17 +78,17 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 	}
 	w = jitter_width(opts->samples);
 	for (i = 0; i < opts->samples; i++) {
-		double u = rng_next(g) / 2147483647.0;
-		double v = rng_next(g) / 2147483647.0;
+		double u = (ext_t)rng_next(g) / 2147483647.0;
+		double v = (ext_t)rng_next(g) / 2147483647.0;
 		double sx, sy;
 
 		/* Stored as doubles, as camera_getdir's arguments are. */
 		if (w == 1) {
-			sx = x + u - 0.5;
-			sy = y + v - 0.5;
+			sx = (ext_t)x + u - 0.5;
+			sy = (ext_t)y + v - 0.5;
 		} else {
-			sx = x + w * (u - 0.5);
-			sy = y + w * (v - 0.5);
+			sx = x + w * ((ext_t)u - 0.5);
+			sy = y + w * ((ext_t)v - 0.5);
 		}
 		camera_getdir(cam, sx, sy, &dir);
 		if (m->log)
@@ -97,7 +97,7 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 		if (m->log)
 			pixtrace_sampled(m, i, pix);
 	}
-	vec_scale(1.0 / opts->samples, pix, pix);
+	vec_scale(1.0 / (ext_t)opts->samples, pix, pix);
 }
 
 /* Compute pixel (x, y) and store it. */

@@ -90,7 +90,7 @@ object_tint(object_t *obj, drgb_t *tint)
 	if (m <= 0)
 		vec_set(tint, 0, 0, 0);
 	else
-		vec_scale(1 / m, tint, tint);
+		vec_scale(1 / (ext_t)m, tint, tint);
 }
 
 /*
@@ -203,8 +203,8 @@ glint_dir(model_t *m, const vec_t *hit, const vec_t *base, const vec_t *ldir,
 static int
 vec_modest(const vec_t *v)
 {
-	return fabs(v->x) <= DULL_COORD && fabs(v->y) <= DULL_COORD &&
-	    fabs(v->z) <= DULL_COORD;
+	return fabs(v->x) <= EXT(DULL_COORD) && fabs(v->y) <= EXT(DULL_COORD) &&
+	    fabs(v->z) <= EXT(DULL_COORD);
 }
 
 /*
@@ -259,7 +259,7 @@ light_geometry(const light_t *lt, const vec_t *hit, const vec_t *n,
 		vec_set(ldir, 0, 0, 0);
 		return;
 	}
-	vec_scale(1 / *dist, &to_light, ldir);	/* vec_unit, its length known */
+	vec_scale(1 / (ext_t)*dist, &to_light, ldir);	/* vec_unit, its length known */
 	*cosine = vec_dot(ldir, n);
 }
 
@@ -376,7 +376,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	}
 	obj->getdiff(obj, &diff);
 	vec_mult(&diff, &emiss, &term);
-	vec_scale(cosine / dist, &term, &term);
+	vec_scale((ext_t)cosine / dist, &term, &term);
 	vec_sum(pix, &term, pix);
 	if (!shiny || glint_is_zero(m, obj, hit, base, &emiss)) {
 		if (m->log)

@@ -42,13 +42,21 @@ static const char usage[] =
     "  -V      print the version and the arithmetic of this build\n"
     "  -h      print this help\n";
 
-/* What -V says of the arithmetic (README, "The arithmetic"). */
+/*
+ * What -V says of the arithmetic (docs/arithmetic.md): the compiler's own
+ * x87 evaluation of every expression, the course's expressions in ext_t as
+ * long double (the x87's format), or ext_t as double.
+ */
 #if FLT_EVAL_METHOD == 2
-static const char arithmetic[] = "x87 extended precision, rounded to double "
-    "where stored (the reference machine's)";
+static const char arithmetic[] = "x87 extended precision in every "
+    "expression, rounded to double where stored (the reference machine's)";
+#elif EXT_X87
+static const char arithmetic[] = "x87 extended precision via long double "
+    "(ext_t) in the course's expressions, rounded to double where stored "
+    "(the reference machine's)";
 #else
-static const char arithmetic[] = "double (not the reference machine's x87: "
-    "a few knife-edge pixels differ)";
+static const char arithmetic[] = "double (ext_t is double, not the reference "
+    "machine's x87: a few knife-edge pixels differ)";
 #endif
 
 /* The command line, as main understands it. */

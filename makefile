@@ -25,29 +25,27 @@ LDFLAGS =
 LDLIBS  = -lm -pthread
 STRICT  = -std=c99 -Wall -Wextra -pedantic -ffp-contract=off -pthread
 
-# The arithmetic (README, "The arithmetic"): x87 extended precision, each
-# expression in a 64-bit-mantissa register and rounded to double where it
-# is stored, as the instructor's machine computed; or plain double where
-# the compiler cannot do that (clang, or a machine without x87).  The
-# default is x87 when $(CC) accepts -mfpmath=387; make ARITH=double builds
-# the other on purpose.  The flags are kept out of CFLAGS so that setting
-# CFLAGS does not lose them; the tests check the result, not the flags.
-X87_OK := $(shell echo 'int x;' | $(CC) -mfpmath=387 -fexcess-precision=standard \
-            -x c -c -o /dev/null - 2>/dev/null && echo yes)
+# The arithmetic (docs/arithmetic.md): the reference machine's x87 extended
+# precision, each of the course's expressions in a 64-bit significand and
+# rounded to double where it is stored.  The code says where (ext_t, ray.h),
+# so ARITH=x87, the default wherever long double is the x87's format, needs
+# no flag: gcc and clang alike compile everything else in their default
+# arithmetic (SSE2 on x86-64).  ARITH=387 is gcc's own x87 evaluation of
+# every expression (-mfpmath=387 -fexcess-precision=standard), which make
+# test-arith compares the pictures with; ARITH=double builds ext_t as double,
+# as on a machine without the x87.  The flags are kept out of CFLAGS so that
+# setting CFLAGS does not lose them; the tests check the result, not the flags.
+X87_OK := $(shell printf '\043include <float.h>\nint x[LDBL_MANT_DIG == 64 ? 1 : -1];\n' | \
+            $(CC) -x c -c -o /dev/null - 2>/dev/null && echo yes)
 ARITH  = $(if $(X87_OK),x87,double)
-ARITH_FLAGS_x87    = -mfpmath=387 -fexcess-precision=standard
-ARITH_FLAGS_double =
+ARITH_FLAGS_x87    =
+ARITH_FLAGS_387    = -mfpmath=387 -fexcess-precision=standard
+ARITH_FLAGS_double = -DRAY_EXT_DOUBLE
 ARITH_FLAGS = $(ARITH_FLAGS_$(ARITH))
 ALL_CFLAGS = $(STRICT) $(CFLAGS) $(ARITH_FLAGS)
-# The hierarchy's box tests need not compute as the reference machine did
-# (they are conservative by a margin): on x86-64 they use SSE2, which is
-# some three times faster than x87 rounded at every store.
-SSE_OK := $(shell echo 'int x;' | $(CC) -mfpmath=sse -msse2 -x c -c -o /dev/null - \
-            2>/dev/null && $(CC) -dumpmachine 2>/dev/null | grep -q '^x86_64' && echo yes)
-BVH_FLAGS = $(if $(SSE_OK),-mfpmath=sse -msse2)
-$(P)bvh.o $(P)lightbuf.o $(P)cull.o: ARITH_FLAGS := $(ARITH_FLAGS) $(BVH_FLAGS)
-# The test runner expects the arithmetic the makefile chose.
-export RAY_ARITH := $(ARITH)
+# The test runner expects the arithmetic the makefile chose (387 computes
+# the same as x87).
+export RAY_ARITH := $(if $(filter 387,$(ARITH)),x87,$(ARITH))
 # Where objects and programs go: empty for the top folder (the course's
 # habit); the sanitizer build uses build-san/.
 P =

@@ -212,7 +212,7 @@ check_values(scan_t *s, int attr, attrs_t *a, int line)
 		if (d->check == C_POSITIVE && !(v[i] > 0))
 			return scan_error(s, line, "'%s' must be greater than 0, "
 			    "found %g", d->name, v[i]);
-		if (d->check == C_POSITIVE && v[i] < MIN_SIZE)
+		if (d->check == C_POSITIVE && v[i] < EXT(MIN_SIZE))
 			return scan_error(s, line, "'%s' %g is too small (the "
 			    "limit is %g)", d->name, v[i], MIN_SIZE);
 		if (d->check == C_NONNEG && !(v[i] >= 0))
@@ -228,7 +228,7 @@ check_values(scan_t *s, int attr, attrs_t *a, int line)
 	if (d->check == C_NONZERO && v[0] == 0 && v[1] == 0 && v[2] == 0)
 		return scan_error(s, line, "'%s' must not be the zero vector",
 		    d->name);
-	if (d->check == C_NONZERO && vec_len(&a->v[attr]) < MIN_SIZE)
+	if (d->check == C_NONZERO && vec_len(&a->v[attr]) < EXT(MIN_SIZE))
 		return scan_error(s, line, "'%s' is too short to give a "
 		    "direction (its length must be at least %g)", d->name,
 		    MIN_SIZE);

@@ -356,9 +356,9 @@ quant_tell(struct pixtrace_type *t, const drgb_t *pix, quant_t q)
 	double k = q == QUANT_TRUNC256 ? 256 : 255;
 	vec_t scaled;
 
-	scaled.x = k * pix->x;
-	scaled.y = k * pix->y;
-	scaled.z = k * pix->z;
+	scaled.x = (ext_t)k * pix->x;
+	scaled.y = (ext_t)k * pix->y;
+	scaled.z = (ext_t)k * pix->z;
 	fprintf(t->out, "%s: %s, clamped to 0..255, of %g v = ", quant_name(q),
 	    q == QUANT_ROUND255 ? "floor(255 v + 0.5)" : q == QUANT_TRUNC256 ?
 	    "floor(256 v)" : "floor(255 v)", k);

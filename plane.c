@@ -29,7 +29,7 @@ plane_distance(const plane_t *p, const vec_t *base, const vec_t *dir)
 	if (!(p->ndotp > ndotb && ndotd > 0) &&
 	    !(p->ndotp < ndotb && ndotd < 0))
 		return -1;
-	t = (p->ndotp - ndotb) / ndotd;
+	t = ((ext_t)p->ndotp - ndotb) / ndotd;
 	return t > 0 ? t : -1;
 }
 
@@ -51,7 +51,7 @@ plane_hits(vec_t *base, vec_t *dir, object_t *obj)
 	vec_sum(&h, base, &h);
 	obj->hitloc = h;
 	obj->normal = p->normal;
-	if (h.z > PLANE_Z_TOL)
+	if (h.z > EXT(PLANE_Z_TOL))
 		return -1;
 	return t;
 }

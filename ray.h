@@ -31,9 +31,40 @@
 #ifndef RAY_H
 #define RAY_H
 
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+
+/*
+ * ext_t: the reference machine's extended precision (docs/arithmetic.md).
+ * The instructor's program evaluated every expression in the x87's 64-bit
+ * significand and rounded it to a double where it was stored; the
+ * expressions whose pixels depend on that are written in ext_t, in the
+ * course's infix shape, and assigned to doubles where the course's code
+ * assigned.  Where long double is the x87's format (gcc and clang on x86
+ * and x86-64) ext_t is long double and every compiler gives the reference
+ * pictures, in its default arithmetic (SSE2) everywhere else.  Elsewhere
+ * (64-bit Arm: IEEE binary128, a different rounding; long double ==
+ * double) and in make ARITH=double, ext_t is double and a few knife-edge
+ * pixels differ.  A software type with a 64-bit significand would plug in
+ * here: ext_t, EXT() and the few uses of ext_t values are all it needs.
+ * A floating constant in an ext_t expression is written EXT(c) when a
+ * double cannot hold it exactly: the x87's compiler read it in extended
+ * precision (0.01 as 0.01L).
+ */
+#if LDBL_MANT_DIG == 64 && !defined(RAY_EXT_DOUBLE)
+typedef long double ext_t;
+#define EXT_X87         1
+#define EXT_(c)         c##L
+#define ext_lrint(v)    lrintl(v)
+#else
+typedef double ext_t;
+#define EXT_X87         0
+#define EXT_(c)         c
+#define ext_lrint(v)    lrint(v)
+#endif
+#define EXT(c)          EXT_(c)
 
 /* The version -V prints. */
 #define RAY_VERSION     "1.1"
@@ -133,11 +164,11 @@ typedef struct list_type {
 /*
  * One component d of a camera ray's direction, world - viewpoint, and its
  * square as the dot product of the direction with itself computes it
- * (double_t: in the x87's 64-bit register where the arithmetic is x87).
+ * (ext_t: unrounded, as the x87 kept it in its register).
  */
 struct aim {
 	double d;
-	double_t dd;
+	ext_t dd;
 };
 
 typedef struct camera_type {

@@ -55,13 +55,14 @@ dump_head(FILE *out, const char *kind, const char *name)
 /*
  * The (int) cast of the course's tile and texel arithmetic, made safe: C
  * truncates toward zero, and a value out of int range (or NaN) would be
- * undefined behaviour, so those give 0.  It takes a long double so that an
+ * undefined behaviour, so those give 0.  It takes an ext_t so that an
  * expression passed to it is truncated as computed: in the x87 arithmetic
  * that is extended precision, not rounded to a double first (RULES.md,
- * texplane: 2.0 / 0.0125000000000000007 truncates to 159, not 160).
+ * texplane: 2.0 / 0.0125000000000000007 truncates to 159, not 160;
+ * docs/arithmetic.md).
  */
 static inline int
-trunc_int(long double v)
+trunc_int(ext_t v)
 {
 	long n;
 
@@ -72,10 +73,10 @@ trunc_int(long double v)
 	 * for a truncating conversion (they stall it): the nearest integer,
 	 * moved one towards zero when it lies beyond v.  Exact.
 	 */
-	n = lrintl(v);
-	if (v >= 0 && (long double)n > v)
+	n = ext_lrint(v);
+	if (v >= 0 && (ext_t)n > v)
 		n--;
-	else if (v < 0 && (long double)n < v)
+	else if (v < 0 && (ext_t)n < v)
 		n++;
 	return (int)n;
 }

@@ -126,10 +126,10 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	lights_ahead(m, obj);
 	for (l = m->lights->head; l; l = l->next)
 		illuminate(m, l->item, base, obj, &thisray);
-	total_dist += dist;
+	total_dist += (ext_t)dist;
 	if (m->log)
 		unscaled = thisray;
-	vec_scale(1 / total_dist, &thisray, &thisray);
+	vec_scale(1 / (ext_t)total_dist, &thisray, &thisray);
 	if (m->log)
 		pixtrace_scaled(m, depth, &unscaled, total_dist, &thisray);
 	t = obj->mat->transparency;
@@ -143,7 +143,7 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 		object_tint(obj, &tint);
 		vec_scale(t, &through, &through);
 		vec_mult(&through, &tint, &through);
-		vec_scale(1 - t, &thisray, &thisray);
+		vec_scale(1 - (ext_t)t, &thisray, &thisray);
 		vec_sum(&through, &thisray, &thisray);
 		if (m->log)
 			pixtrace_mixed(m, depth, t, &tint, &thisray);

@@ -39,14 +39,14 @@ profile(int surfer, double h, double *slope)
 {
 	switch (surfer) {
 	case 1:
-		*slope = -4.0 / 3;	/* twice the cone's slope: the images need it */
-		return 4 - 2 * h / 3;
+		*slope = -4.0 / (ext_t)3;	/* twice the cone's slope: the images need it */
+		return 4 - 2 * (ext_t)h / 3;
 	case 2:
-		*slope = -0.5 * sin(h);
-		return 1 + 0.5 * cos(h);
+		*slope = -0.5 * (ext_t)sin(h);
+		return 1 + 0.5 * (ext_t)cos(h);
 	default:
-		*slope = 0.5 * cos(h);
-		return 1 + 0.5 * sin(h);
+		*slope = 0.5 * (ext_t)cos(h);
+		return 1 + 0.5 * (ext_t)sin(h);
 	}
 }
 
@@ -80,8 +80,8 @@ gap(const revsurf_t *rs, const struct revray *q, double t)
 
 	vec_scale(t, &q->dp, &radial);
 	vec_sum(&radial, &q->qp, &radial);
-	return vec_len(&radial) - profile(rs->surfer, q->qa + q->da * t,
-	    &slope);
+	return (ext_t)vec_len(&radial) - profile(rs->surfer,
+	    q->qa + (ext_t)q->da * t, &slope);
 }
 
 /* Do a and b have opposite signs? */
@@ -104,7 +104,7 @@ store_hit(object_t *obj, const vec_t *base, const vec_t *dir, double t)
 	vec_diff(&rs->base, &obj->hitloc, &radial);
 	h = split(&radial, &rs->axis, &radial);
 	r = profile(rs->surfer, h, &slope);
-	vec_scale(r * slope, &rs->axis, &s);
+	vec_scale((ext_t)r * slope, &rs->axis, &s);
 	vec_diff(&s, &radial, &obj->normal);
 	vec_unit(&obj->normal, &obj->normal);
 	return h;
@@ -131,14 +131,14 @@ revsurf_hits(vec_t *base, vec_t *dir, object_t *obj)
 	dd = vec_dot(&q.dp, &q.dp);
 	if (dd == 0)
 		return -1;	/* along the axis */
-	tc = -vec_dot(&q.qp, &q.dp) / dd;
+	tc = -(ext_t)vec_dot(&q.qp, &q.dp) / dd;
 	ga = gap(rs, &q, 0);
 	if (!opposite(ga, gap(rs, &q, tc)))
 		return -1;
 	a = 0;
 	b = tc;
-	while (b - a > REV_BRACKET) {
-		mid = (a + b) / 2;
+	while ((ext_t)b - a > EXT(REV_BRACKET)) {
+		mid = ((ext_t)a + b) / 2;
 		/*
 		 * Far along a ray almost parallel to the axis, a and b can be
 		 * neighbouring doubles more than REV_BRACKET apart: mid is one
@@ -156,7 +156,7 @@ revsurf_hits(vec_t *base, vec_t *dir, object_t *obj)
 			ga = gm;
 		}
 	}
-	t = (a + b) / 2;
+	t = ((ext_t)a + b) / 2;
 	h = store_hit(obj, base, dir, t);
 	if (h < 0 || h > rs->height) {
 		/*
@@ -170,7 +170,7 @@ revsurf_hits(vec_t *base, vec_t *dir, object_t *obj)
 		vec_set(&obj->normal, NAN, NAN, NAN);
 		return -1;
 	}
-	if (t <= 0 || obj->hitloc.z > REV_Z_TOL)
+	if (t <= 0 || obj->hitloc.z > EXT(REV_Z_TOL))
 		return -1;
 	return t;
 }
@@ -183,7 +183,7 @@ static double
 max_radius(const revsurf_t *rs)
 {
 	if (rs->surfer == 1)
-		return 4 + 2 * REV_BRACKET / 3;
+		return 4 + 2 * EXT(REV_BRACKET) / 3;
 	return 1.5;
 }
 
@@ -197,7 +197,7 @@ static void
 revsurf_bounds(object_t *obj, double reach, box_t *box)
 {
 	revsurf_t *rs = obj->priv;
-	double r = max_radius(rs) + 2 * REV_BRACKET;
+	double r = max_radius(rs) + 2 * EXT(REV_BRACKET);
 	vec_t end, d;
 
 	vec_set(&d, r, r, r);
@@ -205,7 +205,7 @@ revsurf_bounds(object_t *obj, double reach, box_t *box)
 	vec_sum(&end, &rs->base, &end);
 	box_empty(box);
 	box_add(box, &end);
-	vec_scale(rs->height + REV_BRACKET, &rs->axis, &end);
+	vec_scale(rs->height + EXT(REV_BRACKET), &rs->axis, &end);
 	vec_sum(&end, &rs->base, &end);
 	box_add(box, &end);
 	vec_diff(&d, &box->lo, &box->lo);

@@ -39,14 +39,14 @@ sphere_hits(vec_t *base, vec_t *dir, object_t *obj)
 		c = sp->view_c;
 	} else {
 		vec_diff(&sp->center, base, &vp);
-		c = vec_dot(&vp, &vp) - sp->radius * sp->radius;
+		c = vec_dot(&vp, &vp) - (ext_t)sp->radius * sp->radius;
 	}
 	a = vec_dot(dir, dir);
-	b = 2 * vec_dot(&vp, dir);
-	disc = b * b - 4 * a * c;
+	b = 2 * (ext_t)vec_dot(&vp, dir);
+	disc = (ext_t)b * b - 4 * (ext_t)a * c;
 	if (!(disc > 0))
 		return -1;
-	t = (-b - vec_sqrt(disc)) / (2 * a);
+	t = ((ext_t)-b - vec_sqrt(disc)) / (2 * (ext_t)a);
 	vec_scale(t, dir, &h);
 	vec_sum(&h, base, &h);
 	obj->hitloc = h;
@@ -68,8 +68,8 @@ sphere_view(object_t *obj, const vec_t *view)
 
 	sp->view = view;
 	vec_diff(&sp->center, view, &sp->view_vp);
-	sp->view_c = vec_dot(&sp->view_vp, &sp->view_vp) - sp->radius *
-	    sp->radius;
+	sp->view_c = vec_dot(&sp->view_vp, &sp->view_vp) -
+	    (ext_t)sp->radius * sp->radius;
 }
 
 /* Print the sphere in the log's layout. */
@@ -92,15 +92,15 @@ static void
 sphere_bounds(object_t *obj, double reach, box_t *box)
 {
 	sphere_t *sp = obj->priv;
-	double r2 = sp->radius * sp->radius;
-	double r = sqrt(r2 + 16 * DBL_EPSILON * (reach * reach + r2));
+	double r2 = (ext_t)sp->radius * sp->radius;
+	double r = sqrt(r2 + 16 * DBL_EPSILON * ((ext_t)reach * reach + r2));
 	vec_t d;
 
 	vec_set(&d, r, r, r);
 	vec_diff(&d, &sp->center, &box->lo);
 	vec_sum(&sp->center, &d, &box->hi);
 	box_grow(box, bvh_slack(reach, box));
-	box->ball = r + bvh_slack(reach, box);
+	box->ball = (ext_t)r + bvh_slack(reach, box);
 }
 
 static const object_kind_t sphere_kind = {

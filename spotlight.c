@@ -57,7 +57,7 @@ spotlight_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 		return scan_error(s, a->endline, "out of memory");
 	vec_unit(&d, &sp->direction);
 	sp->theta = a->v[A_THETA].x;
-	sp->costheta = cos(sp->theta * PI / 180);
+	sp->costheta = cos((ext_t)sp->theta * EXT(PI) / 180);
 	lt = light_add(m, name, a, sp, s);
 	if (lt == NULL)
 		return -1;

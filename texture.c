@@ -151,20 +151,20 @@ texture_texel(texture_t *tex, int mode, const frame_t *f, const camera_t *cam,
 	irgb_t *p;
 
 	if (mode == 0) {
-		i = trunc_int(r->x / f->dims[0] * xdim);
-		j = trunc_int(r->y / f->dims[1] * ydim);
+		i = trunc_int((ext_t)r->x / f->dims[0] * xdim);
+		j = trunc_int((ext_t)r->y / f->dims[1] * ydim);
 		i = i < 0 ? 0 : i >= xdim ? xdim - 1 : i;
 		j = j < 0 ? 0 : j >= ydim ? ydim - 1 : j;
 	} else {
-		pw = cam->world_dim[0] / cam->pixel_dim[0];
-		ph = cam->world_dim[1] / cam->pixel_dim[1];
-		i = pos_mod(trunc_int(r->x / pw), xdim);
-		j = pos_mod(trunc_int(r->y / ph), ydim);
+		pw = (ext_t)cam->world_dim[0] / cam->pixel_dim[0];
+		ph = (ext_t)cam->world_dim[1] / cam->pixel_dim[1];
+		i = pos_mod(trunc_int((ext_t)r->x / pw), xdim);
+		j = pos_mod(trunc_int((ext_t)r->y / ph), ydim);
 	}
 	p = tex->texels + (size_t)(ydim - 1 - j) * (size_t)xdim + (size_t)i;
-	texel->x = p->r / 256.0;
-	texel->y = p->g / 256.0;
-	texel->z = p->b / 256.0;
+	texel->x = (ext_t)p->r / 256.0;
+	texel->y = (ext_t)p->g / 256.0;
+	texel->z = (ext_t)p->b / 256.0;
 }
 
 /* Free a texture (a list_free callback). */

@@ -31,13 +31,13 @@ tplane_select(object_t *obj)
 	int i, j;
 
 	if (!tp->xdir_form) {
-		i = trunc_int((h->x + TILE_OFFSET) / tp->dim[0]);
-		j = trunc_int((h->z + TILE_OFFSET) / tp->dim[1]);
+		i = trunc_int(((ext_t)h->x + TILE_OFFSET) / tp->dim[0]);
+		j = trunc_int(((ext_t)h->z + TILE_OFFSET) / tp->dim[1]);
 		return (i + j) % 2 == 0 ? obj->mat : tp->alt;
 	}
 	frame_local(&tp->frame, h, &r);
-	i = trunc_int(TILE_OFFSET + r.x / tp->frame.dims[0]);
-	j = trunc_int(TILE_OFFSET + r.y / tp->frame.dims[1]);
+	i = trunc_int(TILE_OFFSET + (ext_t)r.x / tp->frame.dims[0]);
+	j = trunc_int(TILE_OFFSET + (ext_t)r.y / tp->frame.dims[1]);
 	return (i + j) % 2 != 0 ? obj->mat : tp->alt;
 }
 

@@ -5,6 +5,9 @@
  * vec_diff(a, b, c) is c = b - a; vec_scale(s, v, w) takes the scalar first.
  * Every output may alias an input.  The arithmetic is written out in the
  * order the reference images depend on (RULES.md): do not "simplify" it.
+ * Each expression is evaluated in ext_t and rounded to a double where it is
+ * stored or returned, as the reference machine's x87 did (ray.h,
+ * docs/arithmetic.md).
  */
 #ifndef VECTOR_H
 #define VECTOR_H
@@ -18,7 +21,7 @@
 /*
  * The square root of x, as the C library's sqrt gives it: x is rounded to
  * a double, and IEEE 754 rounds the root correctly, so SSE2's sqrtsd gives
- * the same bits.  Where the arithmetic is x87, gcc calls the library for
+ * the same bits.  Built with -mfpmath=387, gcc calls the library for
  * every sqrt (fsqrt would round twice); sqrtsd spares the call.
  */
 static inline double
@@ -42,7 +45,7 @@ vec_axis(const vec_t *v, int axis)
 static inline double
 vec_dot(const vec_t *a, const vec_t *b)
 {
-	return a->x * b->x + a->y * b->y + a->z * b->z;
+	return (ext_t)a->x * b->x + (ext_t)a->y * b->y + (ext_t)a->z * b->z;
 }
 
 /* The length of v. */
@@ -56,36 +59,36 @@ vec_len(const vec_t *v)
 static inline void
 vec_scale(double s, const vec_t *v, vec_t *w)
 {
-	w->x = s * v->x;
-	w->y = s * v->y;
-	w->z = s * v->z;
+	w->x = (ext_t)s * v->x;
+	w->y = (ext_t)s * v->y;
+	w->z = (ext_t)s * v->z;
 }
 
 /* c = b - a */
 static inline void
 vec_diff(const vec_t *a, const vec_t *b, vec_t *c)
 {
-	c->x = b->x - a->x;
-	c->y = b->y - a->y;
-	c->z = b->z - a->z;
+	c->x = (ext_t)b->x - a->x;
+	c->y = (ext_t)b->y - a->y;
+	c->z = (ext_t)b->z - a->z;
 }
 
 /* c = a + b */
 static inline void
 vec_sum(const vec_t *a, const vec_t *b, vec_t *c)
 {
-	c->x = a->x + b->x;
-	c->y = a->y + b->y;
-	c->z = a->z + b->z;
+	c->x = (ext_t)a->x + b->x;
+	c->y = (ext_t)a->y + b->y;
+	c->z = (ext_t)a->z + b->z;
 }
 
 /* c = a * b componentwise (a colour times a reflectivity). */
 static inline void
 vec_mult(const vec_t *a, const vec_t *b, vec_t *c)
 {
-	c->x = a->x * b->x;
-	c->y = a->y * b->y;
-	c->z = a->z * b->z;
+	c->x = (ext_t)a->x * b->x;
+	c->y = (ext_t)a->y * b->y;
+	c->z = (ext_t)a->z * b->z;
 }
 
 /* u = v / |v|, by multiplying with 1 / |v|; a zero vector stays zero. */
@@ -98,7 +101,7 @@ vec_unit(const vec_t *v, vec_t *u)
 		*u = *v;
 		return;
 	}
-	vec_scale(1 / len, v, u);
+	vec_scale(1 / (ext_t)len, v, u);
 }
 
 /* to = from */
@@ -114,9 +117,9 @@ vec_cross(const vec_t *a, const vec_t *b, vec_t *c)
 {
 	vec_t r;
 
-	r.x = a->y * b->z - a->z * b->y;
-	r.y = a->z * b->x - a->x * b->z;
-	r.z = a->x * b->y - a->y * b->x;
+	r.x = (ext_t)a->y * b->z - (ext_t)a->z * b->y;
+	r.y = (ext_t)a->z * b->x - (ext_t)a->x * b->z;
+	r.z = (ext_t)a->x * b->y - (ext_t)a->y * b->x;
 	*c = r;
 }
 
