@@ -72,6 +72,7 @@ VALGRIND = valgrind -q --error-exitcode=99 --leak-check=full \
            --errors-for-leak-kinds=definite,indirect
 
 .PHONY: FORCE all test check test-full test-plain test-san test-valgrind test-double test-tsan test-o0 tar bench clean \
+        test-arith test-clang \
         refcheck fuzz install uninstall
 
 all: $(P)ray $(P)ppmdiff
@@ -139,7 +140,9 @@ test-full:
 	-@$(MAKE) --no-print-directory test-double RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-tsan RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-o0 RESULTS_FILE=$(CURDIR)/.test-results
-	@python3 tests/run.py --total .test-results 6
+	-@$(MAKE) --no-print-directory test-arith RESULTS_FILE=$(CURDIR)/.test-results
+	-@$(MAKE) --no-print-directory test-clang RESULTS_FILE=$(CURDIR)/.test-results
+	@python3 tests/run.py --total .test-results 8
 
 test-plain: all tests/unit tests/fuzz/replay
 	RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
@@ -170,8 +173,27 @@ test-double:
 	    RESULTS_FILE=$(RESULTS_FILE) \
 	    python3 tests/run.py unit golden errors cli ppmdiff logs modes pixel
 
-# The pictures do not depend on the optimisation level (-fexcess-precision=
-# standard rounds at every store): the golden images at -O0.
+# The reference arithmetic is in the code, not in the flags (docs/arithmetic.md):
+# gcc's dump of its x87 build (every expression extended, ARITH=387, in
+# build-387/) has the extended operations that the code writes in ext_t, and
+# the pictures are those of that build (tests/arith.py); test-clang runs the
+# suite and that comparison on a clang build.  Where gcc cannot build the x87
+# arithmetic, the section says what it skips.
+X87_REF = echo 'int x;' | gcc -mfpmath=387 -x c -c -o /dev/null - 2>/dev/null && \
+	$(MAKE) -s P=build-387/ CC=gcc ARITH=387 CFLAGS="-O2 -g" build-387/ray;
+test-arith: all
+	@$(X87_REF) true
+	RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py arith
+
+test-clang:
+	@$(X87_REF) true
+	$(MAKE) -s P=build-clang/ CC=clang build-clang/ray build-clang/ppmdiff \
+	    build-clang/tests/unit build-clang/tests/fuzz/replay
+	RAY_BUILD=build-clang MODES_EVERY=3 ARITH_EVERY=3 RESULTS_FILE=$(RESULTS_FILE) \
+	    python3 tests/run.py unit golden errors cli ppmdiff modes pixel arith
+
+# The pictures do not depend on the optimisation level (C99 rounds at every
+# store, and so does -fexcess-precision=standard): the golden images at -O0.
 test-o0:
 	$(MAKE) -s P=build-o0/ CFLAGS="-O0 -g" build-o0/ray build-o0/ppmdiff
 	RAY_BUILD=build-o0 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py golden
@@ -212,7 +234,8 @@ sphere.tar.gz: $(TARFILES)
 clean:
 	rm -rf ray ppmdiff tests/unit *.o *.d tests/*.o tests/*.d sphere.tar.gz .test-results \
 	    tests/fuzz/replay tests/fuzz/*.o tests/fuzz/*.d \
-	    build-san build-double build-tsan build-o0 build-fuzz .cflags .test-*.log refcheck
+	    build-san build-double build-tsan build-o0 build-fuzz .cflags .test-*.log refcheck \
+	    build-387 build-clang
 
 -include $(wildcard $(P)*.d $(P)tests/*.d $(P)tests/fuzz/*.d)
 -include tests/fuzz/fuzz.mk

@@ -21,6 +21,9 @@ Sections (all by default; name some to run only those):
   pixel    ray -p X,Y: on every golden scene the trace's last line is the
            picture's pixel; the kinds of rays and cuts; bad -p values
   progress the progress line of a long render, under a pseudo-terminal and without
+  arith    only when named: the extended operations of gcc's x87 build are the
+           ext_t ones, and the pictures are those of the x87 build (build-387)
+           on every golden, instructor and random scene (tests/arith.py)
 
 Set RAY_WRAP to run every ray command under a wrapper, for example
 RAY_WRAP="valgrind -q --error-exitcode=99 --leak-check=full", RAY_BUILD to
@@ -1885,12 +1888,31 @@ def test_grade():
                                         root=ROOT, refs=REFS, tarball=tar))
 
 
+def test_arith():
+    """The reference arithmetic written in the code (tests/arith.py): the
+    extended operations of gcc's x87 build are the ext_t ones, and the
+    pictures are those of gcc's x87 build (RAY_X87_BUILD, build-387)."""
+    sys.path.insert(0, os.path.join(ROOT, 'tests'))
+    import arith
+    t = types.SimpleNamespace(result=result, skip=skip, scene_args=scene_args, refs=REFS,
+                              ray_path=RAY)
+    arith.run_sites(t)
+    if ARITH != 'x87':
+        skip('arith pictures: this build computes in double')
+        return
+    arith.run_pictures(t, os.path.join(ROOT, os.environ.get('RAY_X87_BUILD', 'build-387')),
+                       int(os.environ.get('ARITH_EVERY', '1')))
+
+
 SECTIONS = [('unit', test_unit), ('golden', test_golden), ('errors', test_errors),
             ('corpus', test_corpus),
             ('cli', test_cli), ('ppmdiff', test_ppmdiff), ('png', test_png), ('refcheck', test_refcheck),
             ('fuzz', test_fuzz), ('logs', test_logs), ('tarball', test_tarball),
             ('man', test_man), ('install', test_install), ('modes', test_modes),
-            ('grade', test_grade), ('pixel', test_pixel), ('progress', test_progress)]
+            ('grade', test_grade), ('pixel', test_pixel), ('progress', test_progress),
+            ('arith', test_arith)]
+# Sections run only when named (make test-arith and test-clang name them).
+ON_DEMAND = ('arith',)
 
 
 def total(path, want):
@@ -1909,7 +1931,7 @@ def total(path, want):
 def main():
     if sys.argv[1:2] == ['--total']:
         return total(sys.argv[2], int(sys.argv[3]))
-    wanted = sys.argv[1:] or [name for name, _ in SECTIONS]
+    wanted = sys.argv[1:] or [name for name, _ in SECTIONS if name not in ON_DEMAND]
     for name, fn in SECTIONS:
         if name in wanted:
             before = passed + failed
