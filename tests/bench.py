@@ -13,7 +13,8 @@ ratios are printed: ray's CPU time over c-ray's.  CRAY_FAST_SCENES names a
 folder of the anchor scenes converted for c-ray-fast (its camera reads the
 fov that c-ray 1.1 ignores), default the anchors' own c-ray files.  When
 RAY_BEFORE names another ray binary (an earlier release, say), it renders the
-instructor's set in turn with this one.  Benchmarks print figures; they pass
+instructor's set and the anchor scenes (-t 1, as a peer) in turn with this
+one.  RAY_BUILD names the folder of another build to measure (build-clang).  Benchmarks print figures; they pass
 or fail nothing.
 
 The runs of one thread (ray -t 1, -l, the peers, RAY_BEFORE) are pinned to
@@ -31,7 +32,7 @@ import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-RAY = os.path.join(ROOT, 'ray')
+RAY = os.path.join(ROOT, os.environ.get('RAY_BUILD', ''), 'ray')
 UNIT = os.path.join(ROOT, 'tests', 'unit')
 ANCHORS = os.path.join(ROOT, '..', 'shared', 'anchors')
 MP3 = os.path.join(ROOT, '..', 'shared', 'course-refs', 'mp3')
@@ -146,6 +147,9 @@ def bench_anchors():
                     fscene += '.scn'
                 peers[name].setdefault('c-ray-fast', []).append(run(
                     [CRAY_FAST, '-t', '1', '-s', size, '-i', fscene, '-o', '/dev/null'], pin=True))
+            if RAY_BEFORE:
+                peers[name].setdefault('RAY_BEFORE', []).append(run(
+                    [RAY_BEFORE, '-s', '-t', '1', scene, '/dev/null'], pin=True))
     for name, cfile, size in SCENES:
         scene = os.path.join(ANCHORS, name + '.txt')
         user = median(ours[name], 0)
