@@ -5,7 +5,8 @@
 #                   under ASan + UBSan, side by side (also: make check)
 #   make test-full  every test: the whole suite natively, under the
 #                   sanitizers, a subset under valgrind, the double build,
-#                   ThreadSanitizer (CI runs it)
+#                   ThreadSanitizer, the arithmetic against gcc's x87 build
+#                   and the suite on a clang build (CI runs it)
 #   make test-plain the suite once, natively
 #   make refcheck   compare with the reference images in REFS=DIR (and
 #                   write the report refcheck/index.html)
