@@ -5,7 +5,8 @@
 #                   under ASan + UBSan, side by side (also: make check)
 #   make test-full  every test: the whole suite natively, under the
 #                   sanitizers, a subset under valgrind, the double build,
-#                   ThreadSanitizer (CI runs it)
+#                   ThreadSanitizer, the arithmetic against gcc's x87 build
+#                   and the suite on a clang build (CI runs it)
 #   make test-plain the suite once, natively
 #   make refcheck   compare with the reference images in REFS=DIR (and
 #                   write the report refcheck/index.html)
@@ -25,28 +26,27 @@ LDFLAGS =
 LDLIBS  = -lm -pthread
 STRICT  = -std=c99 -Wall -Wextra -pedantic -ffp-contract=off -pthread
 
-# The arithmetic (docs/arithmetic.md): x87 extended precision, each
-# expression in a 64-bit-mantissa register and rounded to double where it
-# is stored, as the instructor's machine computed; or plain double where
-# the compiler cannot do that (clang, or a machine without x87).  The
-# default is x87 when $(CC) accepts -mfpmath=387; make ARITH=double builds
-# the other on purpose.  The flags are kept out of CFLAGS so that setting
-# CFLAGS does not lose them; the tests check the result, not the flags.
-X87_OK := $(shell echo 'int x;' | $(CC) -mfpmath=387 -fexcess-precision=standard \
-            -x c -c -o /dev/null - 2>/dev/null && echo yes)
+# The arithmetic (docs/arithmetic.md): the reference machine's x87 extended
+# precision, each of the course's expressions in a 64-bit significand and
+# rounded to double where it is stored.  The code says where (ext_t, ray.h),
+# so ARITH=x87, the default wherever long double is the x87's format, needs
+# no flag: gcc and clang alike compile everything else in their default
+# arithmetic (SSE2 on x86-64).  ARITH=387 is gcc's own x87 evaluation of
+# every expression (-mfpmath=387 -fexcess-precision=standard), which make
+# test-arith compares the pictures with; ARITH=double builds ext_t as double,
+# as on a machine without the x87.  The flags are kept out of CFLAGS so that
+# setting CFLAGS does not lose them; the tests check the result, not the flags.
+X87_OK := $(shell printf '\043include <float.h>\nint x[LDBL_MANT_DIG == 64 ? 1 : -1];\n' | \
+            $(CC) -x c -c -o /dev/null - 2>/dev/null && echo yes)
 ARITH  = $(if $(X87_OK),x87,double)
-ARITH_FLAGS_x87    = -mfpmath=387 -fexcess-precision=standard
-ARITH_FLAGS_double =
+ARITH_FLAGS_x87    =
+ARITH_FLAGS_387    = -mfpmath=387 -fexcess-precision=standard
+ARITH_FLAGS_double = -DRAY_EXT_DOUBLE
 ARITH_FLAGS = $(ARITH_FLAGS_$(ARITH))
 ALL_CFLAGS = $(STRICT) $(CFLAGS) $(ARITH_FLAGS)
-# The hierarchy's box tests need not compute as the reference machine did
-# (they are conservative by a margin): on x86-64 they use SSE2, which is
-# some three times faster than x87 rounded at every store.
-SSE_OK := $(shell echo 'int x;' | $(CC) -mfpmath=sse -msse2 -x c -c -o /dev/null - \
-            2>/dev/null && $(CC) -dumpmachine 2>/dev/null | grep -q '^x86_64' && echo yes)
-ACCEL_FLAGS = $(if $(SSE_OK),-mfpmath=sse -msse2)
-# The test runner expects the arithmetic the makefile chose.
-export RAY_ARITH := $(ARITH)
+# The test runner expects the arithmetic the makefile chose (387 computes
+# the same as x87).
+export RAY_ARITH := $(if $(filter 387,$(ARITH)),x87,$(ARITH))
 # Where the programs go: empty for the top folder, where the course and the
 # grader run ./ray and ./ppmdiff; the other builds name a folder of build/
 # (the sanitizer build P=build/san/).  The objects, the dependency files
@@ -54,7 +54,6 @@ export RAY_ARITH := $(ARITH)
 P =
 B = $(if $(P),$(P),build/)
 # (after B: a rule's target is expanded where it is read)
-$(B)accel/%.o: ARITH_FLAGS := $(ARITH_FLAGS) $(ACCEL_FLAGS)
 # Where make install puts the programs and the man pages.
 PREFIX  = /usr/local
 BINDIR  = $(PREFIX)/bin
@@ -84,6 +83,7 @@ VALGRIND = valgrind -q --error-exitcode=99 --leak-check=full \
            --errors-for-leak-kinds=definite,indirect
 
 .PHONY: FORCE all test check test-full test-plain test-san test-valgrind test-double test-tsan test-o0 tar bench clean \
+        test-arith test-clang \
         refcheck fuzz install uninstall
 
 all: $(P)ray $(P)ppmdiff
@@ -162,7 +162,9 @@ test-full:
 	-@$(MAKE) --no-print-directory test-double RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-tsan RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-o0 RESULTS_FILE=$(CURDIR)/.test-results
-	@python3 tests/run.py --total .test-results 6
+	-@$(MAKE) --no-print-directory test-arith RESULTS_FILE=$(CURDIR)/.test-results
+	-@$(MAKE) --no-print-directory test-clang RESULTS_FILE=$(CURDIR)/.test-results
+	@python3 tests/run.py --total .test-results 8
 
 test-plain: all $(B)tests/unit $(B)tests/fuzz/replay
 	RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
@@ -193,8 +195,27 @@ test-double:
 	    RESULTS_FILE=$(RESULTS_FILE) \
 	    python3 tests/run.py unit golden errors cli ppmdiff logs modes pixel
 
-# The pictures do not depend on the optimisation level (-fexcess-precision=
-# standard rounds at every store): the golden images at -O0.
+# The reference arithmetic is in the code, not in the flags (docs/arithmetic.md):
+# gcc's dump of its x87 build (every expression extended, ARITH=387, in
+# build/387/) has the extended operations that the code writes in ext_t, and
+# the pictures are those of that build (tests/arith.py); test-clang runs the
+# suite and that comparison on a clang build.  Where gcc cannot build the x87
+# arithmetic, the section says what it skips.
+X87_REF = echo 'int x;' | gcc -mfpmath=387 -x c -c -o /dev/null - 2>/dev/null && \
+	$(MAKE) -s P=build/387/ CC=gcc ARITH=387 CFLAGS="-O2 -g" build/387/ray;
+test-arith: all
+	@$(X87_REF) true
+	RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py arith
+
+test-clang:
+	@$(X87_REF) true
+	$(MAKE) -s P=build/clang/ CC=clang build/clang/ray build/clang/ppmdiff \
+	    build/clang/tests/unit build/clang/tests/fuzz/replay
+	RAY_BUILD=build/clang MODES_EVERY=3 ARITH_EVERY=3 RESULTS_FILE=$(RESULTS_FILE) \
+	    python3 tests/run.py unit golden errors cli ppmdiff modes pixel arith
+
+# The pictures do not depend on the optimisation level (C99 rounds at every
+# store, and so does -fexcess-precision=standard): the golden images at -O0.
 test-o0:
 	$(MAKE) -s P=build/o0/ CFLAGS="-O0 -g" build/o0/ray build/o0/ppmdiff
 	RAY_BUILD=build/o0 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py golden

@@ -22,6 +22,9 @@ Sections (all by default; name some to run only those):
   pixel    ray -p X,Y: on every golden scene the trace's last line is the
            picture's pixel; the kinds of rays and cuts; bad -p values
   progress the progress line of a long render, under a pseudo-terminal and without
+  arith    only when named: the extended operations of gcc's x87 build are the
+           ext_t ones, and the pictures are those of the x87 build (build/387)
+           on every golden, instructor and random scene (tests/arith.py)
 
 Set RAY_WRAP to run every ray command under a wrapper, for example
 RAY_WRAP="valgrind -q --error-exitcode=99 --leak-check=full", RAY_BUILD to
@@ -34,6 +37,7 @@ import os
 import sys
 
 from harness import RESULTS, RESULTS_FILE
+import sec_arith
 import sec_cli
 import sec_grade
 import sec_package
@@ -49,7 +53,10 @@ SECTIONS = [('unit', sec_scenes.test_unit), ('golden', sec_scenes.test_golden),
             ('logs', sec_scenes.test_logs), ('tarball', sec_package.test_tarball),
             ('man', sec_package.test_man), ('install', sec_package.test_install),
             ('modes', sec_scenes.test_modes), ('grade', sec_grade.test_grade),
-            ('pixel', sec_pixel.test_pixel), ('progress', sec_pixel.test_progress)]
+            ('pixel', sec_pixel.test_pixel), ('progress', sec_pixel.test_progress),
+            ('arith', sec_arith.test_arith)]
+# Sections run only when named (make test-arith and test-clang name them).
+ON_DEMAND = ('arith',)
 
 
 def total(path, want):
@@ -69,7 +76,7 @@ def main():
     """Run the sections named on the command line, or all; or add up make test's runs (--total)."""
     if sys.argv[1:2] == ['--total']:
         return total(sys.argv[2], int(sys.argv[3]))
-    wanted = sys.argv[1:] or [name for name, _ in SECTIONS]
+    wanted = sys.argv[1:] or [name for name, _ in SECTIONS if name not in ON_DEMAND]
     for name, fn in SECTIONS:
         if name in wanted:
             before = RESULTS.passed + RESULTS.failed
