@@ -109,6 +109,7 @@ def gimple_ops(path):
 def dump(cc, flags, src, tmp):
     """gcc's GIMPLE of one file, compiled with flags: its extended operations."""
     obj = os.path.join(tmp, src[:-2] + '.o')
+    os.makedirs(os.path.dirname(obj), exist_ok=True)     # accel/, out/, ...
     p = subprocess.run([cc, '-std=c99', '-O0', '-ffp-contract=off', '-pthread', '-I', ROOT,
                         '-fdump-tree-gimple', '-c', '-o', obj] + flags + [os.path.join(ROOT, src)],
                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
