@@ -3,10 +3,11 @@
  * pixels into the camera's pixel map, and the map into a file, but never
  * into a terminal or over one of the files the scene was read from.
  */
-#define _POSIX_C_SOURCE 200809L	/* mkstemp, fchmod, umask, isatty */
+#define _POSIX_C_SOURCE 200809L	/* mkstemp, fchmod, umask, isatty, access */
 
 #include <errno.h>
 #include <pthread.h>
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -438,6 +439,72 @@ write_direct(camera_t *cam, const char *path, char *err)
 }
 
 /*
+ * The temporary file being written, for the signal handler (main.c) to
+ * remove: the name is complete before tmp_set says so, and both change
+ * with the signals blocked (this is the only thread then).
+ */
+static char tmp_name[PATH_LEN + 32];
+static volatile sig_atomic_t tmp_set;
+
+/* Block (how SIG_BLOCK) or restore (SIG_SETMASK) the signals of main.c's handler. */
+static void
+block_signals(int how, sigset_t *old)
+{
+	sigset_t set;
+
+	sigemptyset(&set);
+	sigaddset(&set, SIGINT);
+	sigaddset(&set, SIGTERM);
+	sigaddset(&set, SIGHUP);
+	pthread_sigmask(how, how == SIG_BLOCK ? &set : old,
+	    how == SIG_BLOCK ? old : NULL);
+}
+
+/* A signal ends ray: remove the temporary file, if any (async-signal-safe). */
+void
+image_signal_cleanup(void)
+{
+	if (tmp_set)
+		unlink(tmp_name);
+}
+
+/* Make the temporary file of template tmp and publish its name; its fd or -1. */
+static int
+tmp_create(char *tmp)
+{
+	sigset_t old;
+	int fd;
+
+	block_signals(SIG_BLOCK, &old);
+	fd = mkstemp(tmp);
+	if (fd >= 0) {
+		memcpy(tmp_name, tmp, strlen(tmp) + 1);
+		tmp_set = 1;
+	}
+	block_signals(SIG_SETMASK, &old);
+	return fd;
+}
+
+/* Rename the temporary file tmp to path (or remove it: path NULL); rename's result. */
+static int
+tmp_finish(const char *tmp, const char *path)
+{
+	sigset_t old;
+	int rc = 0, saved;
+
+	block_signals(SIG_BLOCK, &old);
+	if (path)
+		rc = rename(tmp, path);
+	saved = errno;
+	if (path == NULL || rc != 0)
+		unlink(tmp);
+	tmp_set = 0;
+	block_signals(SIG_SETMASK, &old);
+	errno = saved;
+	return rc;
+}
+
+/*
  * Write the picture to path atomically: into a temporary file in the same
  * folder, renamed over path only once complete, so that an existing image
  * is never left half-written.  A NULL path is standard output.  A name
@@ -469,7 +536,7 @@ image_write(camera_t *cam, const char *path, char *err)
 		    (int)(slash - path), path);
 	else
 		snprintf(tmp, sizeof(tmp), ".ray-XXXXXX");
-	fd = mkstemp(tmp);
+	fd = tmp_create(tmp);
 	if (fd < 0) {
 		snprintf(err, ERR_LEN, "cannot write '%s': %s", path,
 		    strerror(errno));
@@ -495,15 +562,92 @@ image_write(camera_t *cam, const char *path, char *err)
 		    path, strerror(errno));
 		goto fail;
 	}
-	if (rename(tmp, path) != 0) {
+	if (tmp_finish(tmp, path) != 0) {
 		snprintf(err, ERR_LEN, "cannot write '%s': %s", path,
 		    strerror(errno));
-		goto fail;
+		return -1;
 	}
 	return 0;
 fail:
-	unlink(tmp);
+	tmp_finish(tmp, NULL);
 	return -1;
+}
+
+/*
+ * The kind of picture a name asks for: 1 PNG (.png), 0 PPM (.ppm, .pnm or
+ * no extension), -1 any other extension (.jpg: refused, rather than a PPM
+ * named .jpg).  In any case; a leading dot is no extension.
+ */
+static int
+image_kind(const char *path)
+{
+	const char *base = strrchr(path, '/'), *dot;
+
+	base = base ? base + 1 : path;
+	dot = strrchr(base, '.');
+	if (dot == NULL || dot == base)
+		return 0;
+	if (png_name(path))
+		return 1;
+	if (strlen(dot) == 4 && (dot[1] == 'p' || dot[1] == 'P') &&
+	    (dot[3] == 'm' || dot[3] == 'M') && strchr("pPnN", dot[2]))
+		return 0;
+	return -1;
+}
+
+/*
+ * Check, before the scene is read, that the picture can be written to
+ * path (NULL: standard output, checked later): a name of a known kind
+ * (image_kind), not a folder, in a folder that exists and may be written
+ * (the temporary file goes there).  A device or a pipe is only opened when
+ * written.  -1 with a message in err.
+ */
+int
+image_check_output(const char *path, char *err)
+{
+	char dir[PATH_LEN + 1];
+	const char *slash;
+	struct stat st;
+
+	if (path == NULL)
+		return 0;
+	if (strlen(path) > PATH_LEN) {
+		snprintf(err, ERR_LEN, "the output name is longer than %d "
+		    "characters", PATH_LEN);
+		return -1;
+	}
+	if (stat(path, &st) == 0) {
+		if (S_ISDIR(st.st_mode)) {
+			snprintf(err, ERR_LEN, "cannot write '%s': %s", path,
+			    strerror(EISDIR));
+			return -1;
+		}
+		if (!S_ISREG(st.st_mode))
+			return 0;
+	} else if (errno != ENOENT) {
+		snprintf(err, ERR_LEN, "cannot write '%s': %s", path,
+		    strerror(errno));
+		return -1;
+	}
+	if (image_kind(path) < 0) {
+		snprintf(err, ERR_LEN, "cannot write '%s': ray writes PPM "
+		    "(.ppm, .pnm or no extension) and PNG (.png), not '%.20s'",
+		    path, strrchr(path, '.'));
+		return -1;
+	}
+	slash = strrchr(path, '/');
+	if (slash == NULL)
+		strcpy(dir, ".");
+	else if (slash == path)
+		strcpy(dir, "/");
+	else
+		snprintf(dir, sizeof(dir), "%.*s", (int)(slash - path), path);
+	if (access(dir, W_OK | X_OK) != 0) {
+		snprintf(err, ERR_LEN, "cannot write '%s': %s", path,
+		    strerror(errno));
+		return -1;
+	}
+	return 0;
 }
 
 /*
@@ -524,37 +668,59 @@ image_check_terminal(const char *path, char *err)
 }
 
 /*
+ * Refuse an output (standard output when path is NULL) that is the scene
+ * (standard input when scene is NULL).  Files are compared by device and
+ * inode, so another spelling, a hard link or a symbolic link of the scene
+ * is caught too.  -1 with a message in err; main checks this before the
+ * scene is read, and again with the textures (image_check_inputs).
+ */
+int
+image_check_scene(const char *path, const char *scene, char *err)
+{
+	char what[300];
+	file_id_t out, in;
+
+	if (file_id_get(path, STDOUT_FILENO, &out) < 0)
+		return 0;	/* not there yet: a new file is no input */
+	if (file_id_get(scene, STDIN_FILENO, &in) < 0 ||
+	    !file_id_same(&out, &in))
+		return 0;
+	if (path)
+		snprintf(what, sizeof(what), "the output '%.280s'", path);
+	else
+		snprintf(what, sizeof(what), "standard output");
+	if (scene == NULL)
+		snprintf(err, ERR_LEN, "%s is the scene itself (read from "
+		    "standard input)", what);
+	else if (path && strcmp(path, scene) == 0)
+		snprintf(err, ERR_LEN, "%s is the scene itself", what);
+	else
+		snprintf(err, ERR_LEN, "%s is the scene '%.150s' itself", what,
+		    scene);
+	return -1;
+}
+
+/*
  * Refuse an output (standard output when path is NULL) that is one of the
- * files the model was read from: the scene (standard input when scene is
- * NULL) or a texture.  Files are compared by device and inode, so another
- * spelling, a hard link or a symbolic link of an input is caught too.
- * -1 with a message in err; main checks this before anything is written.
+ * files the model was read from: the scene (image_check_scene) or a
+ * texture, by device and inode.  -1 with a message in err; main checks
+ * this before anything is written.
  */
 int
 image_check_inputs(const char *path, const char *scene, model_t *m, char *err)
 {
 	char what[300];
-	file_id_t out, in;
+	file_id_t out;
 	link_t *l;
 
+	if (image_check_scene(path, scene, err) < 0)
+		return -1;
 	if (file_id_get(path, STDOUT_FILENO, &out) < 0)
 		return 0;	/* not there yet: a new file is no input */
 	if (path)
 		snprintf(what, sizeof(what), "the output '%.280s'", path);
 	else
 		snprintf(what, sizeof(what), "standard output");
-	if (file_id_get(scene, STDIN_FILENO, &in) == 0 &&
-	    file_id_same(&out, &in)) {
-		if (scene == NULL)
-			snprintf(err, ERR_LEN, "%s is the scene itself (read "
-			    "from standard input)", what);
-		else if (path && strcmp(path, scene) == 0)
-			snprintf(err, ERR_LEN, "%s is the scene itself", what);
-		else
-			snprintf(err, ERR_LEN, "%s is the scene '%.150s' itself",
-			    what, scene);
-		return -1;
-	}
 	for (l = m->textures->head; l; l = l->next) {
 		texture_t *tex = l->item;
 

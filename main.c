@@ -11,9 +11,10 @@
  * .png gives a PNG (png.c), any other a PPM.  -p traces one pixel instead,
  * on standard output (pixtrace.c).
  */
-#define _POSIX_C_SOURCE 200809L	/* sysconf, isatty */
+#define _POSIX_C_SOURCE 200809L	/* sysconf, isatty, sigaction */
 
 #include <float.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,14 +23,21 @@
 #include "ray.h"
 #include "rayhdrs.h"
 
-static const char usage[] =
-    "usage: ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] "
-    "[-I dir]\n"
-    "           [scene.txt [image.ppm]]\n"
+/* The first lines of the usage: plain ray on a terminal shows them. */
+#define USAGE_SHORT \
+    "usage: ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] " \
+    "[-I dir]\n" \
+    "           [scene.txt [image.ppm|image.png]]\n" \
     "       ray -p X,Y [-P] [options] [scene.txt]\n"
+
+/* What a mistake on the command line ends with. */
+static const char try_help[] = "Try 'ray -h' for more.\n";
+
+static const char usage[] = USAGE_SHORT
     "  Renders scene.txt (or standard input) into image.ppm (or standard\n"
     "  output) and prints the scene's model on standard error.\n"
-    "  An image name ending in .png gives a PNG, any other a binary PPM.\n"
+    "  An image name ending in .png gives a PNG; one ending in .ppm or\n"
+    "  .pnm, or without an extension, a binary PPM; any other is refused.\n"
     "  -s      silent: do not print the model\n"
     "  -q RULE quantisation: floor255 (default), round255 or trunc256\n"
     "  -a N    anti-aliasing: N jittered samples per pixel (1 to 1024)\n"
@@ -39,8 +47,9 @@ static const char usage[] =
     "  -p X,Y  render nothing: print the rays of pixel X,Y (y = 0 at the\n"
     "          bottom) on standard output; no image file may be named\n"
     "  -P      with -p: print every number in full (%.17g)\n"
-    "  -V      print the version and the arithmetic of this build\n"
-    "  -h      print this help\n";
+    "  -V, --version  print the version and the arithmetic of this build\n"
+    "  -h, --help     print this help\n"
+    "  Options may be grouped (-ls, -a4, -p3,4); -- ends them.\n";
 
 /* What -V says of the arithmetic (docs/arithmetic.md). */
 #if FLT_EVAL_METHOD == 2
@@ -73,12 +82,12 @@ fail(const char *msg)
 	return 1;
 }
 
-/* Print a message and the usage; return the failure status. */
+/* Print a message and where to find the usage; return the failure status. */
 static int
 fail_usage(const char *msg)
 {
 	fail(msg);
-	fputs(usage, stderr);
+	fputs(try_help, stderr);
 	return 1;
 }
 
@@ -204,40 +213,56 @@ static int
 parse_args(int argc, char **argv, struct args *a)
 {
 	char msg[ERR_LEN];
-	int i, files = 0;
+	const char *val;
+	int files = 0, opt;
+	opts_t s;
 
 	memset(a, 0, sizeof(*a));
 	a->opts.samples = 1;
 	a->opts.threads = 0;
-	for (i = 1; i < argc; i++) {
-		const char *arg = argv[i];
-
-		if (strcmp(arg, "-h") == 0 || strcmp(arg, "--help") == 0)
-			return 2;
-		if (strcmp(arg, "-V") == 0 || strcmp(arg, "--version") == 0)
-			return 3;
-		if (strcmp(arg, "-s") == 0) {
-			a->silent = 1;
-		} else if (strcmp(arg, "-l") == 0) {
-			a->linear = 1;
-		} else if (strcmp(arg, "-P") == 0) {
-			a->full = 1;
-		} else if (strcmp(arg, "-q") == 0 || strcmp(arg, "-a") == 0 ||
-		    strcmp(arg, "-t") == 0 || strcmp(arg, "-I") == 0 ||
-		    strcmp(arg, "-p") == 0) {
-			if (parse_value(a, arg[1], i + 1 < argc ? argv[i + 1] :
-			    NULL) != 0)
-				return 1;
-			i++;
-		} else if (arg[0] == '-' && arg[1] != '\0') {
-			snprintf(msg, sizeof(msg), "unknown option '%.40s'", arg);
+	opts_start(&s, argc, argv);
+	for (;;) {
+		switch (opts_next(&s, "lsPVhq:a:t:I:p:", &opt, &val)) {
+		case OPTS_END:
+			goto parsed;
+		case OPTS_OPERAND:
+			if (files >= 2)
+				return fail_usage("too many file names");
+			*(files++ == 0 ? &a->scene : &a->image) = val;
+			break;
+		case OPTS_LONG:
+			if (strcmp(val, "help") == 0)
+				return 2;
+			if (strcmp(val, "version") == 0)
+				return 3;
+			snprintf(msg, sizeof(msg), "unknown option '--%.40s'", val);
 			return fail_usage(msg);
-		} else if (files < 2) {
-			*(files++ == 0 ? &a->scene : &a->image) = arg;
-		} else {
-			return fail_usage("too many file names");
+		case OPTS_UNKNOWN:
+			if (opt > ' ' && opt < 0x7f)
+				snprintf(msg, sizeof(msg), "unknown option '-%c'",
+				    opt);
+			else	/* a control character, or a byte of UTF-8 */
+				snprintf(msg, sizeof(msg), "unknown option "
+				    "(the byte 0x%02x)", opt);
+			return fail_usage(msg);
+		case OPTS_MISSING:
+			return parse_value(a, (char)opt, NULL);
+		default:
+			if (opt == 'h')
+				return 2;
+			if (opt == 'V')
+				return 3;
+			if (opt == 's')
+				a->silent = 1;
+			else if (opt == 'l')
+				a->linear = 1;
+			else if (opt == 'P')
+				a->full = 1;
+			else if (parse_value(a, (char)opt, val) != 0)
+				return 1;
 		}
 	}
+parsed:
 	if (a->full && !a->trace)
 		return fail_usage("-P goes with -p: it is how a pixel's trace "
 		    "prints its numbers");
@@ -301,6 +326,72 @@ folder_of(const char *path, char *dir)
 		snprintf(dir, PATH_LEN + 1, "%.*s", (int)(slash - path), path);
 }
 
+/*
+ * SIGINT, SIGTERM or SIGHUP: remove the temporary file of the picture
+ * being written and clear the progress line, then die of the signal as if
+ * there were no handler.  Only async-signal-safe calls: both helpers use
+ * unlink and write on what was prepared before.  The signal is blocked
+ * while its handler runs, so the raise takes effect when it returns.
+ */
+static void
+on_signal(int sig)
+{
+	image_signal_cleanup();
+	progress_signal_clear();
+	signal(sig, SIG_DFL);
+	raise(sig);
+}
+
+/* Install on_signal for the signals that end a render from outside. */
+static void
+catch_signals(void)
+{
+	static const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
+	struct sigaction sa;
+	size_t i;
+
+	memset(&sa, 0, sizeof(sa));
+	sa.sa_handler = on_signal;
+	sigemptyset(&sa.sa_mask);
+	for (i = 0; i < sizeof(sigs) / sizeof(sigs[0]); i++) {
+		struct sigaction old;
+
+		/* A signal ignored by whoever started ray (nohup) stays so. */
+		if (sigaction(sigs[i], NULL, &old) == 0 &&
+		    old.sa_handler != SIG_IGN)
+			sigaction(sigs[i], &sa, NULL);
+	}
+}
+
+/*
+ * Check what can be checked of the command line before the scene is read:
+ * that the output can be written, that standard output is no terminal
+ * when it gets the picture; plain ray on a terminal gets the usage, and a
+ * scene read from a terminal is announced.  0, or 1 with a message.
+ */
+static int
+check_before(const struct args *a)
+{
+	char err[ERR_LEN];
+
+	/* The scene first: "is the scene itself" says more than ".txt". */
+	if (!a->trace && (image_check_scene(a->image, a->scene, err) < 0 ||
+	    image_check_output(a->image, err) < 0))
+		return fail(err);
+	if (!a->trace && a->scene == NULL && a->image == NULL &&
+	    isatty(STDIN_FILENO) && isatty(STDOUT_FILENO)) {
+		fputs(USAGE_SHORT, stderr);
+		fputs(try_help, stderr);
+		return 1;
+	}
+	if (!a->trace && image_check_terminal(a->image, err) < 0)
+		return fail(err);
+	if (a->scene == NULL && isatty(STDIN_FILENO))
+		fputs("ray: reading the scene from standard input (end it with "
+		    "Ctrl-D)\n", stderr);
+	return 0;
+}
+
 int
 main(int argc, char **argv)
 {
@@ -321,10 +412,9 @@ main(int argc, char **argv)
 		printf("ray %s\narithmetic: %s\n", RAY_VERSION, arithmetic);
 		return fclose(stdout) == 0 ? 0 : 1;
 	}
-	if (!a.trace && image_check_terminal(a.image, err) < 0) {
-		fail(err);
+	if (check_before(&a) != 0)
 		goto done;
-	}
+	catch_signals();
 	/*
 	 * The crew starts now, so that its warmers keep the processors awake
 	 * while the scene loads (crew.c), when each thread has a processor of
@@ -360,6 +450,9 @@ main(int argc, char **argv)
 		fail("out of memory for the image");
 		goto done;
 	}
+	/* Alone from now on: image_write blocks the signals in this thread. */
+	crew_stop(crew);
+	crew = NULL;
 	if (image_write(m->cam, a.image, err) < 0) {
 		fail(err);
 		goto done;

@@ -66,14 +66,15 @@ MANPAGES = man/ray.1 man/ppmdiff.1
 # at the top; what the course never had is in folders: accel/ (the
 # hierarchy, boxes, light buffers and culls, which -l bypasses), threads/
 # (the threads of a render and its progress line), out/ (PNG, which file a
-# name is), explain/ (ray -p, the story of one pixel), tools/ (ppmdiff and
-# the Python tools), man/.
+# name is), explain/ (ray -p, the story of one pixel), cmd/ (the command
+# lines' option parser), tools/ (ppmdiff and the Python tools), man/.
 LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          spotlight.c projector.c sphere.c plane.c tplane.c frame.c \
          fplane.c texplane.c triangle.c revsurf.c texture.c ppmread.c \
          raytrace.c random.c image.c \
          accel/box.c accel/bvh.c accel/walk.c accel/lightbuf.c accel/cull.c \
          threads/crew.c threads/progress.c out/fileid.c out/png.c \
+         cmd/opts.c \
          explain/pixtrace.c
 LIBOBJ = $(LIBSRC:%.c=$(B)%.o)
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h accel/bvh.h
@@ -88,7 +89,8 @@ VALGRIND = valgrind -q --error-exitcode=99 --leak-check=full \
 
 all: $(P)ray $(P)ppmdiff
 
-PPMDIFF_OBJ = $(B)tools/ppmdiff.o $(B)ppmread.o $(B)out/fileid.o $(B)out/png.o
+PPMDIFF_OBJ = $(B)tools/ppmdiff.o $(B)ppmread.o $(B)out/fileid.o $(B)out/png.o \
+              $(B)cmd/opts.o
 
 $(P)ray: $(B)main.o $(LIBOBJ)
 	$(CC) $(LDFLAGS) -o $@ $(B)main.o $(LIBOBJ) $(LDLIBS)

@@ -174,6 +174,21 @@ typedef struct file_id {
 	uintmax_t ino;
 } file_id_t;
 
+/* The state of a command line's parse (cmd/opts.c). */
+typedef struct opts_state {
+	int argc;
+	char **argv;
+	int i;			/* the word being parsed */
+	int pos;		/* the letter of a group being parsed; 0: none */
+	int ended;		/* "--" was seen: the rest are operands */
+} opts_t;
+
+/* What opts_next found. */
+enum {
+	OPTS_END, OPTS_OPERAND, OPTS_OPTION, OPTS_LONG, OPTS_UNKNOWN,
+	OPTS_MISSING
+};
+
 /* A PPM image used by texplanes and projectors. */
 typedef struct texture_type {
 	char name[NAME_LEN + 1];

@@ -111,6 +111,10 @@ void texture_texel(texture_t *tex, int mode, const frame_t *f,
     const camera_t *cam, const vec_t *r, drgb_t *texel);
 void texture_free(void *item);
 
+/* opts.c */
+void opts_start(opts_t *s, int argc, char **argv);
+int opts_next(opts_t *s, const char *spec, int *opt, const char **arg);
+
 /* fileid.c */
 int file_id_get(const char *path, int fd, file_id_t *id);
 int file_id_same(const file_id_t *a, const file_id_t *b);
@@ -216,6 +220,9 @@ int image_trace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
     int full, const char *scene, FILE *out);
 int image_write(camera_t *cam, const char *path, char *err);
 int image_check_terminal(const char *path, char *err);
+int image_check_output(const char *path, char *err);
+int image_check_scene(const char *path, const char *scene, char *err);
+void image_signal_cleanup(void);
 int image_check_inputs(const char *path, const char *scene, model_t *m,
     char *err);
 
@@ -223,6 +230,7 @@ int image_check_inputs(const char *path, const char *scene, model_t *m,
 void progress_start(progress_t *p, int on, int total);
 void progress_update(progress_t *p, int done);
 void progress_end(progress_t *p);
+void progress_signal_clear(void);
 
 /*
  * pixtrace.c.  The tracer calls these only when a pixel is traced (ray -p):

@@ -36,7 +36,7 @@ def test_cli():
                    % (256, value) and so == b'' and not os.path.exists(os.path.join(tmp, 'x.ppm')),
                    'bad thread count %r' % value, err)
         rc, so, err = ray(['-t'])
-        result(rc == 1 and err.startswith('ray: -t needs a number\nusage: ray') and so == b'',
+        result(rc == 1 and err == "ray: -t needs a number\nTry 'ray -h' for more.\n" and so == b'',
                '-t without a number', err)
         # The 2009 form, stdin to stdout, gives the same picture and the log.
         f1 = os.path.join(tmp, 'f1.ppm')

@@ -266,7 +266,7 @@ def test_trace_errors():
             result(rc == 1 and err == want and so == b'', 'ray -p %r: refused' % value,
                    'status %d, stderr %r, want %r' % (rc, err, want))
         rc, so, err = ray(['-p'])
-        result(rc == 1 and err.startswith('ray: -p needs a pixel X,Y\nusage: ray') and so == b'',
+        result(rc == 1 and err == "ray: -p needs a pixel X,Y\nTry 'ray -h' for more.\n" and so == b'',
                'ray -p without a value', err)
         rc, so, err = ray(['-P', lab4, image])
         result(rc == 1 and err.startswith('ray: -P goes with -p') and so == b'' and not os.path.exists(image),

@@ -5,11 +5,13 @@
  * line appears once the render has run a second, changes at most four
  * times a second and is cleared at the end.
  */
-#define _POSIX_C_SOURCE 200809L	/* clock_gettime */
+#define _POSIX_C_SOURCE 200809L	/* clock_gettime, write */
 
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "ray.h"
 #include "rayhdrs.h"
@@ -17,6 +19,15 @@
 /* The first line after this many seconds, then at most one per PROGRESS_EVERY. */
 #define PROGRESS_AFTER	1.0
 #define PROGRESS_EVERY	0.25
+
+/* The longest line, and what clears it: a return, blanks (a signal's handler writes them). */
+#define LINE_MAX_LEN	160
+static const char blanks[LINE_MAX_LEN + 4] = "\r"
+    "                                                                "
+    "                                                                "
+    "                                 ";
+/* The length of the line on the terminal now (0: none), for the handler. */
+static volatile sig_atomic_t shown_now;
 
 /* Seconds on a clock that only goes forward. */
 static double
@@ -60,7 +71,7 @@ progress_start(progress_t *p, int on, int total)
 void
 progress_update(progress_t *p, int done)
 {
-	char line[160], spent[32], left[32] = "";
+	char line[LINE_MAX_LEN], spent[32], left[32] = "";
 	double t;
 	int n;
 
@@ -87,6 +98,7 @@ progress_update(progress_t *p, int done)
 		p->shown = n - 1;
 	fputs(line, stderr);
 	fflush(stderr);
+	shown_now = p->shown;
 }
 
 /* The render is over: clear the line, if one was printed. */
@@ -98,4 +110,24 @@ progress_end(progress_t *p)
 	fprintf(stderr, "\r%*s\r", p->shown, "");
 	fflush(stderr);
 	p->shown = 0;
+	shown_now = 0;
+}
+
+/*
+ * A signal ends ray: clear the progress line, if one is shown, and the
+ * "^C" the terminal echoed after it.  Async-signal-safe: write(2) of
+ * the blanks prepared above.
+ */
+void
+progress_signal_clear(void)
+{
+	int n = shown_now + 2;
+	ssize_t r;
+
+	if (shown_now <= 0 || n > LINE_MAX_LEN)
+		return;
+	r = write(STDERR_FILENO, blanks, (size_t)n + 1);
+	if (r > 0)
+		r = write(STDERR_FILENO, "\r", 1);
+	(void)r;	/* nothing to be done about a terminal gone */
 }
