@@ -679,11 +679,16 @@ image_check_scene(const char *path, const char *scene, char *err)
 {
 	char what[300];
 	file_id_t out, in;
+	struct stat st;
 
 	if (file_id_get(path, STDOUT_FILENO, &out) < 0)
 		return 0;	/* not there yet: a new file is no input */
 	if (file_id_get(scene, STDIN_FILENO, &in) < 0 ||
 	    !file_id_same(&out, &in))
+		return 0;
+	/* A terminal that is both (ray -p on one) is no file to destroy. */
+	if ((scene ? stat(scene, &st) : fstat(STDIN_FILENO, &st)) == 0 &&
+	    S_ISCHR(st.st_mode))
 		return 0;
 	if (path)
 		snprintf(what, sizeof(what), "the output '%.280s'", path);

@@ -374,18 +374,20 @@ check_before(const struct args *a)
 {
 	char err[ERR_LEN];
 
-	/* The scene first: "is the scene itself" says more than ".txt". */
-	if (!a->trace && (image_check_scene(a->image, a->scene, err) < 0 ||
-	    image_check_output(a->image, err) < 0))
-		return fail(err);
-	if (!a->trace && a->scene == NULL && a->image == NULL &&
-	    isatty(STDIN_FILENO) && isatty(STDOUT_FILENO)) {
+	if (a->trace)
+		goto announce;
+	if (a->scene == NULL && a->image == NULL && isatty(STDIN_FILENO) &&
+	    isatty(STDOUT_FILENO)) {
 		fputs(USAGE_SHORT, stderr);
 		fputs(try_help, stderr);
 		return 1;
 	}
-	if (!a->trace && image_check_terminal(a->image, err) < 0)
+	/* The scene before the name: "is the scene itself" says more than ".txt". */
+	if (image_check_terminal(a->image, err) < 0 ||
+	    image_check_scene(a->image, a->scene, err) < 0 ||
+	    image_check_output(a->image, err) < 0)
 		return fail(err);
+announce:
 	if (a->scene == NULL && isatty(STDIN_FILENO))
 		fputs("ray: reading the scene from standard input (end it with "
 		    "Ctrl-D)\n", stderr);

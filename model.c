@@ -577,7 +577,8 @@ model_read_file(const char *path, char **text, size_t *len, char *err)
 		}
 		got = fread(buf + n, 1, cap - n, in);
 		n += got;
-	} while (got > 0);
+		/* At the end: a terminal's Ctrl-D is not asked for twice. */
+	} while (got > 0 && !feof(in));
 	if (ferror(in)) {
 		snprintf(err, ERR_LEN, "cannot read %s: %s", name,
 		    strerror(errno));

@@ -2,6 +2,7 @@
 write errors, outputs that are inputs, a terminal, a full disk, no memory.
 """
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -72,6 +73,12 @@ def test_cli():
         test_terminal()
         test_full_disk(tmp)
         test_out_of_memory(tmp)
+        # Each in a folder of its own, which they check file by file.
+        for fn in (test_options, test_output_checked_early, test_extensions, test_terminal_input, test_signals):
+            sub = os.path.join(tmp, fn.__name__)
+            os.mkdir(sub)
+            fn(sub)
+            shutil.rmtree(sub)
         rc, _, err = ray(['-s', lab4, '/dev/null'])
         result(rc == 0 and os.path.exists('/dev/null') and not os.path.isfile('/dev/null'),
                'a device is written, never renamed over', err)
@@ -215,3 +222,246 @@ def test_out_of_memory(tmp):
     result(p.returncode == 1 and p.stderr == b'ray: out of memory for the image\n' and not os.path.exists(out),
            'out of memory for the image', p.stderr.decode())
     os.unlink(scene)
+
+
+def test_options(tmp):
+    """getopt's conventions: grouped flags, attached values, --, options after the files, --help, --version."""
+    lab4 = os.path.join(ROOT, 'scenes', 'lab4.txt')
+    plain = os.path.join(tmp, 'plain.ppm')
+    ray(['-s', '-l', '-a', '4', lab4, plain])
+    with open(plain, 'rb') as f:
+        want = f.read()
+    got = os.path.join(tmp, 'got.ppm')
+    for args in (['-ls', '-a4'], ['-lsa4'], ['-sla', '4'], ['-l', '-a4', '-s'], ['-t2', '-ls', '-a', '4'],
+                 ['-ls', '-a4', '--'], [lab4, '-ls', got, '-a4']):
+        if os.path.exists(got):
+            os.unlink(got)
+        files = [] if lab4 in args else [lab4, got]
+        rc, so, err = ray(args + files)
+        same = os.path.exists(got) and open(got, 'rb').read() == want
+        result(rc == 0 and err == '' and same, 'options %s: the picture of -s -l -a 4' % ' '.join(
+            a for a in args if a not in (lab4, got)), err)
+    os.unlink(got)
+    # After --, a name that begins with '-' is a file.
+    shutil.copy(lab4, os.path.join(tmp, '-scene.txt'))
+    rc, _, err = ray(['-ls', '-a4', '--', '-scene.txt', 'dash.ppm'], cwd=tmp)
+    result(rc == 0 and err == '' and open(os.path.join(tmp, 'dash.ppm'), 'rb').read() == want,
+           "ray -- -scene.txt: a file named with a leading '-'", err)
+    os.unlink(os.path.join(tmp, '-scene.txt'))
+    os.unlink(os.path.join(tmp, 'dash.ppm'))
+    rc, so, err = ray(['-p3,4', '-s', lab4])
+    rc2, so2, _ = ray(['-s', '-p', '3,4', lab4])
+    result(rc == 0 and so == so2 and so.split(b'\n')[-2].startswith(b'pixel 3 4: '), 'ray -p3,4 is ray -p 3,4', err)
+    rc, so, err = ray(['-sp', '3,4', lab4])
+    result(rc == 0 and so == so2, 'ray -sp 3,4: a value after a group', err)
+    for long, short in (('--help', '-h'), ('--version', '-V')):
+        rc, so, err = ray([long])
+        rc2, so2, _ = ray([short])
+        result(rc == 0 and so == so2 and so != b'' and err == '', 'ray %s is ray %s' % (long, short), err)
+    rc, so, _ = ray(['-h'])
+    result(b'--help' in so and b'--version' in so and b'-ls' in so, 'ray -h names --help, --version and the grouping')
+    # A mistake: one line, and where to find more; not the whole usage.
+    hint = "Try 'ray -h' for more.\n"
+    for args, msg in ((['-x'], "unknown option '-x'"), (['-lx', lab4], "unknown option '-x'"),
+                      (['--bogus'], "unknown option '--bogus'"), (['--verbose', lab4], "unknown option '--verbose'"),
+                      (['-a'], '-a needs a number'), (['-sI'], '-I needs a folder'),
+                      (['-q'], '-q needs a rule'), ([lab4, 'a.ppm', 'b.ppm'], 'too many file names')):
+        rc, so, err = ray(args, cwd=tmp)
+        result(rc == 1 and err == 'ray: %s\n%s' % (msg, hint) and so == b'' and os.listdir(tmp) == ['plain.ppm'],
+               'mistake %s: one line and the hint' % ' '.join(a if a != lab4 else 'lab4.txt' for a in args),
+               'status %d, %r' % (rc, err))
+    os.unlink(plain)
+
+
+def test_output_checked_early(tmp):
+    """An output that cannot be written is refused before the scene is read or rendered."""
+    import time
+    slow = os.path.join(tmp, 'slow.txt')
+    with open(slow, 'w') as f:     # hours of work
+        f.write('camera c { pixeldim 16384 16384 worlddim 8 6 viewpoint 4 3 5 }\n'
+                'material m { ambient 1 1 1 }\nsphere s { material m center 4 3 -3 radius 2 }\n')
+    os.mkdir(os.path.join(tmp, 'folder'))
+    with open(os.path.join(tmp, 'file'), 'w') as f:
+        f.write('x')
+    for what, out, why in (('a missing folder', 'nodir/x.ppm', 'No such file or directory'),
+                           ('a folder', 'folder', 'Is a directory'),
+                           ('a folder, with a slash', 'folder/', 'Is a directory'),
+                           ('a file as the folder', 'file/x.ppm', 'Not a directory'),
+                           ('a missing folder, PNG', 'nodir/x.png', 'No such file or directory')):
+        start = time.time()
+        rc, so, err = ray(['-a', '1024', slow, out], cwd=tmp)
+        took = time.time() - start
+        result(rc == 1 and err == "ray: cannot write '%s': %s\n" % (out, why) and so == b'' and took < 20 and
+               sorted(os.listdir(tmp)) == ['file', 'folder', 'slow.txt'] and os.listdir(os.path.join(tmp, 'folder')) == [],
+               'output in %s: refused before the render, nothing written' % what,
+               'status %d in %.1f s: %r' % (rc, took, err))
+    # Before the scene is read: a malformed or a missing scene is not even looked at.
+    rc, _, err = ray([os.path.join(ROOT, 'tests', 'bad', 'unclosed-entity.txt'), 'nodir/x.ppm'], cwd=tmp)
+    result(rc == 1 and err == "ray: cannot write 'nodir/x.ppm': No such file or directory\n",
+           'output in a missing folder: said before the scene is read', err)
+    if os.geteuid() != 0:
+        os.chmod(os.path.join(tmp, 'folder'), 0o555)
+        rc, _, err = ray([slow, 'folder/x.ppm'], cwd=tmp)
+        result(rc == 1 and err == "ray: cannot write 'folder/x.ppm': Permission denied\n",
+               'output in a folder without write permission: refused before the render', err)
+        os.chmod(os.path.join(tmp, 'folder'), 0o755)
+    for name in ('slow.txt', 'file'):
+        os.unlink(os.path.join(tmp, name))
+    os.rmdir(os.path.join(tmp, 'folder'))
+
+
+def test_extensions(tmp):
+    """.png gives a PNG, .ppm, .pnm or no extension a PPM; any other extension is refused, before anything."""
+    lab4 = os.path.join(ROOT, 'scenes', 'lab4.txt')
+    for name, magic in (('x.png', b'\x89PNG'), ('x.PNG', b'\x89PNG'), ('x.ppm', b'P6 320'), ('x.PPM', b'P6 320'),
+                        ('x.pnm', b'P6 320'), ('noext', b'P6 320'), ('.hidden', b'P6 320'),
+                        ('dir.d/x', b'P6 320')):
+        os.makedirs(os.path.join(tmp, 'dir.d'), exist_ok=True)
+        rc, _, err = ray(['-s', lab4, name], cwd=tmp)
+        path = os.path.join(tmp, name)
+        ok = os.path.exists(path) and open(path, 'rb').read(len(magic)) == magic
+        result(rc == 0 and ok and err == '', "output '%s': %s" % (name, 'a PNG' if b'PNG' in magic else 'a PPM'), err)
+        os.unlink(path)
+    os.rmdir(os.path.join(tmp, 'dir.d'))
+    with open(os.path.join(tmp, 'old.jpg'), 'wb') as f:
+        f.write(b'JFIF, say')
+    for name in ('x.jpg', 'x.gif', 'x.ppm.bak', 'x.', 'old.jpg', 'x.pngx'):
+        rc, so, err = ray(['-s', lab4, name], cwd=tmp)
+        ext = name[name.rfind('.'):]
+        want = ("ray: cannot write '%s': ray writes PPM (.ppm, .pnm or no extension) and PNG (.png), not '%s'\n"
+                % (name, ext))
+        result(rc == 1 and err == want and so == b'' and sorted(os.listdir(tmp)) == ['old.jpg'] and
+               open(os.path.join(tmp, 'old.jpg'), 'rb').read() == b'JFIF, say',
+               "output '%s': refused, nothing written" % name, 'status %d, %r' % (rc, err))
+    os.unlink(os.path.join(tmp, 'old.jpg'))
+
+
+def pty_run(args, cwd, stdin_tty=False, stdout_tty=False, stderr_tty=False, feed=b'', ctty=False,
+            on_output=None, seconds=60, stdout=None):
+    """Run ray with some of its standard streams on one pseudo-terminal (with ctty: its controlling
+    terminal, so that a Ctrl-C typed there is a SIGINT). feed is typed first; on_output(bytes so far,
+    process, master) is called as the terminal gets output. Returns (status, terminal bytes, stderr
+    bytes when not on the terminal)."""
+    import fcntl
+    import pty
+    import select
+    import termios
+    import time
+    master, slave = pty.openpty()
+    got = b''
+
+    def setup():
+        if ctty:
+            os.setsid()
+            fcntl.ioctl(slave, termios.TIOCSCTTY, 0)
+    with tempfile.TemporaryFile() as ferr, open(os.devnull, 'rb') as null:
+        p = subprocess.Popen(WRAP + [RAY] + args, cwd=cwd, stdin=slave if stdin_tty else null,
+                             stdout=slave if stdout_tty else (stdout or subprocess.DEVNULL),
+                             stderr=slave if stderr_tty else ferr, preexec_fn=setup)
+        # The slave stays open here until ray has ended and its output is read: once
+        # the last one closes, Linux may drop what the master has not read yet.
+        if feed:
+            os.write(master, feed)
+        deadline = time.time() + seconds
+        ended = None
+        while True:
+            ready = select.select([master], [], [], 0.02)[0]
+            if ready:
+                try:
+                    chunk = os.read(master, 65536)
+                except OSError:     # hung up
+                    break
+                got += chunk
+                if on_output:
+                    on_output(got, p, master)
+            elif ended is not None and time.time() > ended + 0.3:
+                break
+            if ended is None and p.poll() is not None:
+                ended = time.time()
+            if time.time() > deadline:
+                p.kill()
+        p.wait()
+        os.close(slave)
+        os.close(master)
+        ferr.seek(0)
+        return p.returncode, got, ferr.read()
+
+
+def test_terminal_input(tmp):
+    """Plain ray on a terminal shows the usage; a scene read from a terminal is announced, and read."""
+    short = ('usage: ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] [-I dir]\n'
+             '           [scene.txt [image.ppm|image.png]]\n'
+             '       ray -p X,Y [-P] [options] [scene.txt]\n'
+             "Try 'ray -h' for more.\n")
+    rc, got, _ = pty_run([], tmp, stdin_tty=True, stdout_tty=True, stderr_tty=True, seconds=20)
+    result(rc == 1 and got.replace(b'\r\n', b'\n').decode() == short, 'plain ray on a terminal: the usage, at once',
+           'status %d, %r' % (rc, got))
+    lab4 = os.path.join(ROOT, 'scenes', 'lab4.txt')
+    with open(lab4, 'rb') as f:
+        scene = f.read()
+    want = os.path.join(tmp, 'want.ppm')
+    ray(['-s', lab4, want])
+    out = os.path.join(tmp, 'typed.ppm')
+    with open(out, 'wb') as fout:
+        # The scene typed at the terminal, then Ctrl-D at the start of a line.
+        rc, got, err = pty_run(['-s'], tmp, stdin_tty=True, feed=scene + b'\x04', stdout=fout, seconds=30)
+    result(rc == 0 and err == b'ray: reading the scene from standard input (end it with Ctrl-D)\n' and
+           open(out, 'rb').read() == open(want, 'rb').read(),
+           'ray > x.ppm with a terminal for standard input: says so, reads the scene until Ctrl-D',
+           'status %d, %r' % (rc, err))
+    os.unlink(out)
+    os.unlink(want)
+
+
+def test_signals(tmp):
+    """Ctrl-C or SIGTERM while rendering or writing: no temporary file, the old picture kept, the progress line cleared."""
+    import signal
+    import time
+    scene = os.path.join(tmp, 'sig.txt')
+    with open(scene, 'w') as f:
+        f.write('camera c { pixeldim 3000 2250 worlddim 8 6 viewpoint 4 3 5 }\n'
+                'material m { ambient 1 0.5 0.2 diffuse 1 1 1 }\n'
+                'light l { location 4 8 2 emissivity 3 3 3 }\n'
+                'sphere s { material m center 4 3 -3 radius 2 }\n')
+    old = b'P6 1 1 255\n\x01\x02\x03'
+    for name in ('old.ppm', 'old.png'):
+        with open(os.path.join(tmp, name), 'wb') as f:
+            f.write(old)
+    files = sorted(os.listdir(tmp))
+
+    # Ctrl-C typed at the terminal during a long render (-a 64), once the progress line shows.
+    def interrupt(got, p, master):
+        if b'% done' in got and not interrupt.sent:
+            interrupt.sent = True
+            os.write(master, b'\x03')
+    for what, opts in (('one thread', ['-t', '1']), ('two threads', ['-t', '2'])):
+        interrupt.sent = False
+        rc, got, _ = pty_run(['-s', '-a', '64'] + opts + [scene, 'old.ppm'], tmp, stderr_tty=True, ctty=True,
+                             on_output=interrupt, seconds=120)
+        lines = [l.replace(b'^C', b'') for l in got.split(b'\r') if b'% done' in l]
+        tail = re.search(rb'\r( +)\r$', got)
+        result(interrupt.sent and rc == -signal.SIGINT and sorted(os.listdir(tmp)) == files and
+               open(os.path.join(tmp, 'old.ppm'), 'rb').read() == old and tail is not None and lines and
+               len(tail.group(1)) >= max(len(l) for l in lines) + (2 if b'^C' in got else 0),
+               'Ctrl-C on the terminal while rendering, %s: ray dies of SIGINT, the progress line cleared, '
+               'the old picture kept' % what,
+               'sent %s, status %s, files %s, terminal %r' % (interrupt.sent, rc, os.listdir(tmp), got[-300:]))
+    # SIGINT and SIGTERM while the picture is written (no terminal): caught once the temporary file is there.
+    for sig, name in ((signal.SIGINT, 'old.png'), (signal.SIGTERM, 'old.png'), (signal.SIGINT, 'old.ppm')):
+        seen = False
+        with open(os.devnull, 'rb') as null:
+            p = subprocess.Popen(WRAP + [RAY, '-s', scene, name], cwd=tmp, stdin=null,
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            deadline = time.time() + 120
+            while p.poll() is None and time.time() < deadline:
+                if any(n.startswith('.ray-') for n in os.listdir(tmp)):
+                    seen = True
+                    p.send_signal(sig)
+                    break
+            _, err = p.communicate()
+        result(seen and p.returncode == -sig and sorted(os.listdir(tmp)) == files and
+               open(os.path.join(tmp, name), 'rb').read() == old and err == b'',
+               '%s while writing %s: no temporary file left, the old picture kept' % (signal.Signals(sig).name, name),
+               'temporary file seen %s, status %s, files %s, %r' % (seen, p.returncode, os.listdir(tmp), err))
+    for name in files:
+        os.unlink(os.path.join(tmp, name))

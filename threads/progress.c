@@ -96,9 +96,9 @@ progress_update(progress_t *p, int done)
 		    p->shown - (n - 1), "");
 	else
 		p->shown = n - 1;
+	shown_now = p->shown;	/* before: a signal may come as it is printed */
 	fputs(line, stderr);
 	fflush(stderr);
-	shown_now = p->shown;
 }
 
 /* The render is over: clear the line, if one was printed. */
