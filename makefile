@@ -74,7 +74,7 @@ LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          raytrace.c random.c image.c \
          accel/box.c accel/bvh.c accel/walk.c accel/lightbuf.c accel/cull.c \
          threads/crew.c threads/progress.c out/fileid.c out/png.c \
-         cmd/opts.c \
+         out/pngread.c cmd/opts.c \
          explain/pixtrace.c
 LIBOBJ = $(LIBSRC:%.c=$(B)%.o)
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h accel/bvh.h
@@ -90,7 +90,7 @@ VALGRIND = valgrind -q --error-exitcode=99 --leak-check=full \
 all: $(P)ray $(P)ppmdiff
 
 PPMDIFF_OBJ = $(B)tools/ppmdiff.o $(B)ppmread.o $(B)out/fileid.o $(B)out/png.o \
-              $(B)cmd/opts.o
+              $(B)out/pngread.o $(B)cmd/opts.o
 
 $(P)ray: $(B)main.o $(LIBOBJ)
 	$(CC) $(LDFLAGS) -o $@ $(B)main.o $(LIBOBJ) $(LDLIBS)

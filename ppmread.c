@@ -1,7 +1,8 @@
 /*
  * ppmread.c - reading a netpbm PPM image, P6 (binary) or P3 (text), with
- * any valid header: comments, any white space, a maxval from 1 to 255.
- * Used by textures and by ppmdiff.
+ * any valid header: comments, any white space, a maxval from 1 to 255, for
+ * textures; and, for ppmdiff, PPM and PGM with a maxval up to 65535 on the
+ * 0..255 scale (pnm_decode).
  */
 #include <ctype.h>
 #include <stdlib.h>
@@ -117,4 +118,148 @@ short_read:
 	    "%ld pixels)", width, height);
 	free(bytes);
 	return -1;
+}
+
+/* A netpbm file in memory, being read. */
+struct pnm_buf {
+	const unsigned char *p;
+	size_t len, pos;
+};
+
+/* Skip white space and '#' comments in a header held in memory. */
+static void
+buf_skip_space(struct pnm_buf *b)
+{
+	while (b->pos < b->len) {
+		if (b->p[b->pos] == '#') {
+			while (b->pos < b->len && b->p[b->pos] != '\n')
+				b->pos++;
+		} else if (isspace(b->p[b->pos])) {
+			b->pos++;
+		} else {
+			return;
+		}
+	}
+}
+
+/* An unsigned decimal number of a header or a text body in memory; -1 if there is none. */
+static long
+buf_uint(struct pnm_buf *b)
+{
+	long v = 0;
+	int digits = 0;
+
+	buf_skip_space(b);
+	while (b->pos < b->len && isdigit(b->p[b->pos])) {
+		if (v < 100000000)
+			v = v * 10 + (b->p[b->pos] - '0');
+		b->pos++;
+		digits++;
+	}
+	return digits ? v : -1;
+}
+
+/*
+ * Decode a netpbm picture held in memory (data, len bytes) for ppmdiff:
+ * P6 and P3 (colour) or P5 and P2 (grey, which becomes R = G = B), with a
+ * maxval from 1 to 65535 (16-bit binary samples are big-endian).  Values
+ * come out on the 0..255 scale, (v 255 + maxval / 2) / maxval for a maxval
+ * other than 255, into a new array *pixels of *w by *h, top row first.
+ * -1 with a message in err (errsize bytes).  Textures use ppm_read.
+ */
+int
+pnm_decode(const unsigned char *data, size_t len, int *w, int *h,
+    irgb_t **pixels, char *err, size_t errsize)
+{
+	struct pnm_buf b;
+	long width, height, maxv, v;
+	size_t n, i, size;
+	int kind, chans, bytes;
+	unsigned char *out;
+
+	b.p = data;
+	b.len = len;
+	b.pos = 2;
+	kind = len >= 2 && data[0] == 'P' ? data[1] : 0;
+	if (kind != '2' && kind != '3' && kind != '5' && kind != '6') {
+		snprintf(err, errsize, "not a PPM or PGM image (no P6, P3, P5 "
+		    "or P2 header)");
+		return -1;
+	}
+	chans = kind == '3' || kind == '6' ? 3 : 1;
+	width = buf_uint(&b);
+	height = buf_uint(&b);
+	maxv = buf_uint(&b);
+	if (width < 1 || height < 1 || maxv < 1) {
+		snprintf(err, errsize, "bad %s header", chans == 3 ? "PPM" :
+		    "PGM");
+		return -1;
+	}
+	if (width > MAX_PIXELS || height > MAX_PIXELS) {
+		snprintf(err, errsize, "the image is larger than the %d x %d "
+		    "limit", MAX_PIXELS, MAX_PIXELS);
+		return -1;
+	}
+	if (maxv > 65535) {
+		snprintf(err, errsize, "maxval %ld is not supported (at most "
+		    "65535)", maxv);
+		return -1;
+	}
+	bytes = maxv > 255 ? 2 : 1;
+	n = (size_t)width * (size_t)height * (size_t)chans;
+	if (kind == '5' || kind == '6') {
+		if (b.pos >= len || !isspace(data[b.pos])) {
+			snprintf(err, errsize, "bad %s header", chans == 3 ?
+			    "PPM" : "PGM");
+			return -1;
+		}
+		b.pos++;
+		size = n * (size_t)bytes;
+	} else {
+		size = 2 * n - 1;	/* a digit and a space a sample, at least */
+	}
+	if (len - b.pos < size) {
+		snprintf(err, errsize, "the image data is cut short (expected "
+		    "%ld x %ld pixels)", width, height);
+		return -1;
+	}
+	out = malloc((size_t)width * (size_t)height * 3);
+	if (out == NULL) {
+		snprintf(err, errsize, "out of memory");
+		return -1;
+	}
+	for (i = 0; i < n; i++) {
+		if (kind == '2' || kind == '3') {
+			v = buf_uint(&b);
+			if (v < 0) {
+				snprintf(err, errsize, "the image data is cut "
+				    "short or not a number (expected %ld x %ld "
+				    "pixels)", width, height);
+				free(out);
+				return -1;
+			}
+		} else if (bytes == 2) {
+			v = (long)data[b.pos] << 8 | data[b.pos + 1];
+			b.pos += 2;
+		} else {
+			v = data[b.pos++];
+		}
+		if (v > maxv) {
+			snprintf(err, errsize, "a value %ld above the maxval %ld",
+			    v, maxv);
+			free(out);
+			return -1;
+		}
+		if (maxv != 255)
+			v = (v * 255 + maxv / 2) / maxv;
+		if (chans == 3)
+			out[i] = (unsigned char)v;
+		else
+			out[3 * i] = out[3 * i + 1] = out[3 * i + 2] =
+			    (unsigned char)v;
+	}
+	*w = (int)width;
+	*h = (int)height;
+	*pixels = (irgb_t *)out;
+	return 0;
 }

@@ -122,6 +122,14 @@ int file_id_same(const file_id_t *a, const file_id_t *b);
 /* ppmread.c */
 int ppm_read(FILE *in, int *w, int *h, int *maxval, irgb_t **pixels,
     char *err, size_t errsize);
+int pnm_decode(const unsigned char *data, size_t len, int *w, int *h,
+    irgb_t **pixels, char *err, size_t errsize);
+
+/* pngread.c */
+int png_decode(const unsigned char *data, size_t len, int *w, int *h,
+    irgb_t **pixels, char *err, size_t errsize);
+int picture_decode(const unsigned char *data, size_t len, int *w, int *h,
+    irgb_t **pixels, char *err, size_t errsize);
 
 /* png.c */
 unsigned long png_crc32(unsigned long crc, const unsigned char *buf,

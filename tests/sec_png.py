@@ -2,6 +2,7 @@
 ppmdiff -o, decoded by the tests' own decoder.
 """
 import os
+import re
 import shutil
 import struct
 import subprocess
@@ -37,8 +38,9 @@ def test_ppmdiff():
         rc, out = ppmdiff(a, d)
         want = ('differ: 2 of 6 pixels (33.333%%), largest channel difference 30\n'
                 'first: x 2, y 1 (file row 0): %s 10 20 30, %s 10 20 0\n'
+                'largest: x 2, y 1 (file row 0): %s 10 20 30, %s 10 20 0\n'
                 'box: x 1..2, y 0..1\n'
-                'trace it: ray -p 2,1 scene.txt\n' % (a, d))
+                'trace it: ray -p 2,1 scene.txt\n' % (a, d, a, d))
         result(rc == 1 and out == want, 'ppmdiff: the report of a difference', '%r\nwant %r' % (out, want))
         rc, out = ppmdiff(a, e)
         result(rc == 1 and out == 'sizes differ: %s is 3 x 2, %s is 2 x 3\n' % (a, e), 'ppmdiff: sizes differ', out)
@@ -79,6 +81,149 @@ def test_ppmdiff():
         result(p.returncode == 1 and p.stdout == b'', 'ppmdiff -q prints nothing')
         p = subprocess.run([PPMDIFF, a], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         result(p.returncode == 2 and p.stderr.startswith(b'usage: ppmdiff'), 'ppmdiff usage')
+        test_ppmdiff_options(tmp, write, a, d)
+        test_ppmdiff_formats(tmp, write)
+
+
+def run_ppmdiff(args, cwd=None):
+    """Run ppmdiff with args; (status, stdout text, stderr text)."""
+    p = subprocess.run([PPMDIFF] + args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    return p.returncode, p.stdout.decode('utf-8', 'replace'), p.stderr.decode('utf-8', 'replace')
+
+
+def test_ppmdiff_options(tmp, write, a, d):
+    """The largest difference and its pixel, -f N, the options by getopt's rules, --help, --version."""
+    px = bytes([10, 20, 30] * 6)
+    other = bytearray(px)
+    other[0] = 13                           # file row 0, x 0 (y 1): first, by 3
+    other[3 * 4 + 2] = 90                   # file row 1, x 1 (y 0): the largest, by 60
+    other[3 * 5 + 1] = 80                   # file row 1, x 2 (y 0): by 60 too, but later
+    f = write('f.ppm', b'P6 3 2 255\n' + bytes(other))
+    rc, out, _ = run_ppmdiff([a, f])
+    want = ('differ: 3 of 6 pixels (50.000%%), largest channel difference 60\n'
+            'first: x 0, y 1 (file row 0): %s 10 20 30, %s 13 20 30\n'
+            'largest: x 1, y 0 (file row 1): %s 10 20 30, %s 10 20 90\n'
+            'box: x 0..2, y 0..1\n'
+            'trace it: ray -p 0,1 scene.txt\n' % (a, f, a, f))
+    result(rc == 1 and out == want, 'ppmdiff: the first and the largest difference', '%r\nwant %r' % (out, want))
+    for tol, status, text in (('0', 1, 'differ: 3 of 6 pixels (50.000%), largest channel difference 60\n'),
+                              ('2', 1, 'differ: 3 of 6 pixels (50.000%) by more than 2, largest channel difference 60\n'),
+                              ('3', 1, 'differ: 2 of 6 pixels (33.333%) by more than 3, largest channel difference 60\n'
+                                       'first: x 1, y 0 (file row 1)'),
+                              ('59', 1, 'differ: 2 of 6 pixels (33.333%) by more than 59'),
+                              ('60', 0, 'same within 60: 3 x 2 pixels, 3 of them differ by 1 to 60\n'),
+                              ('255', 0, 'same within 255: 3 x 2 pixels, 3 of them differ by 1 to 60\n')):
+        for args in (['-f', tol], ['-f' + tol]):
+            rc, out, err = run_ppmdiff(args + [a, f])
+            result(rc == status and out.startswith(text) and err == '', 'ppmdiff %s: exit %d' % (' '.join(args), status),
+                   'status %d, %r' % (rc, out))
+    rc, out, _ = run_ppmdiff(['-f', '5', a, a])
+    result(rc == 0 and out == 'same: 3 x 2 pixels\n', 'ppmdiff -f 5 on equal pictures: same', out)
+    rc, out, err = run_ppmdiff(['-qf60', a, f])
+    rc2, out2, _ = run_ppmdiff(['-qf', '59', a, f])
+    result(rc == 0 and rc2 == 1 and out == out2 == '' and err == '', 'ppmdiff -qf60, -qf 59: grouped, quiet',
+           '%d %d %r' % (rc, rc2, out + out2))
+    # -o with -f: only the pixels beyond the tolerance are red.
+    where = os.path.join(tmp, 'where-f.ppm')
+    rc, _, _ = run_ppmdiff(['-f', '3', '-o', where, a, f])
+    with open(where, 'rb') as fin:
+        body = fin.read()[len(b'P6 3 2 255\n'):]
+    red = [body[3 * i] == 255 and body[3 * i + 1] < 128 for i in range(6)]
+    result(rc == 1 and red == [False, False, False, False, True, True], 'ppmdiff -f 3 -o: red beyond the tolerance only',
+           repr(red))
+    os.unlink(where)
+    for value in ('x', '-1', '256', '', '1.5'):
+        rc, out, err = run_ppmdiff(['-f', value, a, f])
+        result(rc == 2 and out == '' and err == "ppmdiff: -f needs a tolerance from 0 to 255, found '%s'\n" % value,
+               'ppmdiff -f %r: refused' % value, err)
+    # Options after the files, and -- before a name that begins with '-'.
+    shutil.copy(a, os.path.join(tmp, '-a.ppm'))
+    rc, out, _ = run_ppmdiff([a, f, '-q'])
+    rc2, out2, _ = run_ppmdiff(['--', '-a.ppm', 'a.ppm'], cwd=tmp)
+    result(rc == 1 and out == '' and rc2 == 0 and out2 == 'same: 3 x 2 pixels\n',
+           "ppmdiff: an option after the files; -- before '-a.ppm'", out + out2)
+    os.unlink(os.path.join(tmp, '-a.ppm'))
+    rc, out, err = run_ppmdiff(['-h'])
+    rc2, out2, _ = run_ppmdiff(['--help'])
+    result(rc == rc2 == 0 and out == out2 and out.startswith('usage: ppmdiff [-q] [-f N] [-o ') and '-f N' in out and
+           'PNG' in out and err == '', 'ppmdiff -h and --help print the usage', out + err)
+    rc, out, err = run_ppmdiff(['--version'])
+    rc2, out2, _ = run_ppmdiff(['-V'])
+    result(rc == rc2 == 0 and out == out2 and re.match(r'ppmdiff \d+\.\d+\n$', out) and err == '',
+           'ppmdiff --version and -V', out + err)
+    hint = "Try 'ppmdiff -h' for more.\n"
+    for args, msg in ((['-x', a, f], "ppmdiff: unknown option '-x'\n"), (['--bogus'], "ppmdiff: unknown option '--bogus'\n"),
+                      (['-o'], 'ppmdiff: -o needs a file name\n'), ([a, f, '-f'], 'ppmdiff: -f needs a tolerance\n'),
+                      ([a, f, a], 'usage: ppmdiff [-q] [-f N] [-o diff.ppm|diff.png] a b\n')):
+        rc, out, err = run_ppmdiff(args)
+        result(rc == 2 and out == '' and err == msg + hint, 'ppmdiff %s: one line and the hint' % ' '.join(
+            os.path.basename(x) for x in args), repr(err))
+
+
+def test_ppmdiff_formats(tmp, write):
+    """PNG of every colour type and depth, 16-bit PPM, PGM: read as the picture they hold; malformed ones refused."""
+    import gen_pictures
+    for name, png, w, h, rgb in gen_pictures.valid_pngs():
+        path = write(name, png)
+        want = write(name + '.ppm', b'P6 %d %d 255\n' % (w, h) + rgb)
+        rc, out, err = run_ppmdiff([path, want])
+        result(rc == 0 and out == 'same: %d x %d pixels\n' % (w, h), 'ppmdiff reads %s' % name, out + err)
+        os.unlink(path)
+        os.unlink(want)
+    # 16 bits and grey: the rule of other maxvals, (v 255 + maxval / 2) / maxval; 128 of 65535 is 0, 129 is 1.
+    vals = [0, 128, 129, 257, 32767, 32768, 65534, 65535, 1000, 40000, 12345, 255]
+    eight = bytes((v * 255 + 32767) // 65535 for v in vals)
+    ref = write('ref.ppm', b'P6 2 2 255\n' + eight)
+    p6 = write('p6-16.ppm', b'P6 2 2 65535\n' + b''.join(struct.pack('>H', v) for v in vals))
+    p3 = write('p3-16.ppm', b'P3\n# sixteen bits\n2 2\n65535\n' + ' '.join(map(str, vals)).encode() + b'\n')
+    grey = [0, 129, 40000, 65535]
+    g8 = bytes((v * 255 + 32767) // 65535 for v in grey)
+    gref = write('gref.ppm', b'P6 2 2 255\n' + bytes(c for c in g8 for _ in range(3)))
+    p5 = write('p5-16.pgm', b'P5 2 2 65535\n' + b''.join(struct.pack('>H', v) for v in grey))
+    p2 = write('p2-16.pgm', b'P2 2 2 65535\n' + ' '.join(map(str, grey)).encode() + b'\n')
+    p5_8 = write('p5-8.pgm', b'P5 2 2 255\n' + g8)
+    p5_1000 = write('p5-1000.pgm', b'P5 2 2 1000\n' + b''.join(struct.pack('>H', (v * 1000 + 32767) // 65535)
+                                                                for v in grey))
+    for what, x, y in (('16-bit P6', p6, ref), ('16-bit P3', p3, ref), ('16-bit P5', p5, gref),
+                       ('16-bit P2', p2, gref), ('8-bit P5', p5_8, gref), ('P5 of maxval 1000', p5_1000, gref)):
+        rc, out, err = run_ppmdiff([x, y])
+        result(rc == 0 and out == 'same: 2 x 2 pixels\n', 'ppmdiff reads %s on the 0..255 scale' % what, out + err)
+    off = bytearray(eight)
+    off[1] = 1                                  # 128 of 65535 is 0, not 1
+    rc, out, _ = run_ppmdiff([p6, write('off.ppm', b'P6 2 2 255\n' + bytes(off))])
+    result(rc == 1 and 'largest channel difference 1' in out, 'ppmdiff: 16-bit 128 is 0 on the 0..255 scale', out)
+    # ray's own PNG and PPM of a scene: the same picture.
+    lab4 = os.path.join(ROOT, 'scenes', 'lab4.txt')
+    ray(['-s', lab4, os.path.join(tmp, 'l.png')])
+    ray(['-s', lab4, os.path.join(tmp, 'l.ppm')])
+    rc, out, err = run_ppmdiff([os.path.join(tmp, 'l.png'), os.path.join(tmp, 'l.ppm')])
+    result(rc == 0 and out == 'same: 320 x 240 pixels\n', "ppmdiff reads the PNG that ray writes", out + err)
+    rc, out, err = run_ppmdiff([os.path.join(tmp, 'l.png'), os.path.join(ROOT, 'tests', 'golden', 'lab4.ppm')])
+    result(rc == 0, "ray's PNG of lab4 against the golden PPM", out + err)
+    # Malformed pictures: exit 2 and one line naming the file, never a crash (the fuzz section replays them all
+    # under the sanitizers; here a few messages are pinned).
+    pinned = {'interlaced.png': 'bad PNG: an interlaced PNG (Adam7), which ppmdiff does not read: save it without '
+                                'interlacing',
+              'bad-crc.png': "bad PNG: a chunk's CRC is wrong (the file is damaged)",
+              'adler.png': "bad PNG: the image data's Adler-32 checksum is wrong",
+              'no-iend.png': 'bad PNG: the file ends before its IEND chunk',
+              'huge-lying.png': 'bad PNG: the image data is cut short',
+              'palette-index.png': 'bad PNG: a palette index past the palette',
+              'filter-type-5.png': 'bad PNG: a row of an unknown filter type',
+              'maxval-65536.pgm': 'maxval 65536 is not supported (at most 65535)',
+              'huge-lying.ppm': 'the image data is cut short (expected 16384 x 16384 pixels)',
+              'above-maxval16.pgm': 'a value 1001 above the maxval 1000',
+              'p7.ppm': 'not a PPM, PGM or PNG image', 'empty.png': 'not a PPM, PGM or PNG image'}
+    good = write('good.ppm', b'P6 1 1 255\n\0\0\0')
+    bad = [(n, d) for n, d in gen_pictures.malformed() if n in pinned or n.startswith(('zlib-', 'stored-', 'block-'))]
+    for name, data in bad:
+        path = write(name, data)
+        rc, out, err = run_ppmdiff([good, path])
+        want = pinned.get(name)
+        result(rc == 2 and out == '' and err.startswith('ppmdiff: %s: ' % path) and err.count('\n') == 1 and
+               (want is None or err == 'ppmdiff: %s: %s\n' % (path, want)), 'ppmdiff refuses %s' % name,
+               'status %d, %r' % (rc, err))
+        os.unlink(path)
 
 
 def png_chunks(data):

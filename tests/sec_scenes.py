@@ -181,12 +181,20 @@ def test_fuzz():
     """The fuzz harness replays the seed corpus and every saved finding cleanly."""
     replay = os.path.join(TESTBIN, 'tests', 'fuzz', 'replay')
     import gen_bad
+    import gen_pictures
     with tempfile.TemporaryDirectory() as tmp:
         for name, data, _ in gen_bad.cases('../scenes/textures/checker.ppm'):
             if len(data) < 100000:
                 with open(os.path.join(tmp, name), 'wb') as f:
                     f.write(data)
+        # ppmdiff's picture readers: malformed PNG, PPM and PGM files, and valid ones of every kind.
+        pictures = os.path.join(tmp, 'pictures')
+        os.mkdir(pictures)
+        for name, data in gen_pictures.malformed() + [(v[0], v[1]) for v in gen_pictures.valid_pngs()]:
+            with open(os.path.join(pictures, name), 'wb') as f:
+                f.write(data)
         groups = [('scenes', ['scenes']), ('the malformed cases', ['tests/bad', tmp]),
+                  ('the malformed and valid pictures', [pictures, 'scenes/textures', 'tests/golden']),
                   ('the fuzz seeds and findings', ['tests/fuzz/seeds', 'tests/fuzz/findings'])]
         for what, paths in groups:
             if WRAP and what == 'the malformed cases':

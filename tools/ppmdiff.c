@@ -1,16 +1,19 @@
 /*
- * tools/ppmdiff.c - are two PPM pictures the same, and where do they differ?
+ * tools/ppmdiff.c - are two pictures the same, and where do they differ?
  *
- *   ppmdiff [-q] [-o diff.ppm|diff.png] a.ppm b.ppm
+ *   ppmdiff [-q] [-f N] [-o diff.ppm|diff.png] a b
  *
- * Reads P6 and P3 with any valid header and compares pixels, not header
- * bytes.  Exits 0 when the pixels are equal, 1 when they differ (or the
- * sizes do), 2 when a file cannot be read.  y is counted as the course
- * counts it, 0 at the bottom; the file row is given too.  -o writes a
- * picture of the differences: the first image dimmed, differing pixels red,
- * as a PNG when its name ends in .png, else as a PPM; it is refused (exit
- * 2) when it is one of the two inputs.  The report ends with the command
- * that traces the first differing pixel (ray -p).
+ * Reads PPM (P6, P3) and PGM (P5, P2) with any valid header and a maxval
+ * up to 65535, and PNG (out/pngread.c), and compares pixels on the 0..255
+ * scale, not file bytes.  Exits 0 when the pixels are equal (or differ by
+ * at most N in every channel, with -f N), 1 when they differ (or the
+ * sizes do), 2 when a file cannot be read or the command line is wrong.
+ * y is counted as the course counts it, 0 at the bottom; the file row is
+ * given too.  The report names the first differing pixel and the largest
+ * difference.  -o writes a picture of the differences: the first image
+ * dimmed, differing pixels red, as a PNG when its name ends in .png, else
+ * as a PPM; it is refused (exit 2) when it is one of the two inputs.  The
+ * report ends with the command that traces the first differing pixel.
  */
 #define _POSIX_C_SOURCE 200809L	/* fileno */
 
@@ -22,20 +25,69 @@
 #include "ray.h"
 #include "rayhdrs.h"
 
+#define USAGE "usage: ppmdiff [-q] [-f N] [-o diff.ppm|diff.png] a b\n"
+
+static const char help[] = USAGE
+    "  Compares the pixels of two pictures: PPM (P6, P3), PGM (P5, P2), any\n"
+    "  maxval up to 65535, or PNG, on the 0..255 scale.  Exits 0 when they are\n"
+    "  the same, 1 when they differ, 2 on trouble.\n"
+    "  -q       quiet: print nothing, the exit status tells\n"
+    "  -f N     tolerance: channel differences up to N (0 to 255) count as equal\n"
+    "  -o FILE  write a picture of the differences (a PNG if FILE ends in .png)\n"
+    "  -V, --version  print the version\n"
+    "  -h, --help     print this help\n";
+
+static const char try_help[] = "Try 'ppmdiff -h' for more.\n";
+
 /* One image read from a file. */
 struct image {
 	const char *name;
-	int w, h, maxval;
-	irgb_t *px;
+	int w, h;
+	irgb_t *px;		/* on the 0..255 scale */
 	file_id_t id;		/* the file it was read from */
 };
 
-/* Read the image called name; -1 with the message printed. */
+/*
+ * The whole of the open file in, into a new buffer *data of *len bytes;
+ * -1 with errno set when it cannot be read or memory runs out.
+ */
+static int
+read_all(FILE *in, unsigned char **data, size_t *len)
+{
+	size_t cap = 0, n = 0, got;
+	unsigned char *buf = NULL, *bigger;
+
+	do {
+		if (n == cap) {
+			cap = cap ? 2 * cap : 65536;
+			bigger = cap > n ? realloc(buf, cap) : NULL;
+			if (bigger == NULL) {
+				free(buf);
+				errno = ENOMEM;
+				return -1;
+			}
+			buf = bigger;
+		}
+		got = fread(buf + n, 1, cap - n, in);
+		n += got;
+	} while (got > 0 && !feof(in));
+	if (ferror(in)) {
+		free(buf);
+		return -1;
+	}
+	*data = buf;
+	*len = n;
+	return 0;
+}
+
+/* Read the picture called name; -1 with the message printed. */
 static int
 load(struct image *im, const char *name)
 {
 	char err[ERR_LEN];
 	FILE *in = fopen(name, "rb");
+	unsigned char *data;
+	size_t len;
 	int rc;
 
 	im->name = name;
@@ -45,27 +97,22 @@ load(struct image *im, const char *name)
 		    strerror(errno));
 		return -1;
 	}
-	if (file_id_get(NULL, fileno(in), &im->id) < 0) {
+	if (file_id_get(NULL, fileno(in), &im->id) < 0 ||
+	    read_all(in, &data, &len) < 0) {
 		fprintf(stderr, "ppmdiff: cannot read '%s': %s\n", name,
 		    strerror(errno));
 		fclose(in);
 		return -1;
 	}
-	rc = ppm_read(in, &im->w, &im->h, &im->maxval, &im->px, err,
-	    sizeof(err));
 	fclose(in);
+	rc = picture_decode(data, len, &im->w, &im->h, &im->px, err,
+	    sizeof(err));
+	free(data);
 	if (rc < 0) {
 		fprintf(stderr, "ppmdiff: %s: %s\n", name, err);
 		return -1;
 	}
 	return 0;
-}
-
-/* A channel value on the 0..255 scale. */
-static int
-level(const struct image *im, unsigned char v)
-{
-	return im->maxval == 255 ? v : (v * 255 + im->maxval / 2) / im->maxval;
 }
 
 /* The largest channel difference of pixel i. */
@@ -76,7 +123,7 @@ pixel_diff(const struct image *a, const struct image *b, size_t i)
 	int c, d, max = 0;
 
 	for (c = 0; c < 3; c++) {
-		d = abs(level(a, p[c]) - level(b, q[c]));
+		d = abs(p[c] - q[c]);
 		if (d > max)
 			max = d;
 	}
@@ -85,11 +132,11 @@ pixel_diff(const struct image *a, const struct image *b, size_t i)
 
 /*
  * The picture of the differences into a new array: the first image
- * dimmed, differing pixels red, the redder the larger the difference.
- * NULL when out of memory.
+ * dimmed, pixels that differ by more than tol red, the redder the larger
+ * the difference.  NULL when out of memory.
  */
 static irgb_t *
-diff_picture(const struct image *a, const struct image *b)
+diff_picture(const struct image *a, const struct image *b, int tol)
 {
 	size_t i, n = (size_t)a->w * (size_t)a->h;
 	irgb_t *px = malloc(n * sizeof(*px));
@@ -99,28 +146,28 @@ diff_picture(const struct image *a, const struct image *b)
 		return NULL;
 	for (i = 0; i < n; i++) {
 		d = pixel_diff(a, b, i);
-		if (d) {
+		if (d > tol) {
 			px[i].r = 255;
 			px[i].g = px[i].b = (unsigned char)(d > 127 ? 0 :
 			    127 - d);
 		} else {
-			px[i].r = px[i].g = px[i].b = (unsigned char)((level(a,
-			    a->px[i].r) + level(a, a->px[i].g) +
-			    level(a, a->px[i].b)) / 12);
+			px[i].r = px[i].g = px[i].b = (unsigned char)((
+			    a->px[i].r + a->px[i].g + a->px[i].b) / 12);
 		}
 	}
 	return px;
 }
 
 /*
- * Write the picture of the differences to name, a PNG if the name ends in
- * .png, else a binary PPM; -1 on an error.
+ * Write the picture of the differences beyond tol to name, a PNG if the
+ * name ends in .png, else a binary PPM; -1 on an error.
  */
 static int
-write_diff(const char *name, const struct image *a, const struct image *b)
+write_diff(const char *name, const struct image *a, const struct image *b,
+    int tol)
 {
 	size_t n = (size_t)a->w * (size_t)a->h;
-	irgb_t *px = diff_picture(a, b);
+	irgb_t *px = diff_picture(a, b, tol);
 	FILE *out;
 	int ok, saved;
 
@@ -181,22 +228,46 @@ check_output(const char *name, const struct image *a, const struct image *b)
 	return -1;
 }
 
-/* Compare and report; returns the exit status. */
-static int
-compare(const struct image *a, const struct image *b, int quiet)
+/* Print pixel i of a and b, as "x X, y Y (file row R): a R G B, b R G B". */
+static void
+print_pixel(const char *what, const struct image *a, const struct image *b,
+    size_t i)
 {
-	size_t i, n = (size_t)a->w * (size_t)a->h, count = 0, first = 0;
-	int x, y, max = 0, x0 = a->w, x1 = -1, y0 = a->h, y1 = -1;
+	int row = (int)(i / (size_t)a->w);
+
+	printf("%s: x %d, y %d (file row %d): %s %d %d %d, %s %d %d %d\n", what,
+	    (int)(i % (size_t)a->w), a->h - 1 - row, row, a->name, a->px[i].r,
+	    a->px[i].g, a->px[i].b, b->name, b->px[i].r, b->px[i].g,
+	    b->px[i].b);
+}
+
+/*
+ * Compare and report; returns the exit status.  Pixels whose channels
+ * differ by at most tol count as equal.
+ */
+static int
+compare(const struct image *a, const struct image *b, int quiet, int tol)
+{
+	size_t i, n = (size_t)a->w * (size_t)a->h, count = 0, within = 0;
+	size_t first = 0, largest = 0;
+	int x, y, max = 0, wmax = 0, x0 = a->w, x1 = -1, y0 = a->h, y1 = -1;
 
 	for (i = 0; i < n; i++) {
 		int d = pixel_diff(a, b, i);
 
 		if (d == 0)
 			continue;
+		if (d <= tol) {
+			within++;
+			wmax = d > wmax ? d : wmax;
+			continue;
+		}
 		if (count++ == 0)
 			first = i;
-		if (d > max)
+		if (d > max) {
 			max = d;
+			largest = i;
+		}
 		x = (int)(i % (size_t)a->w);
 		y = a->h - 1 - (int)(i / (size_t)a->w);
 		x0 = x < x0 ? x : x0;
@@ -205,46 +276,110 @@ compare(const struct image *a, const struct image *b, int quiet)
 		y1 = y > y1 ? y : y1;
 	}
 	if (count == 0) {
-		if (!quiet)
+		if (quiet)
+			return 0;
+		if (within == 0)
 			printf("same: %d x %d pixels\n", a->w, a->h);
+		else
+			printf("same within %d: %d x %d pixels, %zu of them "
+			    "differ by 1 to %d\n", tol, a->w, a->h, within,
+			    wmax);
 		return 0;
 	}
 	if (quiet)
 		return 1;
-	x = (int)(first % (size_t)a->w);
-	printf("differ: %zu of %zu pixels (%.3f%%), largest channel "
-	    "difference %d\n", count, n, 100.0 * count / n, max);
-	printf("first: x %d, y %d (file row %d): %s %d %d %d, %s %d %d %d\n",
-	    x, a->h - 1 - (int)(first / (size_t)a->w),
-	    (int)(first / (size_t)a->w), a->name, a->px[first].r,
-	    a->px[first].g, a->px[first].b, b->name, b->px[first].r,
-	    b->px[first].g, b->px[first].b);
+	printf("differ: %zu of %zu pixels (%.3f%%)", count, n,
+	    100.0 * count / n);
+	if (tol > 0)
+		printf(" by more than %d", tol);
+	printf(", largest channel difference %d\n", max);
+	print_pixel("first", a, b, first);
+	print_pixel("largest", a, b, largest);	/* the first of the largest */
 	printf("box: x %d..%d, y %d..%d\n", x0, x1, y0, y1);
+	x = (int)(first % (size_t)a->w);
 	printf("trace it: ray -p %d,%d scene.txt\n", x,
 	    a->h - 1 - (int)(first / (size_t)a->w));
 	return 1;
 }
 
+/* Print a mistake on the command line and the hint; the exit status 2. */
+static int
+mistake(const char *fmt, const char *what)
+{
+	fputs("ppmdiff: ", stderr);
+	fprintf(stderr, fmt, what);
+	fputs("\n", stderr);
+	fputs(try_help, stderr);
+	return 2;
+}
+
+/* Print text on standard output and exit 0, or 2 when it cannot be written. */
+static int
+print_exit(const char *text)
+{
+	fputs(text, stdout);
+	return fclose(stdout) == 0 ? 0 : 2;
+}
+
 int
 main(int argc, char **argv)
 {
-	const char *diffname = NULL, *names[2];
+	const char *diffname = NULL, *names[2], *val;
 	struct image a, b;
-	int i, nfiles = 0, quiet = 0, rc = 2;
+	int nfiles = 0, quiet = 0, tol = 0, rc = 2, opt;
+	char letter[2] = "";
+	long v;
+	char *end;
+	opts_t s;
 
-	for (i = 1; i < argc; i++) {
-		if (strcmp(argv[i], "-o") == 0 && i + 1 < argc)
-			diffname = argv[++i];
-		else if (strcmp(argv[i], "-q") == 0)
+	opts_start(&s, argc, argv);
+	for (;;) {
+		switch (opts_next(&s, "qf:o:hV", &opt, &val)) {
+		case OPTS_END:
+			goto parsed;
+		case OPTS_OPERAND:
+			if (nfiles == 2) {
+				fputs(USAGE, stderr);
+				fputs(try_help, stderr);
+				return 2;
+			}
+			names[nfiles++] = val;
+			continue;
+		case OPTS_LONG:
+			if (strcmp(val, "help") == 0)
+				return print_exit(help);
+			if (strcmp(val, "version") == 0)
+				return print_exit("ppmdiff " RAY_VERSION "\n");
+			return mistake("unknown option '--%.40s'", val);
+		case OPTS_UNKNOWN:
+			letter[0] = (char)(opt > ' ' && opt < 0x7f ? opt : '?');
+			return mistake("unknown option '-%s'", letter);
+		case OPTS_MISSING:
+			return mistake(opt == 'f' ? "-f needs a tolerance%s" :
+			    "-o needs a file name%s", "");
+		}
+		if (opt == 'h')
+			return print_exit(help);
+		if (opt == 'V')
+			return print_exit("ppmdiff " RAY_VERSION "\n");
+		if (opt == 'q') {
 			quiet = 1;
-		else if (nfiles < 2 && (argv[i][0] != '-' || argv[i][1] == 0))
-			names[nfiles++] = argv[i];
-		else
-			nfiles = 3;
+		} else if (opt == 'o') {
+			diffname = val;
+		} else {
+			v = strtol(val, &end, 10);
+			if (end == val || *end != '\0' || v < 0 || v > 255) {
+				fprintf(stderr, "ppmdiff: -f needs a tolerance "
+				    "from 0 to 255, found '%.40s'\n", val);
+				return 2;
+			}
+			tol = (int)v;
+		}
 	}
+parsed:
 	if (nfiles != 2) {
-		fprintf(stderr, "usage: ppmdiff [-q] [-o diff.ppm|diff.png] "
-		    "a.ppm b.ppm\n");
+		fputs(USAGE, stderr);
+		fputs(try_help, stderr);
 		return 2;
 	}
 	if (load(&a, names[0]) < 0)
@@ -259,8 +394,8 @@ main(int argc, char **argv)
 		rc = 1;
 		goto done;
 	}
-	rc = compare(&a, &b, quiet);
-	if (diffname && write_diff(diffname, &a, &b) < 0)
+	rc = compare(&a, &b, quiet, tol);
+	if (diffname && write_diff(diffname, &a, &b, tol) < 0)
 		rc = 2;
 done:
 	free(a.px);

@@ -3,6 +3,8 @@
  * and it goes the whole way the ray command takes it: model_load, the
  * model dump, make_image and model_free.  The camera is clamped to at most
  * 4 x 3 pixels first, so that an input is cheap whatever pixeldim it asks.
+ * The same input goes through ppmdiff's picture readers too (PNG, PPM and
+ * PGM: picture_decode), whose first bytes tell them apart from a scene.
  *
  * Built with -fsanitize=fuzzer (clang's libFuzzer, or AFL++'s driver under
  * afl-clang-fast) it is a fuzz target; built with -DFUZZ_REPLAY_MAIN it is
@@ -45,7 +47,30 @@ dump_stream(void)
 	return null;
 }
 
-/* Run one scene text through the loader and the renderer; always 0. */
+volatile unsigned fuzz_sink;	/* not static: nothing may optimise the reads away */
+
+/*
+ * Run one input through ppmdiff's picture readers; every pixel of what
+ * they return is read, so that the sanitizers see a short array.
+ */
+static void
+fuzz_picture(const uint8_t *data, size_t size)
+{
+	char err[ERR_LEN];
+	irgb_t *px;
+	unsigned sum = 0;
+	size_t i;
+	int w, h;
+
+	if (picture_decode(data, size, &w, &h, &px, err, sizeof(err)) < 0)
+		return;
+	for (i = 0; i < (size_t)w * (size_t)h; i++)
+		sum += px[i].r + px[i].g + px[i].b;
+	fuzz_sink = sum;
+	free(px);
+}
+
+/* Run one input through the picture readers, and as a scene text through the loader and the renderer; always 0. */
 int
 LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -56,6 +81,7 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	crew_t *crew;
 	FILE *out;
 
+	fuzz_picture(data, size);
 	text = malloc(size + 1);
 	if (text == NULL)
 		return 0;
