@@ -3,13 +3,16 @@
  * write the picture.  Only wiring: the work is in the modules.
  *
  *   ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] [-I dir]
- *       [scene.txt [image.ppm]]
+ *       [scene.txt [image.ppm|image.png]]
  *   ray -p X,Y [-P] [options] [scene.txt]
  *
+ * Options by getopt's conventions (cmd/opts.c), and --help, --version.
  * Without file names it reads the scene from standard input and writes the
  * image to standard output, as the 2009 labs did.  An image name ending in
- * .png gives a PNG (png.c), any other a PPM.  -p traces one pixel instead,
- * on standard output (pixtrace.c).
+ * .png gives a PNG (png.c); .ppm, .pnm or none a PPM; any other is refused
+ * before the scene is read, as is an output that cannot be written.  -p
+ * traces one pixel instead, on standard output (pixtrace.c).  A signal
+ * that ends a render removes the temporary file of the image.
  */
 #define _POSIX_C_SOURCE 200809L	/* sysconf, isatty, sigaction */
 
@@ -49,7 +52,8 @@ static const char usage[] = USAGE_SHORT
     "  -P      with -p: print every number in full (%.17g)\n"
     "  -V, --version  print the version and the arithmetic of this build\n"
     "  -h, --help     print this help\n"
-    "  Options may be grouped (-ls, -a4, -p3,4); -- ends them.\n";
+    "  Options may be grouped, a value written on or after its letter;\n"
+    "  -- ends the options.\n";
 
 /* What -V says of the arithmetic (docs/arithmetic.md). */
 #if FLT_EVAL_METHOD == 2

@@ -111,8 +111,8 @@ def test_ppmdiff_options(tmp, write, a, d):
                               ('3', 1, 'differ: 2 of 6 pixels (33.333%) by more than 3, largest channel difference 60\n'
                                        'first: x 1, y 0 (file row 1)'),
                               ('59', 1, 'differ: 2 of 6 pixels (33.333%) by more than 59'),
-                              ('60', 0, 'same within 60: 3 x 2 pixels, 3 of them differ by 1 to 60\n'),
-                              ('255', 0, 'same within 255: 3 x 2 pixels, 3 of them differ by 1 to 60\n')):
+                              ('60', 0, 'same within 60: 3 x 2 pixels, 3 of them differ, by at most 60\n'),
+                              ('255', 0, 'same within 255: 3 x 2 pixels, 3 of them differ, by at most 60\n')):
         for args in (['-f', tol], ['-f' + tol]):
             rc, out, err = run_ppmdiff(args + [a, f])
             result(rc == status and out.startswith(text) and err == '', 'ppmdiff %s: exit %d' % (' '.join(args), status),
@@ -496,13 +496,17 @@ def test_png_errors(tmp):
     result(rc == 0 and head == b'\x89PNG\r\n\x1a\n' and sorted(os.listdir(tmp)) == ['keep.png'],
            'a good render replaces the .png, leaving no temporary file', err)
     os.unlink(keep)
-    for name in ('x.png.ppm', 'x.pngs', 'x'):
+    for name in ('x.png.ppm', 'x'):
         path = os.path.join(tmp, name)
         rc, _, err = ray(['-s', lab4, path])
         with open(path, 'rb') as f:
             head = f.read(3)
-        result(rc == 0 and head == b'P6 ', 'a name not ending in .png (%s) gets a PPM' % name, err)
+        result(rc == 0 and head == b'P6 ', 'a name ending in .ppm or without an extension (%s) gets a PPM' % name, err)
         os.unlink(path)
+    # Any other extension is refused (issue 21): a PPM named .pngs would be a surprise.
+    path = os.path.join(tmp, 'x.pngs')
+    rc, _, err = ray(['-s', lab4, path])
+    result(rc == 1 and not os.path.exists(path) and "not '.pngs'" in err, 'a name ending in .pngs is refused', err)
     path = os.path.join(tmp, 'X.PNG')
     rc, _, err = ray(['-s', lab4, path])
     with open(path, 'rb') as f:

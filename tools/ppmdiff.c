@@ -282,7 +282,7 @@ compare(const struct image *a, const struct image *b, int quiet, int tol)
 			printf("same: %d x %d pixels\n", a->w, a->h);
 		else
 			printf("same within %d: %d x %d pixels, %zu of them "
-			    "differ by 1 to %d\n", tol, a->w, a->h, within,
+			    "differ, by at most %d\n", tol, a->w, a->h, within,
 			    wmax);
 		return 0;
 	}
