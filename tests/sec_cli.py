@@ -336,6 +336,14 @@ def test_extensions(tmp):
     os.unlink(os.path.join(tmp, 'old.jpg'))
 
 
+def default_signals():
+    """In a child, before ray: SIGINT and SIGTERM as a terminal's shell gives them (make test runs the suite
+    in the background, where the shell ignores SIGINT, and ray leaves an ignored signal ignored)."""
+    import signal
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def pty_run(args, cwd, stdin_tty=False, stdout_tty=False, stderr_tty=False, feed=b'', ctty=False,
             on_output=None, seconds=60, stdout=None):
     """Run ray with some of its standard streams on one pseudo-terminal (with ctty: its controlling
@@ -351,6 +359,7 @@ def pty_run(args, cwd, stdin_tty=False, stdout_tty=False, stderr_tty=False, feed
     got = b''
 
     def setup():
+        default_signals()
         if ctty:
             os.setsid()
             fcntl.ioctl(slave, termios.TIOCSCTTY, 0)
@@ -417,6 +426,9 @@ def test_signals(tmp):
     """Ctrl-C or SIGTERM while rendering or writing: no temporary file, the old picture kept, the progress line cleared."""
     import signal
     import time
+    if WRAP:
+        skip('signals: not under valgrind (its renders of these pictures take minutes)')
+        return
     scene = os.path.join(tmp, 'sig.txt')
     with open(scene, 'w') as f:
         f.write('camera c { pixeldim 3000 2250 worlddim 8 6 viewpoint 4 3 5 }\n'
@@ -450,8 +462,8 @@ def test_signals(tmp):
     for sig, name in ((signal.SIGINT, 'old.png'), (signal.SIGTERM, 'old.png'), (signal.SIGINT, 'old.ppm')):
         seen = False
         with open(os.devnull, 'rb') as null:
-            p = subprocess.Popen(WRAP + [RAY, '-s', scene, name], cwd=tmp, stdin=null,
-                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            p = subprocess.Popen(WRAP + [RAY, '-s', scene, name], cwd=tmp, stdin=null, stdout=subprocess.PIPE,
+                                 stderr=subprocess.PIPE, preexec_fn=default_signals)
             deadline = time.time() + 120
             while p.poll() is None and time.time() < deadline:
                 if any(n.startswith('.ray-') for n in os.listdir(tmp)):
@@ -463,5 +475,21 @@ def test_signals(tmp):
                open(os.path.join(tmp, name), 'rb').read() == old and err == b'',
                '%s while writing %s: no temporary file left, the old picture kept' % (signal.Signals(sig).name, name),
                'temporary file seen %s, status %s, files %s, %r' % (seen, p.returncode, os.listdir(tmp), err))
+    # A signal ignored by whoever started ray (nohup, a background job) stays ignored: the render goes on.
+    small = os.path.join(tmp, 'small.txt')
+    with open(small, 'w') as f:
+        f.write('camera c { pixeldim 400 300 worlddim 8 6 viewpoint 4 3 5 }\n'
+                'material m { ambient 1 0.5 0.2 }\nsphere s { material m center 4 3 -3 radius 2 }\n')
+
+    def ignore_int():
+        default_signals()
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    p = subprocess.Popen(WRAP + [RAY, '-s', '-a', '16', small, 'new.ppm'], cwd=tmp, stdin=subprocess.DEVNULL,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=ignore_int)
+    time.sleep(0.2)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate()
+    result(p.returncode == 0 and os.path.exists(os.path.join(tmp, 'new.ppm')) and err == b'',
+           'an ignored SIGINT stays ignored: the picture is written', 'status %s, %r' % (p.returncode, err))
     for name in files:
         os.unlink(os.path.join(tmp, name))
