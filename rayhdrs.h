@@ -186,8 +186,11 @@ object_t *bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base,
     vec_t *dir, object_t *skip, double maxdist, double *dist);
 
 /* accel/lightbuf.c */
-struct lightbuf_type *lightbuf_make(const object_t *objv, int nobj,
-    const float *const *balls, double reach, const vec_t *at, size_t left);
+struct lightbuf_maker *lightbuf_maker_new(const object_t *objv, int nobj,
+    const float *const *balls, double reach);
+void lightbuf_maker_free(struct lightbuf_maker *mk);
+struct lightbuf_type *lightbuf_make(struct lightbuf_maker *mk,
+    const vec_t *at, size_t left);
 void lightbuf_free(struct lightbuf_type *lb);
 int lightbuf_lists(const struct lightbuf_type *lb, const vec_t *p,
     lb_lists_t *out);
@@ -250,7 +253,7 @@ void progress_signal_clear(void);
 #define COLD
 #endif
 int pixtrace_begin(model_t *m, int x, int y, const render_opts_t *opts,
-    int full, const char *scene, FILE *out);
+    double jitter, int full, const char *scene, FILE *out);
 int pixtrace_end(model_t *m, int x, int y, const render_opts_t *opts,
     const drgb_t *pix);
 void pixtrace_sample(model_t *m, int i, int n, double sx, double sy,
