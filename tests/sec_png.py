@@ -40,7 +40,7 @@ def test_ppmdiff():
                 'first: x 2, y 1 (file row 0): %s 10 20 30, %s 10 20 0\n'
                 'largest: x 2, y 1 (file row 0): %s 10 20 30, %s 10 20 0\n'
                 'box: x 1..2, y 0..1\n'
-                'trace it: ray -p 2,1 scene.txt\n' % (a, d, a, d))
+                'trace it: %s -p 2,1 scene.txt\n' % (a, d, a, d, ray_here()))
         result(rc == 1 and out == want, 'ppmdiff: the report of a difference', '%r\nwant %r' % (out, want))
         rc, out = ppmdiff(a, e)
         result(rc == 1 and out == 'sizes differ: %s is 3 x 2, %s is 2 x 3\n' % (a, e), 'ppmdiff: sizes differ', out)
@@ -85,6 +85,11 @@ def test_ppmdiff():
         test_ppmdiff_formats(tmp, write)
 
 
+def ray_here(cwd=None):
+    """How ppmdiff's hint names ray when run in cwd: ./ray where it has one."""
+    return './ray' if os.path.isfile(os.path.join(cwd or os.getcwd(), 'ray')) else 'ray'
+
+
 def run_ppmdiff(args, cwd=None):
     """Run ppmdiff with args; (status, stdout text, stderr text)."""
     p = subprocess.run([PPMDIFF] + args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
@@ -104,8 +109,16 @@ def test_ppmdiff_options(tmp, write, a, d):
             'first: x 0, y 1 (file row 0): %s 10 20 30, %s 13 20 30\n'
             'largest: x 1, y 0 (file row 1): %s 10 20 30, %s 10 20 90\n'
             'box: x 0..2, y 0..1\n'
-            'trace it: ray -p 0,1 scene.txt\n' % (a, f, a, f))
+            'trace it: %s -p 0,1 scene.txt\n' % (a, f, a, f, ray_here()))
     result(rc == 1 and out == want, 'ppmdiff: the first and the largest difference', '%r\nwant %r' % (out, want))
+    # The hint names ./ray where the folder has one, else ray.
+    with tempfile.TemporaryDirectory() as there:
+        hints = []
+        for make_ray in (False, True):
+            if make_ray:
+                open(os.path.join(there, 'ray'), 'w').close()
+            hints.append(re.findall(r'trace it: (\S+) -p', run_ppmdiff([a, f], cwd=there)[1]))
+        result(hints == [['ray'], ['./ray']], "ppmdiff: the hint says ./ray where there is one", '%r' % hints)
     for tol, status, text in (('0', 1, 'differ: 3 of 6 pixels (50.000%), largest channel difference 60\n'),
                               ('2', 1, 'differ: 3 of 6 pixels (50.000%) by more than 2, largest channel difference 60\n'),
                               ('3', 1, 'differ: 2 of 6 pixels (33.333%) by more than 3, largest channel difference 60\n'

@@ -39,6 +39,21 @@ static const char help[] = USAGE
 
 static const char try_help[] = "Try 'ppmdiff -h' for more.\n";
 
+/*
+ * How to run ray from here, for the hint a student pastes: ./ray when the
+ * current folder has one (the lab's folder before make install), else ray.
+ */
+static const char *
+ray_command(void)
+{
+	FILE *f = fopen("ray", "rb");
+
+	if (f == NULL)
+		return "ray";
+	fclose(f);
+	return "./ray";
+}
+
 /* One image read from a file. */
 struct image {
 	const char *name;
@@ -297,7 +312,7 @@ compare(const struct image *a, const struct image *b, int quiet, int tol)
 	print_pixel("largest", a, b, largest);	/* the first of the largest */
 	printf("box: x %d..%d, y %d..%d\n", x0, x1, y0, y1);
 	x = (int)(first % (size_t)a->w);
-	printf("trace it: ray -p %d,%d scene.txt\n", x,
+	printf("trace it: %s -p %d,%d scene.txt\n", ray_command(), x,
 	    a->h - 1 - (int)(first / (size_t)a->w));
 	return 1;
 }

@@ -118,7 +118,7 @@ def write_report(outdir, refs, rows, summary):
 def hint(text, scene_path, samples, includes):
     """ppmdiff's 'trace it' line made a command one can paste: ./ray (or the
     path of the ray that ran) with the scene's path and flags."""
-    m = re.search(r'trace it: ray -p (\d+),(\d+)', text)
+    m = re.search(r'trace it: \S*ray -p (\d+),(\d+)', text)
     if not m:
         return text
     here = os.getcwd()
@@ -129,7 +129,7 @@ def hint(text, scene_path, samples, includes):
     for i in range(0, len(includes), 2):
         cmd += ['-I', rel(includes[i + 1])]
     cmd.append(rel(scene_path))
-    return re.sub(r'trace it: ray -p .*', 'trace it: ' + ' '.join(shlex.quote(c) for c in cmd), text)
+    return re.sub(r'trace it: \S*ray -p .*', 'trace it: ' + ' '.join(shlex.quote(c) for c in cmd), text)
 
 
 def check(image, scene, samples, rel, includes, known, imgdir, key, tmp):
