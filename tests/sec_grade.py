@@ -239,6 +239,14 @@ def test_grade():
         p = subprocess.run([grade, '-h'], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         result(p.returncode == 0 and p.stdout.startswith(b'usage: grade [-r REFS]') and p.stderr == b'',
                'grade -h prints the usage')
+        for flag in ('--help', '--version', '-V'):
+            p = subprocess.run([grade, flag], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            want = b'usage: grade [-r REFS]' if flag == '--help' else b'grade (ray 1.'
+            result(p.returncode == 0 and p.stdout.startswith(want) and p.stderr == b'',
+                   'grade %s' % flag, p.stdout.decode()[:200] + p.stderr.decode())
+        p = subprocess.run([grade, '--bogus'], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        result(p.returncode == 1 and p.stderr.decode().strip().count('\n') == 0 and "try 'grade -h'" in p.stderr.decode(),
+               'grade: a mistake is one line and the hint', p.stderr.decode())
         for args, msg in (([], 'usage: grade'), (['-r', os.path.join(tmp, 'none'), 'x'], 'grade: no references'),
                           (['-l', 'speed=1', 'x'], 'grade: -l speed=1'), (['-j', '0', 'x'], 'grade: -j 0')):
             p = subprocess.run([grade] + args, cwd=tmp, env=env, stdout=subprocess.PIPE,
