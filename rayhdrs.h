@@ -132,6 +132,7 @@ int picture_decode(const unsigned char *data, size_t len, int *w, int *h,
     irgb_t **pixels, char *err, size_t errsize);
 
 /* png.c */
+int png_paeth(int a, int b, int c);
 unsigned long png_crc32(unsigned long crc, const unsigned char *buf,
     size_t len);
 unsigned long png_adler32(unsigned long adler, const unsigned char *buf,

@@ -656,9 +656,9 @@ deflate_finish(struct deflate *z)
 	flush_idat(z);
 }
 
-/* The Paeth predictor of PNG. */
-static int
-paeth(int a, int b, int c)
+/* The Paeth predictor of PNG's filter 4 (the reader's too, out/pngread.c). */
+int
+png_paeth(int a, int b, int c)
 {
 	int p = a + b - c, pa = abs(p - a), pb = abs(p - b), pc = abs(p - c);
 
@@ -704,7 +704,7 @@ filter_row(const unsigned char *row, const unsigned char *up, size_t n,
 				v = row[i] - (a + b) / 2;
 				break;
 			default:
-				v = row[i] - paeth(a, b, c);
+				v = row[i] - png_paeth(a, b, c);
 				break;
 			}
 			f[i + 1] = (unsigned char)(v & 0xff);

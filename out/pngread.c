@@ -382,17 +382,6 @@ get32(const unsigned char *p)
 	    (unsigned long)p[2] << 8 | p[3];
 }
 
-/* The Paeth predictor of PNG's filter 4. */
-static int
-paeth(int a, int b, int c)
-{
-	int p = a + b - c, pa = abs(p - a), pb = abs(p - b), pc = abs(p - c);
-
-	if (pa <= pb && pa <= pc)
-		return a;
-	return pb <= pc ? b : c;
-}
-
 /* Undo the filters of the h rows of rowbytes bytes in raw, in place; -1 on a bad filter type. */
 static int
 unfilter(unsigned char *raw, int h, size_t rowbytes, size_t bpp)
@@ -422,7 +411,7 @@ unfilter(unsigned char *raw, int h, size_t rowbytes, size_t bpp)
 				break;
 			case 4:
 				row[1 + i] = (unsigned char)(row[1 + i] +
-				    paeth(a, b, c));
+				    png_paeth(a, b, c));
 				break;
 			}
 		}
