@@ -3,7 +3,7 @@
  * write the picture.  Only wiring: the work is in the modules.
  *
  *   ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] [-I dir]
- *       [scene.txt [image.ppm]]
+ *       [-M MiB] [scene.txt [image.ppm]]
  *   ray -p X,Y [-P] [options] [scene.txt]
  *
  * Without file names it reads the scene from standard input and writes the
@@ -25,7 +25,7 @@
 static const char usage[] =
     "usage: ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] "
     "[-I dir]\n"
-    "           [scene.txt [image.ppm]]\n"
+    "           [-M MiB] [scene.txt [image.ppm]]\n"
     "       ray -p X,Y [-P] [options] [scene.txt]\n"
     "  Renders scene.txt (or standard input) into image.ppm (or standard\n"
     "  output) and prints the scene's model on standard error.\n"
@@ -36,6 +36,7 @@ static const char usage[] =
     "  -t N    render with N threads (default: one per online processor)\n"
     "  -l      the course's linear scan over the objects, one thread\n"
     "  -I DIR  look for texture files not found by their path in DIR\n"
+    "  -M MiB  refuse a scene file larger than MiB MiB (default 4096)\n"
     "  -p X,Y  render nothing: print the rays of pixel X,Y (y = 0 at the\n"
     "          bottom) on standard output; no image file may be named\n"
     "  -P      with -p: print every number in full (%.17g)\n"
@@ -61,6 +62,7 @@ struct args {
 	int full;		/* -P: with every digit */
 	long px, py;		/* the pixel -p names */
 	render_opts_t opts;
+	long mib;		/* -M: the largest scene file, in MiB */
 	const char *scene;
 	const char *image;
 };
@@ -157,6 +159,7 @@ static int
 parse_value(struct args *a, char opt, const char *val)
 {
 	char msg[ERR_LEN];
+	int n;
 
 	if (val == NULL) {
 		snprintf(msg, sizeof(msg), "-%c needs %s", opt, opt == 'I' ?
@@ -182,6 +185,14 @@ parse_value(struct args *a, char opt, const char *val)
 			return 0;
 		snprintf(msg, sizeof(msg), "-a needs a number of samples from "
 		    "1 to %d, found '%.40s'", MAX_SAMPLES, val);
+		return fail(msg);
+	case 'M':
+		if (parse_count(val, 1, 1L << 20, &n) == 0) {
+			a->mib = n;
+			return 0;
+		}
+		snprintf(msg, sizeof(msg), "-M needs a size in MiB from 1 to "
+		    "%ld, found '%.40s'", 1L << 20, val);
 		return fail(msg);
 	case 't':
 		if (parse_count(val, 1, MAX_THREADS, &a->opts.threads) == 0)
@@ -209,6 +220,7 @@ parse_args(int argc, char **argv, struct args *a)
 	memset(a, 0, sizeof(*a));
 	a->opts.samples = 1;
 	a->opts.threads = 0;
+	a->mib = SCENE_MIB;
 	for (i = 1; i < argc; i++) {
 		const char *arg = argv[i];
 
@@ -224,7 +236,7 @@ parse_args(int argc, char **argv, struct args *a)
 			a->full = 1;
 		} else if (strcmp(arg, "-q") == 0 || strcmp(arg, "-a") == 0 ||
 		    strcmp(arg, "-t") == 0 || strcmp(arg, "-I") == 0 ||
-		    strcmp(arg, "-p") == 0) {
+		    strcmp(arg, "-p") == 0 || strcmp(arg, "-M") == 0) {
 			if (parse_value(a, arg[1], i + 1 < argc ? argv[i + 1] :
 			    NULL) != 0)
 				return 1;
@@ -304,11 +316,10 @@ folder_of(const char *path, char *dir)
 int
 main(int argc, char **argv)
 {
-	char err[ERR_LEN], dir[PATH_LEN + 1], *text = NULL;
+	char err[ERR_LEN], dir[PATH_LEN + 1];
 	struct args a;
 	model_t *m = NULL;
 	crew_t *crew = NULL;
-	size_t len;
 	int rc = 1;
 
 	switch (parse_args(argc, argv, &a)) {
@@ -333,13 +344,10 @@ main(int argc, char **argv)
 	if (!a.trace)
 		crew = crew_start(a.opts.threads, a.opts.threads <=
 		    online_processors());
-	if (model_read_file(a.scene, &text, &len, err) < 0) {
-		fail(err);
-		goto done;
-	}
 	folder_of(a.scene, dir);
 	a.dirs[0] = dir;
-	m = model_load(a.scene ? a.scene : "stdin", a.dirs, text, len, err);
+	m = model_load_file(a.scene, a.scene ? a.scene : "stdin", a.dirs,
+	    a.mib, err);
 	if (m == NULL) {
 		fail(err);
 		goto done;
@@ -368,7 +376,6 @@ main(int argc, char **argv)
 done:
 	crew_stop(crew);
 	model_free(m);
-	free(text);
 	if (fclose(stdout) != 0 && rc == 0)
 		rc = fail("cannot write to standard output");
 	return rc;

@@ -453,6 +453,46 @@ ray_work(model_t *m)
 }
 
 /*
+ * Load the scene that the scanner s reads (its messages call it fname),
+ * as model_load says.  The scanner's first error wins: a read error or
+ * the size limit of a file read in pieces comes before what its end made
+ * of the entity being read.
+ */
+static model_t *
+model_parse(scan_t *s, char *err)
+{
+	model_t *m;
+	int last = 1;
+
+	m = model_new();
+	if (m == NULL) {
+		snprintf(err, ERR_LEN, "%s: out of memory", s->fname);
+		return NULL;
+	}
+	while (scan_next(s)) {
+		if (read_entity(m, s) < 0)
+			goto fail;
+		last = s->tokline;
+	}
+	if (s->err[0] != '\0')
+		goto fail;
+	if (m->cam == NULL) {
+		scan_error(s, last, "the scene has no camera");
+		goto fail;
+	}
+	m->ray_work = ray_work(m);
+	if (model_index(m) < 0) {
+		scan_error(s, last, "out of memory");
+		goto fail;
+	}
+	return m;
+fail:
+	snprintf(err, ERR_LEN, "%s", s->err);
+	model_free(m);
+	return NULL;
+}
+
+/*
  * Load the scene text (len bytes) that messages call fname.  dirs, a NULL
  * terminated list, names the scene's folder, which relative texture paths
  * start from, and then the folders of -I, where a texture not found there
@@ -464,35 +504,61 @@ model_load(const char *fname, const char *const *dirs, const char *text,
     size_t len, char *err)
 {
 	scan_t s;
-	model_t *m;
-	int last = 1;
 
 	scan_init(&s, fname, text, len);
 	s.dirs = dirs;
-	m = model_new();
-	if (m == NULL) {
-		snprintf(err, ERR_LEN, "%s: out of memory", fname);
+	return model_parse(&s, err);
+}
+
+/*
+ * Load the scene file at path (standard input when NULL) as model_load
+ * does, reading it in pieces: the text is never held whole.  A file of
+ * more than mib MiB is refused, before any of it is read when its size is
+ * known (a regular file), else once the pieces pass the limit.
+ */
+model_t *
+model_load_file(const char *path, const char *fname,
+    const char *const *dirs, long mib, char *err)
+{
+	FILE *in = path ? fopen(path, "rb") : stdin;
+	const char *name = path ? path : "standard input";
+	unsigned long long limit = (unsigned long long)mib * 1024 * 1024;
+	model_t *m = NULL;
+	char *chunk = NULL;
+	long here, size;
+	scan_t s;
+
+	if (in == NULL) {
+		snprintf(err, ERR_LEN, "cannot open '%s': %s", path,
+		    strerror(errno));
 		return NULL;
 	}
-	while (scan_next(&s)) {
-		if (read_entity(m, &s) < 0)
-			goto fail;
-		last = s.tokline;
+	here = ftell(in);
+	if (here >= 0 && fseek(in, 0, SEEK_END) == 0) {
+		size = ftell(in);
+		if (fseek(in, here, SEEK_SET) != 0)
+			size = -1;
+		if (size > here && (unsigned long long)(size - here) > limit) {
+			snprintf(err, ERR_LEN, "%s is larger than the %ld MiB "
+			    "limit", name, mib);
+			goto done;
+		}
 	}
-	if (m->cam == NULL) {
-		scan_error(&s, last, "the scene has no camera");
-		goto fail;
+	clearerr(in);
+	chunk = malloc(SCAN_CHUNK);
+	if (chunk == NULL) {
+		snprintf(err, ERR_LEN, "out of memory reading %s", name);
+		goto done;
 	}
-	m->ray_work = ray_work(m);
-	if (model_index(m) < 0) {
-		scan_error(&s, last, "out of memory");
-		goto fail;
-	}
+	scan_init(&s, fname, NULL, 0);
+	s.dirs = dirs;
+	scan_stream(&s, in, name, chunk, limit);
+	m = model_parse(&s, err);
+done:
+	free(chunk);
+	if (path)
+		fclose(in);
 	return m;
-fail:
-	snprintf(err, ERR_LEN, "%s", s.err);
-	model_free(m);
-	return NULL;
 }
 
 /* Print the model to out in the course's log layout. */
@@ -541,7 +607,9 @@ model_free(model_t *m)
 
 /*
  * Read the whole scene file at path (standard input when NULL) into a new
- * NUL-terminated buffer *text of *len bytes; -1 with a message in err.
+ * NUL-terminated buffer *text of *len bytes, at most SCENE_MIB MiB; -1
+ * with a message in err.  (The fuzz harness and the unit tests load from
+ * memory; ray reads in pieces, model_load_file.)
  */
 int
 model_read_file(const char *path, char **text, size_t *len, char *err)
@@ -558,12 +626,12 @@ model_read_file(const char *path, char **text, size_t *len, char *err)
 	}
 	do {
 		if (n == cap) {	/* full: a small file is read with no realloc */
-			if (cap >= (size_t)MAX_SCENE_BYTES && getc(in) == EOF)
+			if (cap >= (size_t)SCENE_MIB * 1024 * 1024 &&
+			    getc(in) == EOF)
 				break;
-			if (cap >= (size_t)MAX_SCENE_BYTES) {
+			if (cap >= (size_t)SCENE_MIB * 1024 * 1024) {
 				snprintf(err, ERR_LEN, "%s is larger than the "
-				    "%ld MiB limit", name,
-				    MAX_SCENE_BYTES / (1024 * 1024));
+				    "%ld MiB limit", name, SCENE_MIB);
 				goto fail;
 			}
 			cap = cap ? 2 * cap : 65536;

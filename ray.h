@@ -86,8 +86,15 @@
  * instructor's scenes hold 1 to 4).
  */
 #define LINEAR_OBJECTS  4
-/* Largest scene file, in bytes. */
-#define MAX_SCENE_BYTES (64L * 1024 * 1024)
+/*
+ * Largest scene file, in MiB, unless -M says otherwise: a ceiling far
+ * above any scene a script writes for the machines of the course (ten
+ * million spheres are some 900 MiB of text), and below what would only
+ * fill the memory; the scene is read in pieces, never held whole.
+ */
+#define SCENE_MIB       4096L
+/* The pieces the scene is read in, in bytes. */
+#define SCAN_CHUNK      (256 * 1024)
 /* Most samples per pixel that -a accepts. */
 #define MAX_SAMPLES     1024
 /* Most threads that -t accepts. */
@@ -489,13 +496,21 @@ typedef struct attrs_type {
 	int endline;			/* the line of the closing brace */
 } attrs_t;
 
-/* The scanner: a scene text being read token by token. */
+/*
+ * The scanner: a scene text being read token by token, from memory or, in
+ * pieces of SCAN_CHUNK bytes, from a file (scan_stream).
+ */
 typedef struct scan_type {
 	const char *fname;	/* the name messages give */
 	const char *const *dirs; /* where texture files are looked for */
-	const char *text;
+	const char *text;	/* the text, or the piece being read */
 	size_t len;
 	size_t pos;
+	FILE *in;		/* the file the pieces come from, or NULL */
+	char *chunk;		/* the buffer of the pieces */
+	const char *inname;	/* the file's name in the limit's message */
+	unsigned long long total;	/* bytes read so far */
+	unsigned long long limit;	/* most bytes the file may have */
 	int line;		/* line of the next character */
 	char tok[256];		/* the current token, NUL-terminated */
 	size_t toklen;		/* its true length (may exceed the buffer) */

@@ -10,6 +10,8 @@
 
 /* scan.c */
 void scan_init(scan_t *s, const char *fname, const char *text, size_t len);
+void scan_stream(scan_t *s, FILE *in, const char *inname, char *chunk,
+    unsigned long long limit);
 int scan_next(scan_t *s);
 void scan_unget(scan_t *s);
 const char *scan_quote(scan_t *s, char *buf);
@@ -22,6 +24,8 @@ int scan_error(scan_t *s, int line, const char *fmt, ...)
 /* model.c */
 model_t *model_load(const char *fname, const char *const *dirs,
     const char *text, size_t len, char *err);
+model_t *model_load_file(const char *path, const char *fname,
+    const char *const *dirs, long mib, char *err);
 int model_read_file(const char *path, char **text, size_t *len, char *err);
 void model_dump(FILE *out, model_t *m);
 void model_free(model_t *m);

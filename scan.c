@@ -4,9 +4,11 @@
  * A scene is a stream of tokens separated by white space.  Braces are
  * tokens of their own even when written against a word, and '#' starts a
  * comment that runs to the end of the line.  The scanner reads from memory
- * and keeps its whole state in a scan_t, so that it can be used again and
- * again (the fuzz harness does) without leaking anything.
+ * or from a file in pieces (scan_stream), and keeps its whole state in a
+ * scan_t, so that it can be used again and again (the fuzz harness does)
+ * without leaking anything.
  */
+#include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -29,6 +31,56 @@ scan_init(scan_t *s, const char *fname, const char *text, size_t len)
 	s->lastline = 1;
 }
 
+/*
+ * Read the scan's file from s->in, s->limit bytes at most, in pieces
+ * (scan_next asks for the next when it reaches the end of one), with
+ * s->inname the file's name in the messages of the limit and of a read
+ * error.  The caller gives the buffer, SCAN_CHUNK bytes.
+ */
+void
+scan_stream(scan_t *s, FILE *in, const char *inname, char *chunk,
+    unsigned long long limit)
+{
+	s->in = in;
+	s->inname = inname;
+	s->chunk = chunk;
+	s->limit = limit;
+	s->text = chunk;
+	s->len = 0;
+	s->pos = 0;
+}
+
+/*
+ * Read the next piece of the file into the buffer; 0 at its end, also
+ * after a read error or past the limit, whose message becomes the scan's
+ * error (model_parse reports it before any other).
+ */
+static int
+refill(scan_t *s)
+{
+	size_t got;
+
+	if (s->in == NULL)
+		return 0;
+	got = fread(s->chunk, 1, SCAN_CHUNK, s->in);
+	s->pos = 0;
+	s->len = got;
+	s->total += got;
+	if (s->total > s->limit) {
+		snprintf(s->err, sizeof(s->err), "%.300s is larger than the "
+		    "%llu MiB limit", s->inname, s->limit / (1024 * 1024));
+		s->len = 0;
+	} else if (got == 0 && ferror(s->in)) {
+		snprintf(s->err, sizeof(s->err), "cannot read %.300s: %s",
+		    s->inname, strerror(errno));
+	}
+	if (s->len == 0) {
+		s->in = NULL;	/* the end: never read again */
+		return 0;
+	}
+	return 1;
+}
+
 /* Is c a byte that separates tokens? */
 static int
 is_space(int c)
@@ -37,24 +89,46 @@ is_space(int c)
 	    c == '\f' || c == '\v';
 }
 
-/* Skip white space and comments, counting lines. */
-static void
+/* Skip white space and comments, counting lines; 0 at the end of the text. */
+static int
 skip_blanks(scan_t *s)
 {
-	while (s->pos < s->len) {
-		int c = (unsigned char)s->text[s->pos];
+	int comment = 0;
 
-		if (c == '#') {
-			while (s->pos < s->len && s->text[s->pos] != '\n')
+	for (;;) {
+		while (s->pos < s->len) {
+			int c = (unsigned char)s->text[s->pos];
+
+			if (comment) {
+				if (c == '\n')
+					comment = 0;
+				else
+					s->pos++;
+			} else if (c == '#') {
+				comment = 1;
 				s->pos++;
-		} else if (is_space(c)) {
-			if (c == '\n')
-				s->line++;
-			s->pos++;
-		} else {
-			return;
+			} else if (is_space(c)) {
+				if (c == '\n')
+					s->line++;
+				s->pos++;
+			} else {
+				return 1;
+			}
 		}
+		if (!refill(s))
+			return 0;
 	}
+}
+
+/* Append n bytes at p to the current token, as much as the buffer holds. */
+static void
+token_add(scan_t *s, const char *p, size_t n)
+{
+	size_t room = sizeof(s->tok) - 1 - (s->toklen < sizeof(s->tok) - 1 ?
+	    s->toklen : sizeof(s->tok) - 1);
+
+	memcpy(s->tok + (sizeof(s->tok) - 1 - room), p, n < room ? n : room);
+	s->toklen += n;
 }
 
 /*
@@ -62,19 +136,18 @@ skip_blanks(scan_t *s)
  * A token longer than the buffer keeps its true length in s->toklen, so
  * that the loader can refuse it by name.  The end of the text is on the
  * line of the last token, as gcc reports it: blank lines and comments after
- * it do not move an error there.
+ * it do not move an error there.  A token may span two pieces of a file.
  */
 int
 scan_next(scan_t *s)
 {
-	size_t start, n;
+	size_t start;
 
 	if (s->pushed) {
 		s->pushed = 0;
 		return !s->at_eof;
 	}
-	skip_blanks(s);
-	if (s->pos >= s->len) {
+	if (!skip_blanks(s)) {
 		s->tokline = s->lastline;
 		s->at_eof = 1;
 		s->tok[0] = '\0';
@@ -82,22 +155,26 @@ scan_next(scan_t *s)
 		return 0;
 	}
 	s->tokline = s->lastline = s->line;
-	start = s->pos;
+	s->toklen = 0;
 	if (s->text[s->pos] == '{' || s->text[s->pos] == '}') {
+		token_add(s, s->text + s->pos, 1);
 		s->pos++;
 	} else {
-		while (s->pos < s->len) {
-			int c = (unsigned char)s->text[s->pos];
+		do {
+			start = s->pos;
+			while (s->pos < s->len) {
+				int c = (unsigned char)s->text[s->pos];
 
-			if (is_space(c) || c == '{' || c == '}' || c == '#')
-				break;
-			s->pos++;
-		}
+				if (is_space(c) || c == '{' || c == '}' ||
+				    c == '#')
+					break;
+				s->pos++;
+			}
+			token_add(s, s->text + start, s->pos - start);
+		} while (s->pos == s->len && refill(s));
 	}
-	s->toklen = s->pos - start;
-	n = s->toklen < sizeof(s->tok) - 1 ? s->toklen : sizeof(s->tok) - 1;
-	memcpy(s->tok, s->text + start, n);
-	s->tok[n] = '\0';
+	s->tok[s->toklen < sizeof(s->tok) - 1 ? s->toklen :
+	    sizeof(s->tok) - 1] = '\0';
 	return 1;
 }
 

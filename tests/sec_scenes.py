@@ -122,23 +122,69 @@ def test_corpus():
                 f.write(data)
             check_bad_scene(tmp, name, 'ray: %s:%s' % (name, want), keep_dir=True)
             os.unlink(os.path.join(tmp, name))
-        # A scene larger than the 64 MiB limit.
+        # A scene larger than the limit: -M 64 as the old fixed 64 MiB.
         big = os.path.join(tmp, 'huge.txt')
         with open(big, 'wb') as f:
             f.write(b'camera c { pixeldim 20 10 worlddim 8 6 viewpoint 4 3 5 }\n')
             f.write((b'#' + b'x' * 1023 + b'\n') * (64 * 1024 + 1))
-        check_bad_scene(tmp, 'huge.txt', 'ray: huge.txt is larger than the 64 MiB limit', keep_dir=True)
+        check_bad_scene(tmp, 'huge.txt', 'ray: huge.txt is larger than the 64 MiB limit',
+                        args=('-M', '64'), keep_dir=True)
         # A scene of exactly 64 MiB is read (a scene of its own, padded with a comment).
         head = b'camera c { pixeldim 4 2 worlddim 8 6 viewpoint 4 3 5 }\n#'
         with open(big, 'wb') as f:
             f.write(head + b'x' * (64 * 1024 * 1024 - len(head) - 1) + b'\n')
         out = os.path.join(tmp, 'exact.ppm')
-        rc, _, err = ray(['-s', 'huge.txt', out], cwd=tmp)
+        rc, _, err = ray(['-s', '-M', '64', 'huge.txt', out], cwd=tmp)
         size = os.path.getsize(big)
         result(rc == 0 and os.path.exists(out) and size == 64 * 1024 * 1024,
-               'a scene of exactly the 64 MiB limit is read',
+               'a scene of exactly the 64 MiB limit (-M 64) is read',
                'status %d, %d bytes, %s' % (rc, size, err))
+        # ... and by default (a ceiling far above it).
+        os.unlink(out)
+        rc, _, err = ray(['-s', 'huge.txt', out], cwd=tmp)
+        result(rc == 0 and os.path.exists(out), 'a scene of 64 MiB is read by default',
+               'status %d, %s' % (rc, err))
         os.unlink(big)
+        test_streamed(tmp)
+
+
+def test_streamed(tmp):
+    """The scene is read in pieces (scan.c, SCAN_CHUNK bytes): a token, a
+    comment or a line split between two pieces reads as in one, and the
+    limit holds for standard input, whose size is not known ahead."""
+    chunk = 256 * 1024
+    scene = (b'camera c { pixeldim 4 2 worlddim 8 6 viewpoint 4 3 5 }\n'
+             b'material m { diffuse 1 1 1 }\nlight l { location 1 2 3 emissivity 1 1 1 }\n'
+             b'sphere s { material m center 1.25 2.5 -3.125 radius 0.75 }\n')
+    with open(os.path.join(tmp, 'plain.txt'), 'wb') as f:
+        f.write(scene)
+    _, _, want = ray(['plain.txt', 'plain.ppm'], cwd=tmp)
+    # A comment that ends a few bytes before or after a piece's end, at every
+    # place of the text's first tokens.
+    for cut in range(0, 64, 3):
+        pad = b'#' + b'x' * (chunk - cut - 2) + b'\n'
+        with open(os.path.join(tmp, 'split.txt'), 'wb') as f:
+            f.write(pad + scene)
+        rc, _, log = ray(['split.txt', 'split.ppm'], cwd=tmp)
+        ok = rc == 0 and log == want
+        if ok:
+            with open(os.path.join(tmp, 'split.ppm'), 'rb') as f, open(os.path.join(tmp, 'plain.ppm'), 'rb') as g:
+                ok = f.read() == g.read()
+        result(ok, 'a scene split %d bytes into a piece reads whole' % cut, log[-300:])
+    # A line number past a piece, in an error.
+    with open(os.path.join(tmp, 'late.txt'), 'wb') as f:
+        f.write(b'\n' * (3 * chunk + 7) + b'camera c { pixeldim 4 two }\n')
+    rc, _, err = ray(['late.txt', 'late.ppm'], cwd=tmp)
+    want = "ray: late.txt:%d: expected a whole number after 'pixeldim', found 'two'\n" % (3 * chunk + 8)
+    result(rc == 1 and err == want, 'a line number three pieces in', '%r, want %r' % (err, want))
+    # Standard input past -M 1: refused once the pieces pass it.
+    data = scene + b'#' + b'x' * (1024 * 1024) + b'\n'
+    rc, _, err = ray(['-s', '-M', '1', '-', 'in.ppm'], cwd=tmp, stdin=data)
+    want = 'ray: standard input is larger than the 1 MiB limit\n'
+    result(rc == 1 and err == want and not os.path.exists(os.path.join(tmp, 'in.ppm')),
+           'standard input past -M 1 is refused', '%d %r' % (rc, err))
+    rc, _, err = ray(['-M', '0', 'plain.txt', 'x.ppm'], cwd=tmp)
+    result(rc == 1 and '-M needs a size in MiB from 1 to 1048576' in err, '-M 0 is refused', err)
 
 
 def test_logs():
