@@ -362,9 +362,12 @@ make_image(model_t *m, const render_opts_t *opts, crew_t *crew)
 		free(r.rows);
 		return -1;
 	}
-	/* With other threads, this one traces a copy too (see alloc_lines). */
+	/*
+	 * This thread traces the model itself, the others copies: a million
+	 * objects cost their size once more per copy.
+	 */
 	for (i = 0; i < n; i++) {
-		tracer[i] = n > 1 ? tracer_copy(m) : m;
+		tracer[i] = i > 0 ? tracer_copy(m) : m;
 		if (tracer[i] == NULL)
 			rc = -1;
 		row_alloc(m, opts, &row[i]);

@@ -416,14 +416,30 @@ model_new(void)
 static int
 model_index(model_t *m)
 {
+	object_t *fit;
 	int i;
 
+	/* objv grew by doubling: give back what the last doubling left over. */
+	if (m->nobj > 0 && m->nobj < m->objcap &&
+	    (fit = realloc(m->objv, (size_t)m->nobj * sizeof(*fit))) != NULL) {
+		m->objv = fit;
+		m->objcap = m->nobj;
+	}
 	m->st.mark = calloc((size_t)m->nobj + 1, sizeof(unsigned));
-	if (m->st.mark == NULL)
+	m->objlinks = malloc(((size_t)m->nobj + 1) * sizeof(link_t));
+	if (m->st.mark == NULL || m->objlinks == NULL)
 		return -1;
+	/* The list's links in one block: two mallocs an object cost 32 bytes. */
 	for (i = 0; i < m->nobj; i++) {
-		if (list_add(m->objs, &m->objv[i]) < 0)
-			return -1;
+		m->objlinks[i].item = &m->objv[i];
+		m->objlinks[i].next = i + 1 < m->nobj ? &m->objlinks[i + 1] : NULL;
+	}
+	if (m->nobj > 0) {
+		m->objs->head = &m->objlinks[0];
+		m->objs->tail = &m->objlinks[m->nobj - 1];
+		m->objs->count = m->nobj;
+	}
+	for (i = 0; i < m->nobj; i++) {
 		m->scan_cost += m->objv[i].cost;
 		if (m->objv[i].mat->transparency != 0)
 			m->has_transparent = 1;
@@ -595,7 +611,11 @@ model_free(model_t *m)
 	list_free(m->mats, free);
 	for (i = 0; i < m->nobj; i++)
 		free(m->objv[i].priv);
+	if (m->objs && m->objlinks)	/* its links are one block */
+		m->objs->head = NULL;
 	list_free(m->objs, NULL);
+	free(m->objlinks);
+	object_names_free(m);
 	free(m->objv);
 	free(m->st.mark);
 	bvh_free(m->bvh);

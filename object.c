@@ -25,6 +25,55 @@ default_getdiff(object_t *obj, drgb_t *value)
 	*value = obj->mat->diffuse;
 }
 
+/* The blocks that the objects' names are kept in, one after another. */
+#define NAME_POOL_BLOCK	65536
+
+/* A block of names; the model keeps the newest first. */
+struct name_pool {
+	struct name_pool *next;
+	size_t used;
+	char text[NAME_POOL_BLOCK];
+};
+
+/*
+ * A copy of name (at most NAME_LEN characters) in the model's pool of
+ * names, or NULL when out of memory.  The names never move: the objects
+ * point at them.
+ */
+static const char *
+pool_name(model_t *m, const char *name)
+{
+	size_t n = strlen(name) + 1;
+	struct name_pool *p = m->names;
+	char *at;
+
+	if (p == NULL || p->used + n > NAME_POOL_BLOCK) {
+		p = malloc(sizeof(*p));
+		if (p == NULL)
+			return NULL;
+		p->next = m->names;
+		p->used = 0;
+		m->names = p;
+	}
+	at = p->text + p->used;
+	memcpy(at, name, n);
+	p->used += n;
+	return at;
+}
+
+/* Free the model's pool of names. */
+void
+object_names_free(model_t *m)
+{
+	struct name_pool *p, *next;
+
+	for (p = m->names; p; p = next) {
+		next = p->next;
+		free(p);
+	}
+	m->names = NULL;
+}
+
 /*
  * A new zeroed slot at the end of m->objv, which grows by doubling (a
  * large block grows in place, mapped anew), or NULL when out of memory.
@@ -65,14 +114,15 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
     attrs_t *a, void *priv, scan_t *s)
 {
 	object_t *obj = priv ? object_slot(m) : NULL;
+	const char *copy = obj ? pool_name(m, name) : NULL;
 
-	if (obj == NULL) {
+	if (copy == NULL) {
 		free(priv);
 		return scan_error(s, a->endline, "out of memory");
 	}
 	m->nobj++;
 	obj->index = m->nobj - 1;
-	snprintf(obj->name, sizeof(obj->name), "%s", name);
+	obj->name = copy;
 	obj->kind = kind;
 	obj->type = kind->type;
 	obj->hits = kind->hits;

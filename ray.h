@@ -253,7 +253,12 @@ typedef struct object_type {
 	void (*dumper)(FILE *out, struct object_type *obj);
 	const char *type;	/* "sphere", "plane", ... as the log prints it */
 	const struct object_kind *kind;
-	char name[NAME_LEN + 1];
+	/*
+	 * Its name, in the model's pool of names (object.c): a million
+	 * objects would otherwise carry NAME_LEN + 1 bytes each, in every
+	 * thread's copy.
+	 */
+	const char *name;
 } object_t;
 
 /* The geometry of a sphere. */
@@ -345,6 +350,7 @@ typedef struct light_type {
 
 struct bvh_type;
 struct pixtrace_type;
+struct name_pool;
 
 /*
  * The state of one tracer of a scene: what tracing a ray changes besides
@@ -398,6 +404,8 @@ typedef struct model_type {
 	list_t *textures;
 	long long ray_work;	/* the work of one ray and its shadow rays */
 	object_t *objv;		/* the objects in file order: what rays change */
+	link_t *objlinks;	/* the links of objs, one block (model_index) */
+	struct name_pool *names;	/* the objects' names (object.c) */
 	int nobj;
 	int objcap;		/* the slots of objv while it is loaded */
 	long scan_cost;		/* the work of testing every object once */
