@@ -107,15 +107,12 @@ bin_of(double c, double lo, double ext)
 	return i < 0 ? 0 : i >= BVH_BINS ? BVH_BINS - 1 : i;
 }
 
-/* The box of the centres of items[first .. first+count) and its longest axis. */
+/* The longest axis of the box cb. */
 static int
-centre_axis(struct build *b, int first, int count, box_t *cb)
+longest_axis(const box_t *cb)
 {
-	int i, axis = 0;
+	int axis = 0;
 
-	box_empty(cb);
-	for (i = 0; i < count; i++)
-		box_add(cb, &b->centre[b->items[first + i]]);
 	if (cb->hi.y - cb->lo.y > cb->hi.x - cb->lo.x)
 		axis = 1;
 	if (cb->hi.z - cb->lo.z > vec_axis(&cb->hi, axis) -
@@ -124,17 +121,40 @@ centre_axis(struct build *b, int first, int count, box_t *cb)
 	return axis;
 }
 
+/* The box of the centres of items[first .. first+count) and its longest axis. */
+static int
+centre_axis(struct build *b, int first, int count, box_t *cb)
+{
+	int i;
+
+	box_empty(cb);
+	for (i = 0; i < count; i++)
+		box_add(cb, &b->centre[b->items[first + i]]);
+	return longest_axis(cb);
+}
+
+/*
+ * The boxes that a split by bins hands down to its two children: the
+ * boxes of their objects and of their centres, joins of the bins' (a box
+ * is a min and a max of the same numbers in any order), so that a child
+ * need not read its objects again for them.
+ */
+struct halves {
+	box_t all[2], cb[2];
+};
+
 /*
  * Choose where to split items[first .. first+count) by the binned surface
  * area heuristic along axis, the longest of their centres' box cb, and
  * partition them there.  Returns how many go to the first child: 0 for a
- * leaf, -1 to split at the median instead.
+ * leaf, -1 to split at the median instead; for a split, *h gets the boxes
+ * of the two sides.
  */
 static int
 split_sah(struct build *b, int first, int count, const box_t *all,
-    const box_t *cb, int axis)
+    const box_t *cb, int axis, struct halves *h)
 {
-	box_t bins[BVH_BINS], acc;
+	box_t bins[BVH_BINS], cbins[BVH_BINS], acc;
 	int n[BVH_BINS], right_n[BVH_BINS], i, j, best = -1, left;
 	double ext, lo, cost, bestcost, right_area[BVH_BINS];
 
@@ -145,6 +165,7 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 	for (i = 0; i < BVH_BINS; i++) {
 		n[i] = 0;
 		box_empty(&bins[i]);
+		box_empty(&cbins[i]);
 	}
 	for (i = 0; i < count; i++) {
 		int it = b->items[first + i];
@@ -152,6 +173,7 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 		j = bin_of(vec_axis(&b->centre[it], axis), lo, ext);
 		n[j]++;
 		box_join(&bins[j], &b->boxes[it]);
+		box_add(&cbins[j], &b->centre[it]);
 	}
 	box_empty(&acc);
 	for (i = BVH_BINS - 1, j = 0; i > 0; i--) {
@@ -188,36 +210,59 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 		}
 	}
 	left = i - first;
+	for (j = 0; j < 2; j++) {
+		box_empty(&h->all[j]);
+		box_empty(&h->cb[j]);
+	}
+	for (i = 0; i < BVH_BINS; i++) {
+		box_join(&h->all[i > best], &bins[i]);
+		box_join(&h->cb[i > best], &cbins[i]);
+	}
 	return left > 0 && left < count ? left : -1;
 }
 
 /*
  * Build the subtree of items[first .. first+count) at depth: its box in
  * *all, and in *child and *n the reference a parent keeps (see bvh_node).
+ * given, when not NULL, holds the boxes of its objects and of their
+ * centres (given->all[0], given->cb[0]), as its parent's split found them.
  * -1 when out of memory.
  */
 static int
-build_node(struct build *b, int first, int count, int depth, box_t *all,
-    int32_t *child, int32_t *n)
+build_node(struct build *b, int first, int count, int depth,
+    const struct halves *given, box_t *all, int32_t *child, int32_t *n)
 {
 	int me, left, axis, i, c;
 	box_t cb, sub;
+	struct halves h, one;
 
-	box_empty(all);
-	for (i = 0; i < count; i++)
-		box_join(all, &b->boxes[b->items[first + i]]);
+	if (given) {
+		*all = given->all[0];
+	} else {
+		box_empty(all);
+		for (i = 0; i < count; i++)
+			box_join(all, &b->boxes[b->items[first + i]]);
+	}
 	*child = first;
 	*n = count;
 	if (count <= 1)
 		return 0;
-	axis = centre_axis(b, first, count, &cb);
-	left = split_sah(b, first, count, all, &cb, axis);
+	if (given) {
+		cb = given->cb[0];
+		axis = longest_axis(&cb);
+	} else {
+		axis = centre_axis(b, first, count, &cb);
+	}
+	left = split_sah(b, first, count, all, &cb, axis, &h);
 	if (left > 0 && depth >= BVH_DEEP)
 		left = -1;
 	if (left < 0) {
 		left = split_median(b, first, count, axis);
 		if (left == 0)
 			return -1;
+		given = NULL;
+	} else {
+		given = &h;
 	}
 	if (left == 0)
 		return 0;	/* a leaf */
@@ -225,9 +270,13 @@ build_node(struct build *b, int first, int count, int depth, box_t *all,
 	*child = me;
 	*n = 0;
 	for (c = 0; c < 2; c++) {
+		if (given) {
+			one.all[0] = h.all[c];
+			one.cb[0] = h.cb[c];
+		}
 		if (build_node(b, c ? first + left : first, c ? count - left :
-		    left, depth + 1, &sub, &b->nodes[me].child[c],
-		    &b->nodes[me].count[c]) < 0)
+		    left, depth + 1, given ? &one : NULL, &sub,
+		    &b->nodes[me].child[c], &b->nodes[me].count[c]) < 0)
 			return -1;
 		bvh_node_box(&b->nodes[me], c, &sub);
 	}
@@ -328,7 +377,7 @@ bvh_build(model_t *m)
 	b.nodes = bvh->nodes;
 	rc = 0;
 	if (bvh->nitems > 0)
-		rc = build_node(&b, 0, bvh->nitems, 0, &bvh->root_box,
+		rc = build_node(&b, 0, bvh->nitems, 0, NULL, &bvh->root_box,
 		    &bvh->root, &bvh->root_count);
 	bvh->nnodes = b.nnodes;
 	round_box(&bvh->root_box);	/* so that it holds its children's */
@@ -466,35 +515,29 @@ bvh_check(const model_t *m)
 }
 
 /*
- * The ball of object i that holds its hits, as floats (x, y, z, r), or
- * NULL when it has none (lightbuf.c orders its lists by it).
- */
-static const float *
-bvh_ball(const struct bvh_type *bvh, int i)
-{
-	int k = bvh->slot[i];
-
-	return k >= 0 && bvh->balls[k][3] > 0 ? bvh->balls[k] : NULL;
-}
-
-/*
  * A maker of light buffers over the objects of m (m->bvh made), from the
- * objects' balls in the hierarchy, which go into *balls (free it after the
- * maker), and its reach; NULL when out of memory.
+ * objects' balls in the hierarchy, copied into *balls in the objects'
+ * order (radius -1: none; free it after the maker), and its reach; NULL
+ * when out of memory.
  */
 static struct lightbuf_maker *
-buffer_maker(const model_t *m, const float ***balls)
+buffer_maker(const model_t *m, float (**balls)[4])
 {
 	struct lightbuf_maker *mk;
-	int i;
+	int i, k;
 
 	*balls = malloc(((size_t)m->nobj + 1) * sizeof(**balls));
 	if (*balls == NULL)
 		return NULL;
-	for (i = 0; i < m->nobj; i++)
-		(*balls)[i] = bvh_ball(m->bvh, i);
-	mk = lightbuf_maker_new(m->objv, m->nobj, (const float *const *)*balls,
-	    m->bvh->reach);
+	for (i = 0; i < m->nobj; i++) {
+		k = m->bvh->slot[i];
+		if (k >= 0 && m->bvh->balls[k][3] > 0)
+			memcpy((*balls)[i], m->bvh->balls[k], sizeof(**balls));
+		else
+			(*balls)[i][3] = -1;
+	}
+	mk = lightbuf_maker_new(m->objv, m->nobj,
+	    (const float (*)[4])*balls, m->bvh->reach);
 	if (mk == NULL) {
 		free(*balls);
 		*balls = NULL;
@@ -509,7 +552,7 @@ buffer_maker(const model_t *m, const float ***balls)
 struct lightbuf_type *
 bvh_light_buffer(const model_t *m, const vec_t *at, size_t left)
 {
-	const float **balls;
+	float (*balls)[4];
 	struct lightbuf_maker *mk = buffer_maker(m, &balls);
 	struct lightbuf_type *lb = NULL;
 
@@ -544,7 +587,7 @@ bvh_buffers(model_t *m)
 {
 	size_t budget = (size_t)LB_BUDGET * (size_t)m->nobj, left;
 	struct lightbuf_maker *mk;
-	const float **balls;
+	float (*balls)[4];
 	link_t *l;
 	int i, n = 0;
 

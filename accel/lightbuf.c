@@ -72,13 +72,18 @@ struct lightbuf_type {
 	size_t ncells;
 };
 
-/* An object while the buffer is made: its rectangle on each face. */
+/*
+ * An object while the buffer is made: its rectangle on each face, in
+ * floats rounded outwards (a rectangle may only grow: a cell may list an
+ * object it need not).  Small, for a million of them are made and read
+ * again for each buffer.
+ */
 struct lb_obj {
 	float near;
-	int always;
-	int on[6];
-	int level[6];		/* the grid it is listed in */
-	double rect[6][4];	/* u lo, u hi, v lo, v hi */
+	signed char always;
+	signed char on[6];
+	signed char level[6];	/* the grid it is listed in */
+	float rect[6][4];	/* u lo, u hi, v lo, v hi */
 };
 
 /* The float nearest below v, and 0 below 0. */
@@ -91,6 +96,19 @@ float_below(double v)
 		return 0;
 	if ((double)f > v)
 		f = nextafterf(f, 0);
+	return f;
+}
+
+/* The float just below (or, up != 0, above) the double v. */
+static float
+float_out(double v, int up)
+{
+	float f = (float)v;
+
+	if (!up && (double)f > v)
+		f = nextafterf(f, -HUGE_VALF);
+	if (up && (double)f < v)
+		f = nextafterf(f, HUGE_VALF);
 	return f;
 }
 
@@ -202,7 +220,7 @@ object_extent(const object_t *obj, const float *ball, double reach,
 	box_t box;
 	vec_t c, q;
 	double r, dist;
-	int f;
+	int f, i;
 
 	memset(o, 0, sizeof(*o));
 	if (obj->kind->bounds == NULL)
@@ -220,8 +238,14 @@ object_extent(const object_t *obj, const float *ball, double reach,
 		o->always = 1;	/* the light is in it, or near */
 		return 1;
 	}
-	for (f = 0; f < 6; f++)
-		o->on[f] = face_rect(f, &q, r, o->rect[f]);
+	for (f = 0; f < 6; f++) {
+		double rect[4];
+
+		o->on[f] = (signed char)face_rect(f, &q, r, rect);
+		if (o->on[f])
+			for (i = 0; i < 4; i++)
+				o->rect[f][i] = float_out(rect[i], i % 2);
+	}
 	return 1;
 }
 
@@ -247,7 +271,7 @@ cell_of(double u, double lo, double scale, int n)
 
 /* The cells of o's rectangle on face fc: first and last in u and v. */
 static void
-rect_cells(const struct lb_grid *fc, const double rect[4], int cells[4])
+rect_cells(const struct lb_grid *fc, const float rect[4], int cells[4])
 {
 	cells[0] = cell_of(rect[0], fc->lo[0], fc->scale[0], fc->n[0]);
 	cells[1] = cell_of(rect[1], fc->lo[0], fc->scale[0], fc->n[0]);
@@ -257,7 +281,7 @@ rect_cells(const struct lb_grid *fc, const double rect[4], int cells[4])
 
 /* How many cells of fc the rectangle covers. */
 static long
-rect_count(const struct lb_grid *fc, const double rect[4])
+rect_count(const struct lb_grid *fc, const float rect[4])
 {
 	int c[4];
 
@@ -303,27 +327,40 @@ face_grid(struct lb_grid *fc, int f, const struct lb_obj *o, int nobj)
 /*
  * Count the entries of each cell in count[cell + 1] (put == NULL), or put
  * them at put[cell], which moves on.  The objects come in the order of
- * order[], nearest first, so each list is sorted.
+ * order[], nearest first, so each list is sorted; each object is listed
+ * on all its faces at once (a cell is on one face only, so the lists come
+ * out the same as face by face), which reads its rectangles once.  While
+ * counting, -1 as soon as there are more than most entries: the buffer is
+ * given up then, not after the count.
  */
-static void
+static int
 fill_cells(struct lightbuf_type *lb, const struct lb_obj *o,
-    const int32_t *order, int nobj, int32_t *count, int32_t *put)
+    const int32_t *order, int nobj, int32_t *count, int32_t *put,
+    long long most)
 {
 	int f, k, u, v, c[4];
+	long long total = 0;
 
-	for (f = 0; f < 6 * LB_LEVELS; f++) {
-		const struct lb_grid *fc = &lb->grid[f / LB_LEVELS][f %
-		    LB_LEVELS];
+	for (k = 0; k < nobj; k++) {
+		const struct lb_obj *ob = &o[order[k]];
 
-		if (fc->first < 0)
+		if (ob->always)
 			continue;
-		for (k = 0; k < nobj; k++) {
-			const struct lb_obj *ob = &o[order[k]];
+		for (f = 0; f < 6; f++) {
+			const struct lb_grid *fc;
 
-			if (ob->always || !ob->on[f / LB_LEVELS] ||
-			    ob->level[f / LB_LEVELS] != f % LB_LEVELS)
+			if (!ob->on[f])
 				continue;
-			rect_cells(fc, ob->rect[f / LB_LEVELS], c);
+			fc = &lb->grid[f][ob->level[f]];
+			if (fc->first < 0)
+				continue;
+			rect_cells(fc, ob->rect[f], c);
+			if (put == NULL) {
+				total += (long long)(c[1] - c[0] + 1) *
+				    (c[3] - c[2] + 1);
+				if (total > most)
+					return -1;
+			}
 			for (v = c[2]; v <= c[3]; v++)
 				for (u = c[0]; u <= c[1]; u++) {
 					int cell = fc->first + v * fc->n[0] + u;
@@ -336,6 +373,7 @@ fill_cells(struct lightbuf_type *lb, const struct lb_obj *o,
 				}
 		}
 	}
+	return 0;
 }
 
 /*
@@ -370,7 +408,7 @@ choose_levels(struct lb_grid *g, int f, struct lb_obj *o, int nobj)
 		for (lev = 0; lev < LB_LEVELS; lev++)
 			if (rect_count(&g[lev], o[i].rect[f]) <= LB_WIDE)
 				break;
-		o[i].level[f] = lev;
+		o[i].level[f] = (signed char)lev;
 		if (lev == LB_LEVELS)
 			o[i].always = 1;
 	}
@@ -387,7 +425,8 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
     int nobj, size_t left)
 {
 	int32_t *put;
-	size_t c;
+	size_t c, fixed;
+	long long most;
 	int f, i;
 
 	for (f = 0; f < 6; f++) {
@@ -411,12 +450,21 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
 	for (i = 0; i < nobj; i++)
 		if (o[order[i]].always)
 			lb->always[lb->nalways++] = order[i];
-	fill_cells(lb, o, order, nobj, lb->start, NULL);
-	for (c = 0; c < lb->ncells; c++) {
+	/*
+	 * The most entries the lists may have: LB_ENTRIES per object, and
+	 * what fits in left beside the cells and the list of every direction.
+	 */
+	fixed = sizeof(*lb) + (lb->ncells + 1 + (size_t)lb->nalways) *
+	    sizeof(int32_t);
+	if (fixed > left)
+		return -1;
+	most = (long long)((left - fixed) / sizeof(int32_t));
+	if (most > (long long)LB_ENTRIES * nobj + 1024)
+		most = (long long)LB_ENTRIES * nobj + 1024;
+	if (fill_cells(lb, o, order, nobj, lb->start, NULL, most) < 0)
+		return -1;
+	for (c = 0; c < lb->ncells; c++)
 		lb->start[c + 1] += lb->start[c];
-		if (lb->start[c + 1] > (long long)LB_ENTRIES * nobj + 1024)
-			return -1;
-	}
 	if (lightbuf_bytes(lb) > left)
 		return -1;
 	lb->entries = malloc((size_t)lb->start[lb->ncells] * sizeof(int32_t) +
@@ -427,7 +475,7 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
 		return -1;
 	}
 	memcpy(put, lb->start, lb->ncells * sizeof(int32_t));
-	fill_cells(lb, o, order, nobj, NULL, put);
+	fill_cells(lb, o, order, nobj, NULL, put, 0);
 	free(put);
 	return 0;
 }
@@ -454,7 +502,7 @@ lightbuf_free(struct lightbuf_type *lb)
 struct lightbuf_maker {
 	const object_t *objv;
 	int nobj;
-	const float *const *balls;	/* per object: its ball, or NULL */
+	const float (*balls)[4];	/* per object: its ball, r <= 0: none */
 	double reach;
 	struct lb_obj *o;
 	uint32_t *key;		/* the bits of each o[i].near */
@@ -463,12 +511,13 @@ struct lightbuf_maker {
 
 /*
  * A maker of buffers over the objects objv[0 .. nobj), whose balls in the
- * hierarchy are balls[i] (NULL: none; the array must outlive the maker)
+ * hierarchy are balls[i] (a radius balls[i][3] <= 0: none; the array must
+ * outlive the maker; in the objects' order, so that it is read in turn)
  * and whose boxes are made for reach (accel/bvh.c gives both); NULL when
  * out of memory.
  */
 struct lightbuf_maker *
-lightbuf_maker_new(const object_t *objv, int nobj, const float *const *balls,
+lightbuf_maker_new(const object_t *objv, int nobj, const float (*balls)[4],
     double reach)
 {
 	struct lightbuf_maker *mk = calloc(1, sizeof(*mk));
@@ -557,7 +606,8 @@ lightbuf_make(struct lightbuf_maker *mk, const vec_t *at, size_t left)
 		return NULL;
 	lb->at = *at;
 	for (i = 0; i < mk->nobj; i++) {
-		object_extent(&mk->objv[i], mk->balls[i], mk->reach, at, &o[i]);
+		object_extent(&mk->objv[i], mk->balls[i][3] > 0 ?
+		    mk->balls[i] : NULL, mk->reach, at, &o[i]);
 		mk->key[i] = float_bits(o[i].near);
 	}
 	sort_by_key(mk->key, mk->nobj, mk->order, mk->tmp);
