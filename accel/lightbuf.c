@@ -326,23 +326,21 @@ face_grid(struct lb_grid *fc, int f, const struct lb_obj *o, int nobj)
 
 /*
  * Count the entries of each cell in count[cell + 1] (put == NULL), or put
- * them at put[cell], which moves on.  The objects come in the order of
- * order[], nearest first, so each list is sorted; each object is listed
- * on all its faces at once (a cell is on one face only, so the lists come
- * out the same as face by face), which reads its rectangles once.  While
- * counting, -1 as soon as there are more than most entries: the buffer is
- * given up then, not after the count.
+ * them at put[cell], which moves on.  The objects come in file order, each
+ * listed on all its faces at once, and are read in turn (sort_lists then
+ * puts each list in the order of the keys).  While counting, -1 as soon as
+ * there are more than most entries: the buffer is given up then, not
+ * after the count.
  */
 static int
-fill_cells(struct lightbuf_type *lb, const struct lb_obj *o,
-    const int32_t *order, int nobj, int32_t *count, int32_t *put,
-    long long most)
+fill_cells(struct lightbuf_type *lb, const struct lb_obj *o, int nobj,
+    int32_t *count, int32_t *put, long long most)
 {
 	int f, k, u, v, c[4];
 	long long total = 0;
 
 	for (k = 0; k < nobj; k++) {
-		const struct lb_obj *ob = &o[order[k]];
+		const struct lb_obj *ob = &o[k];
 
 		if (ob->always)
 			continue;
@@ -368,11 +366,46 @@ fill_cells(struct lightbuf_type *lb, const struct lb_obj *o,
 					if (put == NULL)
 						count[cell + 1]++;
 					else
-						lb->entries[put[cell]++] =
-						    order[k];
+						lb->entries[put[cell]++] = k;
 				}
 		}
 	}
+	return 0;
+}
+
+/*
+ * Sort the list e of n objects, in file order, by their keys (the bits of
+ * their distances, key[]), equal keys in file order: nearest first, as
+ * the walks of the lists need.  Short lists by insertion, long ones by
+ * qsort on (key, object), a total order.  -1 when out of memory.
+ */
+static int
+sort_list(int32_t *e, size_t n, const uint32_t *key)
+{
+	keyed_t *k;
+	size_t i, j;
+
+	if (n <= 32) {
+		for (i = 1; i < n; i++) {
+			int32_t x = e[i];
+
+			for (j = i; j > 0 && key[e[j - 1]] > key[x]; j--)
+				e[j] = e[j - 1];
+			e[j] = x;
+		}
+		return 0;
+	}
+	k = malloc(n * sizeof(*k));
+	if (k == NULL)
+		return -1;
+	for (i = 0; i < n; i++) {
+		k[i].item = e[i];
+		k[i].key = key[e[i]];
+	}
+	qsort(k, n, sizeof(*k), keyed_cmp);
+	for (i = 0; i < n; i++)
+		e[i] = k[i].item;
+	free(k);
 	return 0;
 }
 
@@ -415,13 +448,13 @@ choose_levels(struct lb_grid *g, int f, struct lb_obj *o, int nobj)
 }
 
 /*
- * Make the grids, count and fill their lists (the objects in the order of
- * order[]), and the list of every direction; -1 when out of memory, when
+ * Make the grids, count and fill their lists (each sorted by key[]), and
+ * the list of every direction; -1 when out of memory, when
  * the lists would be too long, or when the buffer would hold more than
  * left bytes (no buffer, then: this is known before the lists are filled).
  */
 static int
-make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
+make_lists(struct lightbuf_type *lb, struct lb_obj *o, const uint32_t *key,
     int nobj, size_t left)
 {
 	int32_t *put;
@@ -448,8 +481,10 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
 	if (lb->start == NULL || lb->always == NULL)
 		return -1;
 	for (i = 0; i < nobj; i++)
-		if (o[order[i]].always)
-			lb->always[lb->nalways++] = order[i];
+		if (o[i].always)
+			lb->always[lb->nalways++] = i;
+	if (sort_list(lb->always, (size_t)lb->nalways, key) < 0)
+		return -1;
 	/*
 	 * The most entries the lists may have: LB_ENTRIES per object, and
 	 * what fits in left beside the cells and the list of every direction.
@@ -461,7 +496,7 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
 	most = (long long)((left - fixed) / sizeof(int32_t));
 	if (most > (long long)LB_ENTRIES * nobj + 1024)
 		most = (long long)LB_ENTRIES * nobj + 1024;
-	if (fill_cells(lb, o, order, nobj, lb->start, NULL, most) < 0)
+	if (fill_cells(lb, o, nobj, lb->start, NULL, most) < 0)
 		return -1;
 	for (c = 0; c < lb->ncells; c++)
 		lb->start[c + 1] += lb->start[c];
@@ -475,8 +510,12 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const int32_t *order,
 		return -1;
 	}
 	memcpy(put, lb->start, lb->ncells * sizeof(int32_t));
-	fill_cells(lb, o, order, nobj, NULL, put, 0);
+	fill_cells(lb, o, nobj, NULL, put, 0);
 	free(put);
+	for (c = 0; c < lb->ncells; c++)
+		if (sort_list(lb->entries + lb->start[c], (size_t)(lb->start[c +
+		    1] - lb->start[c]), key) < 0)
+			return -1;
 	return 0;
 }
 
@@ -506,7 +545,6 @@ struct lightbuf_maker {
 	double reach;
 	struct lb_obj *o;
 	uint32_t *key;		/* the bits of each o[i].near */
-	int32_t *order, *tmp;
 };
 
 /*
@@ -531,9 +569,7 @@ lightbuf_maker_new(const object_t *objv, int nobj, const float (*balls)[4],
 	mk->reach = reach;
 	mk->o = malloc(n * sizeof(*mk->o));
 	mk->key = malloc(n * sizeof(*mk->key));
-	mk->order = malloc(n * sizeof(*mk->order));
-	mk->tmp = malloc(n * sizeof(*mk->tmp));
-	if (mk->o && mk->key && mk->order && mk->tmp)
+	if (mk->o && mk->key)
 		return mk;
 	lightbuf_maker_free(mk);
 	return NULL;
@@ -547,8 +583,6 @@ lightbuf_maker_free(struct lightbuf_maker *mk)
 		return;
 	free(mk->o);
 	free(mk->key);
-	free(mk->order);
-	free(mk->tmp);
 	free(mk);
 }
 
@@ -560,34 +594,6 @@ float_bits(float f)
 
 	memcpy(&u, &f, sizeof(u));
 	return u;
-}
-
-/*
- * order[] = 0 .. n-1 sorted by key[], equal keys in index order: a radix
- * sort of the keys' bytes from the lowest, each pass stable (qsort took a
- * tenth of the load of ten thousand spheres).  tmp holds n.
- */
-static void
-sort_by_key(const uint32_t *key, int n, int32_t *order, int32_t *tmp)
-{
-	int count[257], i, pass, shift;
-	int32_t *from = order, *to = tmp, *t;
-
-	for (i = 0; i < n; i++)
-		order[i] = i;
-	for (pass = 0; pass < 4; pass++) {
-		shift = 8 * pass;
-		memset(count, 0, sizeof(count));
-		for (i = 0; i < n; i++)
-			count[(key[i] >> shift & 0xff) + 1]++;
-		for (i = 0; i < 256; i++)
-			count[i + 1] += count[i];
-		for (i = 0; i < n; i++)
-			to[count[key[from[i]] >> shift & 0xff]++] = from[i];
-		t = from;
-		from = to;
-		to = t;
-	}
 }
 
 /*
@@ -610,8 +616,7 @@ lightbuf_make(struct lightbuf_maker *mk, const vec_t *at, size_t left)
 		    mk->balls[i] : NULL, mk->reach, at, &o[i]);
 		mk->key[i] = float_bits(o[i].near);
 	}
-	sort_by_key(mk->key, mk->nobj, mk->order, mk->tmp);
-	if (make_lists(lb, o, mk->order, mk->nobj, left) < 0) {
+	if (make_lists(lb, o, mk->key, mk->nobj, left) < 0) {
 		lightbuf_free(lb);
 		return NULL;
 	}
