@@ -8,7 +8,7 @@ import shutil
 import subprocess
 import tempfile
 
-from harness import ROOT, TESTBIN, UNIT, REFS, NO_REFS, WRAP, ARITH, CORPUS_EVERY, MODES_EVERY, RESULTS, result, skip, ray, ppmdiff, scene_args, normalise_log
+from harness import ROOT, OTHER_BUILD, TESTBIN, UNIT, REFS, NO_REFS, WRAP, ARITH, CORPUS_EVERY, MODES_EVERY, RESULTS, result, skip, ray, ppmdiff, scene_args, normalise_log
 
 
 def test_unit():
@@ -308,6 +308,7 @@ def test_modes():
                 result(ok, 'modes anchors/%s at %dx%d' % (name, w, h), detail)
         else:
             skip('modes of the anchor scenes: no %s' % anchors)
+        test_modes_large(tmp, every)
         shutil.copy(os.path.join(ROOT, 'scenes', 'textures', 'checker.ppm'), tmp)
         for seed in range(1, 301, every):
             path = os.path.join(tmp, 'random.txt')
@@ -315,3 +316,28 @@ def test_modes():
                 f.write(gen_scenes.scene(seed))
             ok, detail = render_modes(path, tmp, (), tmp)
             result(ok, 'modes tests/gen_scenes.py %d' % seed, detail)
+
+
+def test_modes_large(tmp, every):
+    """The modes on scenes that scripts generate (tests/gen_spheres.py),
+    made here, never kept: a dense triangle mesh, 100 000 spheres and a
+    million spheres, at small sizes (the hierarchy's build and the light
+    buffers at that size are what is tested).  Natively only (under the
+    sanitizers or valgrind they would take minutes); the million only when
+    every mode case runs (MODES_EVERY=1: make test-plain, test-full), for
+    it takes half a minute."""
+    import gen_spheres
+    if OTHER_BUILD or WRAP:
+        skip('modes of the generated large scenes: natively only (too slow in this build)')
+        return
+    cases = [('a mesh of 20 000 triangles at 48x36', gen_spheres.mesh, 20000, (48, 36)),
+             ('100 000 spheres at 40x30', gen_spheres.spheres, 100000, (40, 30))]
+    if every == 1:
+        cases.append(('1 000 000 spheres at 16x12', gen_spheres.spheres, 1000000, (16, 12)))
+    for what, make, n, size in cases:
+        path = os.path.join(tmp, 'large.txt')
+        with open(path, 'w') as f:
+            f.writelines(make(n, 7, size))
+        ok, detail = render_modes(path, tmp, (), tmp)
+        result(ok, 'modes tests/gen_spheres.py: %s' % what, detail)
+        os.unlink(path)
