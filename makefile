@@ -55,6 +55,9 @@ P =
 B = $(if $(P),$(P),build/)
 # (after B: a rule's target is expanded where it is read)
 $(B)accel/%.o: ARITH_FLAGS := $(ARITH_FLAGS) $(ACCEL_FLAGS)
+# The scanner reads numbers with one division where that rounds once
+# (scan_strtod): SSE2 too.
+$(B)scan.o: ARITH_FLAGS := $(ARITH_FLAGS) $(ACCEL_FLAGS)
 # Where make install puts the programs and the man pages.
 PREFIX  = /usr/local
 BINDIR  = $(PREFIX)/bin

@@ -162,7 +162,7 @@ read_number(scan_t *s, int attr, int whole, double *val)
 	    strlen(s->tok) != s->toklen)
 		goto bad;
 	errno = 0;
-	*val = strtod(s->tok, &end);
+	*val = scan_strtod(s->tok, &end);
 	if (end == s->tok || *end != '\0')
 		goto bad;
 	if (isnan(*val) || (isinf(*val) && errno != ERANGE))
@@ -475,7 +475,7 @@ ray_work(model_t *m)
  * of the entity being read.
  */
 static model_t *
-model_parse(scan_t *s, char *err)
+model_parse(scan_t *s, int index, char *err)
 {
 	model_t *m;
 	int last = 1;
@@ -497,7 +497,7 @@ model_parse(scan_t *s, char *err)
 		goto fail;
 	}
 	m->ray_work = ray_work(m);
-	if (model_index(m) < 0) {
+	if (index && model_index(m) < 0) {
 		scan_error(s, last, "out of memory");
 		goto fail;
 	}
@@ -523,18 +523,19 @@ model_load(const char *fname, const char *const *dirs, const char *text,
 
 	scan_init(&s, fname, text, len);
 	s.dirs = dirs;
-	return model_parse(&s, err);
+	return model_parse(&s, 1, err);
 }
 
 /*
  * Load the scene file at path (standard input when NULL) as model_load
  * does, reading it in pieces: the text is never held whole.  A file of
  * more than mib MiB is refused, before any of it is read when its size is
- * known (a regular file), else once the pieces pass the limit.
+ * known (a regular file), else once the pieces pass the limit.  index:
+ * build what tracing needs (model_index), else only read the scene.
  */
-model_t *
-model_load_file(const char *path, const char *fname,
-    const char *const *dirs, long mib, char *err)
+static model_t *
+load_file(const char *path, const char *fname, const char *const *dirs,
+    long mib, int index, char *err)
 {
 	FILE *in = path ? fopen(path, "rb") : stdin;
 	const char *name = path ? path : "standard input";
@@ -569,12 +570,32 @@ model_load_file(const char *path, const char *fname,
 	scan_init(&s, fname, NULL, 0);
 	s.dirs = dirs;
 	scan_stream(&s, in, name, chunk, limit);
-	m = model_parse(&s, err);
+	m = model_parse(&s, index, err);
 done:
 	free(chunk);
 	if (path)
 		fclose(in);
 	return m;
+}
+
+/* Load the scene file at path as load_file says, ready to trace. */
+model_t *
+model_load_file(const char *path, const char *fname,
+    const char *const *dirs, long mib, char *err)
+{
+	return load_file(path, fname, dirs, mib, 1, err);
+}
+
+/*
+ * Only read the scene file at path into a model, which cannot be traced
+ * but can be dumped and freed: the parse alone, whose speed the bench
+ * measures (build/tests/unit --parse).
+ */
+model_t *
+model_read_scene(const char *path, const char *const *dirs, long mib,
+    char *err)
+{
+	return load_file(path, path, dirs, mib, 0, err);
 }
 
 /* Print the model to out in the course's log layout. */

@@ -13,6 +13,7 @@ void scan_init(scan_t *s, const char *fname, const char *text, size_t len);
 void scan_stream(scan_t *s, FILE *in, const char *inname, char *chunk,
     unsigned long long limit);
 int scan_next(scan_t *s);
+double scan_strtod(const char *tok, char **end);
 void scan_unget(scan_t *s);
 const char *scan_quote(scan_t *s, char *buf);
 int scan_error(scan_t *s, int line, const char *fmt, ...)
@@ -26,6 +27,8 @@ model_t *model_load(const char *fname, const char *const *dirs,
     const char *text, size_t len, char *err);
 model_t *model_load_file(const char *path, const char *fname,
     const char *const *dirs, long mib, char *err);
+model_t *model_read_scene(const char *path, const char *const *dirs,
+    long mib, char *err);
 int model_read_file(const char *path, char **text, size_t *len, char *err);
 void model_dump(FILE *out, model_t *m);
 void model_free(model_t *m);

@@ -9,8 +9,11 @@
  * without leaking anything.
  */
 #include <errno.h>
+#include <float.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "ray.h"
@@ -176,6 +179,56 @@ scan_next(scan_t *s)
 	s->tok[s->toklen < sizeof(s->tok) - 1 ? s->toklen :
 	    sizeof(s->tok) - 1] = '\0';
 	return 1;
+}
+
+/*
+ * The number that the text tok begins with, and in *end where it stops, as
+ * strtod gives them; the same double, for a few times less work on the
+ * numbers scripts write.  A plain decimal [+-]ddd.ddd whose digits make a
+ * whole number m of at most 2^53 with f <= 22 digits after the point is m
+ * / 10^f, both exact doubles, and one division, rounded as IEEE rounds,
+ * is the nearest double to the decimal, which strtod (correctly rounded)
+ * gives too.  That holds only where the division is rounded once, to
+ * double (FLT_EVAL_METHOD 0: the makefile builds this file with SSE on
+ * x86-64); with x87 excess precision it would be rounded twice, and every
+ * number goes to strtod.  Anything else (exponents, hex, inf, nan, long
+ * mantissas) goes to strtod as well.
+ */
+double
+scan_strtod(const char *tok, char **end)
+{
+#if FLT_EVAL_METHOD == 0
+	static const double tens[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6,
+	    1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17,
+	    1e18, 1e19, 1e20, 1e21, 1e22};
+	const char *p = tok;
+	uint64_t m = 0;
+	int neg = 0, digits = 0, frac = 0, point = 0;
+	double v;
+
+	if (*p == '-' || *p == '+')
+		neg = *p++ == '-';
+	for (;; p++) {
+		if (*p >= '0' && *p <= '9') {
+			if (++digits > 19)
+				return strtod(tok, end);
+			m = m * 10 + (uint64_t)(*p - '0');
+			frac += point;
+		} else if (*p == '.' && !point) {
+			point = 1;
+		} else {
+			break;
+		}
+	}
+	if (*p != '\0' || digits == 0 || frac > 22 ||
+	    m > ((uint64_t)1 << 53))
+		return strtod(tok, end);
+	v = (double)m / tens[frac];
+	*end = (char *)p;
+	return neg ? -v : v;
+#else
+	return strtod(tok, end);
+#endif
 }
 
 /* Make the next scan_next return the current token again. */

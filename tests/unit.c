@@ -737,6 +737,8 @@ main(int argc, char **argv)
 {
 	if (argc == 3 && strcmp(argv[1], "--bvh-bytes") == 0)
 		return bvh_bytes_of(argv[2]);
+	if (argc == 3 && strcmp(argv[1], "--parse") == 0)
+		return parse_rate(argv[2]);
 	test_vectors();
 	test_camera();
 	test_sphere();
@@ -755,6 +757,7 @@ main(int argc, char **argv)
 	test_texture();
 	test_projector();
 	test_arith();
+	test_scan_strtod();
 	test_cull();
 	test_plane_culls();
 	test_view_constants();

@@ -34,6 +34,8 @@ void test_jitter_width(void);
 
 /* tests/unit_build.c */
 void test_arith(void);
+int parse_rate(const char *path);
+void test_scan_strtod(void);
 void test_png(void);
 
 #endif /* TESTS_UNIT_H */

@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "ray.h"
 #include "rayhdrs.h"
@@ -121,4 +122,101 @@ test_png(void)
 		snprintf(name, sizeof(name), "png_name(\"%s\")", others[i]);
 		check(png_name(others[i]) == 0, name, "1", "0");
 	}
+}
+
+/*
+ * build/tests/unit --parse FILE (tools/bench.py): the processor time of
+ * reading the scene alone (model_read_scene) and of the whole load, with
+ * the hierarchy and the light buffers, and the rate of the first in MB of
+ * scene text a second.  0, or 1 with a message.
+ */
+int
+parse_rate(const char *path)
+{
+	const char *dirs[] = {".", NULL};
+	char err[ERR_LEN];
+	clock_t t0, t1, t2;
+	model_t *m;
+	FILE *f = fopen(path, "rb");
+	long size;
+
+	if (f == NULL || fseek(f, 0, SEEK_END) != 0 || (size = ftell(f)) < 0) {
+		fprintf(stderr, "unit: cannot measure %s\n", path);
+		if (f)
+			fclose(f);
+		return 1;
+	}
+	fclose(f);
+	t0 = clock();
+	m = model_read_scene(path, dirs, SCENE_MIB, err);
+	t1 = clock();
+	model_free(m);
+	if (m != NULL)
+		m = model_load_file(path, path, dirs, SCENE_MIB, err);
+	t2 = clock();
+	if (m == NULL) {
+		fprintf(stderr, "unit: %s\n", err);
+		return 1;
+	}
+	model_free(m);
+	printf("parse %.3f s, %.1f MB/s; load with the hierarchy and buffers "
+	    "%.3f s (CPU)\n", (double)(t1 - t0) / CLOCKS_PER_SEC,
+	    size / 1e6 / ((double)(t1 - t0) / CLOCKS_PER_SEC + 1e-9),
+	    (double)(t2 - t1) / CLOCKS_PER_SEC);
+	return 0;
+}
+
+/*
+ * scan_strtod gives strtod's double, bit for bit, and stops where it
+ * stops: on the numbers scripts write (random decimals of every length
+ * and sign), on the edges of its fast path (2^53, 19 digits, 22 places)
+ * and on what it leaves to strtod.
+ */
+void
+test_scan_strtod(void)
+{
+	static const char *const edges[] = {"0", "-0", "+0", "0.", ".5", "-.5",
+	    "9007199254740992", "9007199254740993", "9007199254740992.5",
+	    "1234567890123456789", "12345678901234567890", "0.1",
+	    "0.0000000000000000000001", "0.00000000000000000000001",
+	    "1e5", "1.5e-3", "0x1p3", "inf", "nan", "-", ".", "1.2.3", "12a",
+	    "+-1", "000000000000000000000001.5", "3.14159265358979323846",
+	    "1000000", "-999999.999999", "0.30000000000000004"};
+	unsigned long state = 12345;
+	char buf[64], *e1, *e2;
+	size_t i;
+	int bad = 0, n;
+
+	for (i = 0; i < sizeof(edges) / sizeof(edges[0]); i++) {
+		double a = scan_strtod(edges[i], &e1), b = strtod(edges[i], &e2);
+
+		if (memcmp(&a, &b, sizeof(a)) != 0 || e1 != e2) {
+			check(0, "scan_strtod is strtod", edges[i], "the same");
+			bad++;
+		}
+	}
+	for (n = 0; n < 200000; n++) {
+		double a, b;
+		int k, digits, places;
+
+		state = state * 6364136223846793005UL + 1442695040888963407UL;
+		digits = 1 + (int)(state >> 33) % 17;
+		places = (int)(state >> 40) % (digits + 1);
+		k = 0;
+		if (state >> 63)
+			buf[k++] = '-';
+		for (i = 0; i < (size_t)digits; i++) {
+			state = state * 6364136223846793005UL + 1442695040888963407UL;
+			if ((int)i == digits - places)
+				buf[k++] = '.';
+			buf[k++] = (char)('0' + (state >> 40) % 10);
+		}
+		buf[k] = '\0';
+		a = scan_strtod(buf, &e1);
+		b = strtod(buf, &e2);
+		if ((memcmp(&a, &b, sizeof(a)) != 0 || e1 != e2) && bad++ < 5)
+			check(0, "scan_strtod is strtod", buf, "the same");
+	}
+	check(bad == 0, "scan_strtod is strtod on 200 000 decimals", bad ?
+	    "differs" : "same", "same");
 }

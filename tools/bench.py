@@ -13,8 +13,14 @@ ratios are printed: ray's CPU time over c-ray's.  CRAY_FAST_SCENES names a
 folder of the anchor scenes converted for c-ray-fast (its camera reads the
 fov that c-ray 1.1 ignores), default the anchors' own c-ray files.  When
 RAY_BEFORE names another ray binary (an earlier release, say), it renders the
-instructor's set in turn with this one.  Benchmarks print figures; they pass
-or fail nothing.
+instructor's set in turn with this one.  The scenes that scripts generate
+(issue 22): tests/gen_spheres.py makes 100 000, 1 000 000 and 10 000 000
+spheres of the anchors' kind in a temporary folder (BENCH_SPHERES lists the
+counts, "" for none; the ten million is some 900 MB of text and is rendered
+once), each rendered at 320x240 with the default threads, and at 2x2 for the
+load alone (its rate in MB of scene text a second); the peak memory is the
+child's own, and per object it is that peak over the spheres.  Benchmarks
+print figures; they pass or fail nothing.
 
 The runs of one thread (ray -t 1, -l, the peers, RAY_BEFORE) are pinned to
 one CPU, the fastest of a short calibration (or BENCH_CPU): the vCPUs of a
@@ -205,6 +211,35 @@ def bench_mp3():
                ' (pinned)' if pin and PIN is not None else ''))
 
 
+def bench_spheres():
+    """The generated scenes of N spheres: wall, user CPU, peak memory and
+    bytes per sphere at 320x240 with the default threads; the load alone
+    (2x2) and its rate."""
+    counts = [int(float(c)) for c in os.environ.get('BENCH_SPHERES', '1e5,1e6,1e7').split(',') if c]
+    if not counts:
+        return
+    gen = os.path.join(ROOT, 'tests', 'gen_spheres.py')
+    print('%-22s %9s %8s %8s %9s %8s %8s %8s' % ('spheres, default -t', 'file MB', 'wall s', 'user s',
+                                                  'peak MB', 'B/obj', 'load s', 'MB/s'))
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in counts:
+            path = os.path.join(tmp, 'spheres.txt')
+            tiny = os.path.join(tmp, 'tiny.txt')
+            for name, size in ((path, '320x240'), (tiny, '2x2')):
+                with open(name, 'w') as f:
+                    subprocess.run([sys.executable, gen, str(n), '1', size], stdout=f, check=True)
+            mb = os.path.getsize(path) / 1e6
+            runs = RUNS if n <= 1000000 else 1
+            full = [run([RAY, '-s', path, '/dev/null']) for _ in range(runs)]
+            load = [run([RAY, '-s', tiny, '/dev/null']) for _ in range(runs)]
+            peak = median(full, 2) * 1024
+            print('%-22d %9.1f %8.3f %8.3f %9.1f %8.0f %8.3f %8.1f' % (
+                n, mb, median(full, 1), median(full, 0), peak / 1e6, peak / n,
+                median(load, 1), mb / median(load, 1)))
+            os.unlink(path)
+            os.unlink(tiny)
+
+
 def main():
     print('ray benchmark: medians of %d runs (%s)' % (RUNS, os.uname().machine))
     choose_cpu()
@@ -214,6 +249,7 @@ def main():
         print('(no ../shared/anchors: the c-ray anchor scenes are skipped)')
     if os.path.isdir(MP3):
         bench_mp3()
+    bench_spheres()
     runs = [run([RAY, '-s', '-a', '4', os.path.join(ROOT, 'scenes', 'showcase.txt'), '/dev/null'])
             for _ in range(RUNS)]
     print('showcase 400x300 -a 4: %.3f s user, %.3f s wall' % (median(runs, 0), median(runs, 1)))
