@@ -232,7 +232,8 @@ typedef struct object_type {
 	material_t *mat;
 	int index;		/* its place in the file, from 0 */
 	int planar;		/* priv begins with a plane_t that hits go through */
-	long cost;		/* the work of one hits call, in sphere tests */
+	int cost;		/* the work of one hits call, in sphere tests */
+	int live;		/* rays being traced that leave from its hit point */
 	void (*getamb)(struct object_type *obj, drgb_t *value);
 	void (*getdiff)(struct object_type *obj, drgb_t *value);
 	/*
@@ -249,7 +250,6 @@ typedef struct object_type {
 	 */
 	int (*rejects)(const vec_t *base, const vec_t *dir,
 	    const struct object_type *obj, double limit);
-	int live;		/* rays being traced that leave from its hit point */
 	void (*dumper)(FILE *out, struct object_type *obj);
 	const char *type;	/* "sphere", "plane", ... as the log prints it */
 	const struct object_kind *kind;

@@ -33,7 +33,11 @@
 /* The hierarchy and the light buffers hold at most this, per object. */
 #define LB_BUDGET	100
 
-/* What a build works on: the objects' boxes and centres. */
+/*
+ * What a build works on: the items (object indices) with their boxes and
+ * centres at the same places, moved with them, so that each level of the
+ * build reads them in turn, not scattered over a million objects.
+ */
 struct build {
 	box_t *boxes;
 	vec_t *centre;
@@ -78,24 +82,74 @@ round_box(box_t *b)
 	vec_set(&b->hi, n.hi[0][0], n.hi[1][0], n.hi[2][0]);
 }
 
-/* Split items[first .. first+count) at the median along axis; 0 when out of memory. */
+/* An item of a median split: its centre's coordinate, its object, its place. */
+struct median_item {
+	double key;
+	int obj, pos;
+};
+
+/* Order median items by key, then by object (a total order: qsort is not stable). */
+static int
+median_cmp(const void *a, const void *b)
+{
+	const struct median_item *p = a, *q = b;
+
+	if (p->key != q->key)
+		return p->key < q->key ? -1 : 1;
+	return p->obj - q->obj;
+}
+
+/*
+ * Split items[first .. first+count) at the median along axis, their boxes
+ * and centres moving with them; 0 when out of memory.
+ */
 static int
 split_median(struct build *b, int first, int count, int axis)
 {
-	keyed_t *k = malloc((size_t)count * sizeof(*k));
+	struct median_item *k = malloc((size_t)count * sizeof(*k));
+	box_t *boxes = malloc((size_t)count * sizeof(*boxes));
+	vec_t *centre = malloc((size_t)count * sizeof(*centre));
 	int i;
 
-	if (k == NULL)
+	if (k == NULL || boxes == NULL || centre == NULL) {
+		free(k);
+		free(boxes);
+		free(centre);
 		return 0;
-	for (i = 0; i < count; i++) {
-		k[i].item = b->items[first + i];
-		k[i].key = vec_axis(&b->centre[k[i].item], axis);
 	}
-	qsort(k, (size_t)count, sizeof(*k), keyed_cmp);
-	for (i = 0; i < count; i++)
-		b->items[first + i] = k[i].item;
+	for (i = 0; i < count; i++) {
+		k[i].obj = b->items[first + i];
+		k[i].pos = first + i;
+		k[i].key = vec_axis(&b->centre[first + i], axis);
+		boxes[i] = b->boxes[first + i];
+		centre[i] = b->centre[first + i];
+	}
+	qsort(k, (size_t)count, sizeof(*k), median_cmp);
+	for (i = 0; i < count; i++) {
+		b->items[first + i] = k[i].obj;
+		b->boxes[first + i] = boxes[k[i].pos - first];
+		b->centre[first + i] = centre[k[i].pos - first];
+	}
 	free(k);
+	free(boxes);
+	free(centre);
 	return count / 2;
+}
+
+/* Swap the items at places i and j, with their boxes and centres. */
+static void
+swap_items(struct build *b, int i, int j)
+{
+	int t = b->items[i];
+	box_t bt = b->boxes[i];
+	vec_t ct = b->centre[i];
+
+	b->items[i] = b->items[j];
+	b->items[j] = t;
+	b->boxes[i] = b->boxes[j];
+	b->boxes[j] = bt;
+	b->centre[i] = b->centre[j];
+	b->centre[j] = ct;
 }
 
 /* The bin of centre c along axis, for centres from lo spread over ext. */
@@ -129,7 +183,7 @@ centre_axis(struct build *b, int first, int count, box_t *cb)
 
 	box_empty(cb);
 	for (i = 0; i < count; i++)
-		box_add(cb, &b->centre[b->items[first + i]]);
+		box_add(cb, &b->centre[first + i]);
 	return longest_axis(cb);
 }
 
@@ -168,7 +222,7 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 		box_empty(&cbins[i]);
 	}
 	for (i = 0; i < count; i++) {
-		int it = b->items[first + i];
+		int it = first + i;
 
 		j = bin_of(vec_axis(&b->centre[it], axis), lo, ext);
 		n[j]++;
@@ -199,15 +253,10 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 	if (best < 0)
 		return count <= BVH_LEAF ? 0 : -1;
 	for (i = first, j = first + count - 1; i <= j;) {
-		if (bin_of(vec_axis(&b->centre[b->items[i]], axis), lo, ext) <=
-		    best) {
+		if (bin_of(vec_axis(&b->centre[i], axis), lo, ext) <= best)
 			i++;
-		} else {
-			int t = b->items[i];
-
-			b->items[i] = b->items[j];
-			b->items[j--] = t;
-		}
+		else
+			swap_items(b, i, j--);
 	}
 	left = i - first;
 	for (j = 0; j < 2; j++) {
@@ -241,7 +290,7 @@ build_node(struct build *b, int first, int count, int depth,
 	} else {
 		box_empty(all);
 		for (i = 0; i < count; i++)
-			box_join(all, &b->boxes[b->items[first + i]]);
+			box_join(all, &b->boxes[first + i]);
 	}
 	*child = first;
 	*n = count;
@@ -324,7 +373,7 @@ set_balls(struct bvh_type *bvh, const box_t *boxes, const vec_t *centre)
 	int k;
 
 	for (k = 0; k < bvh->nitems; k++) {
-		int i = bvh->items[k];
+		int i = k;	/* the boxes and centres are in the items' order */
 		const vec_t *c = &centre[i];
 		double mag = fmax(fabs(c->x), fmax(fabs(c->y), fabs(c->z)));
 
@@ -343,7 +392,7 @@ bvh_build(model_t *m)
 	struct bvh_type *bvh = calloc(1, sizeof(*bvh));
 	struct build b;
 	double reach;
-	int i, rc = -1;
+	int i, k, rc = -1;
 
 	memset(&b, 0, sizeof(b));
 	if (bvh == NULL)
@@ -368,10 +417,11 @@ bvh_build(model_t *m)
 			bvh->side[bvh->nside++] = i;
 			continue;
 		}
-		obj->kind->bounds(obj, reach, &b.boxes[i]);
-		vec_sum(&b.boxes[i].lo, &b.boxes[i].hi, &b.centre[i]);
-		vec_scale(0.5, &b.centre[i], &b.centre[i]);
-		bvh->items[bvh->nitems++] = i;
+		k = bvh->nitems++;
+		obj->kind->bounds(obj, reach, &b.boxes[k]);
+		vec_sum(&b.boxes[k].lo, &b.boxes[k].hi, &b.centre[k]);
+		vec_scale(0.5, &b.centre[k], &b.centre[k]);
+		bvh->items[k] = i;
 	}
 	b.items = bvh->items;
 	b.nodes = bvh->nodes;

@@ -18,8 +18,9 @@ instructor's set in turn with this one.  The scenes that scripts generate
 spheres of the anchors' kind in a temporary folder (BENCH_SPHERES lists the
 counts, "" for none; the ten million is some 900 MB of text and is rendered
 once), each rendered at 320x240 with the default threads, and at 2x2 for the
-load alone (its rate in MB of scene text a second); the peak memory is the
-child's own, and per object it is that peak over the spheres.  Benchmarks
+load (wall); the parse alone in MB of scene text a processor second
+(build/tests/unit --parse); the peak memory is the child's own, and per
+object it is that peak over the spheres.  Benchmarks
 print figures; they pass or fail nothing.
 
 The runs of one thread (ray -t 1, -l, the peers, RAY_BEFORE) are pinned to
@@ -211,6 +212,16 @@ def bench_mp3():
                ' (pinned)' if pin and PIN is not None else ''))
 
 
+def parse_rate(scene):
+    """The parse alone, in MB of scene text a processor second, as
+    build/tests/unit --parse measures it ('' without the unit tests)."""
+    if not os.path.exists(UNIT):
+        return ''
+    p = subprocess.run([UNIT, '--parse', scene], stdout=subprocess.PIPE)
+    words = p.stdout.decode().split()
+    return words[3] if len(words) > 3 else ''
+
+
 def bench_spheres():
     """The generated scenes of N spheres: wall, user CPU, peak memory and
     bytes per sphere at 320x240 with the default threads; the load alone
@@ -219,8 +230,8 @@ def bench_spheres():
     if not counts:
         return
     gen = os.path.join(ROOT, 'tests', 'gen_spheres.py')
-    print('%-22s %9s %8s %8s %9s %8s %8s %8s' % ('spheres, default -t', 'file MB', 'wall s', 'user s',
-                                                  'peak MB', 'B/obj', 'load s', 'MB/s'))
+    print('%-22s %9s %8s %8s %9s %8s %8s %9s' % ('spheres, default -t', 'file MB', 'wall s', 'user s',
+                                                  'peak MB', 'B/obj', 'load s', 'parse MB/s'))
     with tempfile.TemporaryDirectory() as tmp:
         for n in counts:
             path = os.path.join(tmp, 'spheres.txt')
@@ -233,9 +244,9 @@ def bench_spheres():
             full = [run([RAY, '-s', path, '/dev/null']) for _ in range(runs)]
             load = [run([RAY, '-s', tiny, '/dev/null']) for _ in range(runs)]
             peak = median(full, 2) * 1024
-            print('%-22d %9.1f %8.3f %8.3f %9.1f %8.0f %8.3f %8.1f' % (
+            print('%-22d %9.1f %8.3f %8.3f %9.1f %8.0f %8.3f %9s' % (
                 n, mb, median(full, 1), median(full, 0), peak / 1e6, peak / n,
-                median(load, 1), mb / median(load, 1)))
+                median(load, 1), parse_rate(tiny)))
             os.unlink(path)
             os.unlink(tiny)
 
