@@ -354,8 +354,9 @@ struct name_pool;
 
 /*
  * The state of one tracer of a scene: what tracing a ray changes besides
- * the objects' hit points.  Each thread traces with its own (image.c),
- * which starts zeroed but for its marks.
+ * the objects' hit points.  Each thread traces with its own (image.c): the
+ * helpers' start zeroed but for their marks, the calling thread's is the
+ * model's.
  */
 typedef struct trace_state {
 	long long work_left;	/* what the camera ray being traced may still cost */
@@ -391,9 +392,10 @@ typedef struct trace_state {
 } trace_state_t;
 
 /*
- * A loaded scene and the state of one tracer of it (st).  Each thread
- * traces its own copy (image.c): the scene as it is, with its own objects
- * (they hold that thread's hit points), and a fresh state.
+ * A loaded scene and the state of one tracer of it (st).  The calling
+ * thread traces it, each other thread its own copy (image.c): the scene as
+ * it is, with its own objects (they hold that thread's hit points), and a
+ * fresh state.
  */
 typedef struct model_type {
 	camera_t *cam;
