@@ -631,7 +631,8 @@ model_free(model_t *m)
 	camera_free(m->cam);
 	list_free(m->mats, free);
 	for (i = 0; i < m->nobj; i++)
-		free(m->objv[i].priv);
+		if (!m->objv[i].kind->pooled)
+			free(m->objv[i].priv);
 	if (m->objs && m->objlinks)	/* its links are one block */
 		m->objs->head = NULL;
 	list_free(m->objs, NULL);

@@ -25,10 +25,10 @@ default_getdiff(object_t *obj, drgb_t *value)
 	*value = obj->mat->diffuse;
 }
 
-/* The blocks that the objects' names are kept in, one after another. */
+/* The blocks that the objects' names (and pooled data) are kept in. */
 #define NAME_POOL_BLOCK	65536
 
-/* A block of names; the model keeps the newest first. */
+/* A block of names, or of pooled data; the model keeps the newest first. */
 struct name_pool {
 	struct name_pool *next;
 	size_t used;
@@ -61,17 +61,57 @@ pool_name(model_t *m, const char *name)
 	return at;
 }
 
-/* Free the model's pool of names. */
-void
-object_names_free(model_t *m)
+/*
+ * size bytes of zeroes for an object's data, from the model's pool, or
+ * NULL when out of memory (a kind whose table says pooled).  A struct's
+ * alignment is a power of two that divides its size, and malloc's blocks
+ * hold any type, so an offset that is a multiple of the largest power of
+ * two dividing size (up to 16) suits it.
+ */
+void *
+object_priv(model_t *m, size_t size)
 {
-	struct name_pool *p, *next;
+	struct name_pool *p = m->privs;
+	size_t align = size & (~size + 1), at;
 
-	for (p = m->names; p; p = next) {
+	if (align > 16 || align == 0)
+		align = 16;
+	at = p ? (p->used + align - 1) / align * align : 0;
+	if (size > NAME_POOL_BLOCK)
+		return NULL;
+	if (p == NULL || at + size > NAME_POOL_BLOCK) {
+		p = malloc(sizeof(*p));
+		if (p == NULL)
+			return NULL;
+		p->next = m->privs;
+		m->privs = p;
+		at = 0;
+	}
+	p->used = at + size;
+	memset(p->text + at, 0, size);
+	return p->text + at;
+}
+
+/* Free a chain of pool blocks. */
+static void
+pool_free(struct name_pool *p)
+{
+	struct name_pool *next;
+
+	for (; p; p = next) {
 		next = p->next;
 		free(p);
 	}
+}
+
+/* Free the model's pools: the names and the pooled kinds' data. */
+void
+object_names_free(model_t *m)
+{
+	pool_free(m->names);
+	pool_free(m->privs);
 	m->names = NULL;
+	m->privs = NULL;
 }
 
 /*
@@ -117,7 +157,8 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	const char *copy = obj ? pool_name(m, name) : NULL;
 
 	if (copy == NULL) {
-		free(priv);
+		if (!kind->pooled)
+			free(priv);
 		return scan_error(s, a->endline, "out of memory");
 	}
 	m->nobj++;

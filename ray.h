@@ -318,6 +318,11 @@ typedef struct object_kind {
 	    double limit);
 	/* Keep what hits computes from the viewpoint alone; NULL: nothing. */
 	void (*view)(object_t *obj, const vec_t *view);
+	/*
+	 * Its data comes from the model's pool (object_priv), freed with the
+	 * model, not with free(): a million spheres cost no million mallocs.
+	 */
+	int pooled;
 } object_kind_t;
 
 struct lightbuf_type;
@@ -408,6 +413,7 @@ typedef struct model_type {
 	object_t *objv;		/* the objects in file order: what rays change */
 	link_t *objlinks;	/* the links of objs, one block (model_index) */
 	struct name_pool *names;	/* the objects' names (object.c) */
+	struct name_pool *privs;	/* the pooled kinds' data (object.c) */
 	int nobj;
 	int objcap;		/* the slots of objv while it is loaded */
 	long scan_cost;		/* the work of testing every object once */

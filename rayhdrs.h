@@ -66,6 +66,7 @@ int fplane_rejects(const vec_t *base, const vec_t *dir, const object_t *obj,
     double limit);
 
 /* object.c */
+void *object_priv(model_t *m, size_t size);
 void object_names_free(model_t *m);
 int object_add(model_t *m, const char *name,
     const object_kind_t *kind, attrs_t *a, void *priv, scan_t *s);

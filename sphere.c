@@ -113,13 +113,14 @@ static const object_kind_t sphere_kind = {
 	.bounds = sphere_bounds,
 	.misses = sphere_misses,
 	.view = sphere_view,
+	.pooled = 1,
 };
 
 /* Make a sphere entity. */
 static int
 sphere_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 {
-	sphere_t *sp = malloc(sizeof(*sp));
+	sphere_t *sp = object_priv(m, sizeof(*sp));
 
 	if (sp) {
 		sp->center = a->v[A_CENTER];
