@@ -3,7 +3,7 @@
  * write the picture.  Only wiring: the work is in the modules.
  *
  *   ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] [-I dir]
- *       [scene.txt [image.ppm|image.png]]
+ *       [-M MiB] [scene.txt [image.ppm|image.png]]
  *   ray -p X,Y [-P] [options] [scene.txt]
  *
  * Options by getopt's conventions (cmd/opts.c), and --help, --version.
@@ -30,7 +30,7 @@
 #define USAGE_SHORT \
     "usage: ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] " \
     "[-I dir]\n" \
-    "           [scene.txt [image.ppm|image.png]]\n" \
+    "           [-M MiB] [scene.txt [image.ppm|image.png]]\n" \
     "       ray -p X,Y [-P] [options] [scene.txt]\n"
 
 /* What a mistake on the command line ends with. */
@@ -47,6 +47,7 @@ static const char usage[] = USAGE_SHORT
     "  -t N    render with N threads (default: one per online processor)\n"
     "  -l      the course's linear scan over the objects, one thread\n"
     "  -I DIR  look for texture files not found by their path in DIR\n"
+    "  -M MiB  refuse a scene file larger than MiB MiB (default 4096)\n"
     "  -p X,Y  render nothing: print the rays of pixel X,Y (y = 0 at the\n"
     "          bottom) on standard output; no image file may be named\n"
     "  -P      with -p: print every number in full (%.17g)\n"
@@ -82,6 +83,7 @@ struct args {
 	int full;		/* -P: with every digit */
 	long px, py;		/* the pixel -p names */
 	render_opts_t opts;
+	long mib;		/* -M: the largest scene file, in MiB */
 	const char *scene;
 	const char *image;
 };
@@ -178,6 +180,7 @@ static int
 parse_value(struct args *a, char opt, const char *val)
 {
 	char msg[ERR_LEN];
+	int n;
 
 	if (val == NULL) {
 		snprintf(msg, sizeof(msg), "-%c needs %s", opt, opt == 'I' ?
@@ -203,6 +206,14 @@ parse_value(struct args *a, char opt, const char *val)
 			return 0;
 		snprintf(msg, sizeof(msg), "-a needs a number of samples from "
 		    "1 to %d, found '%.40s'", MAX_SAMPLES, val);
+		return fail(msg);
+	case 'M':
+		if (parse_count(val, 1, 1L << 20, &n) == 0) {
+			a->mib = n;
+			return 0;
+		}
+		snprintf(msg, sizeof(msg), "-M needs a size in MiB from 1 to "
+		    "%ld, found '%.40s'", 1L << 20, val);
 		return fail(msg);
 	case 't':
 		if (parse_count(val, 1, MAX_THREADS, &a->opts.threads) == 0)
@@ -232,9 +243,10 @@ parse_args(int argc, char **argv, struct args *a)
 	memset(a, 0, sizeof(*a));
 	a->opts.samples = 1;
 	a->opts.threads = 0;
+	a->mib = SCENE_MIB;
 	opts_start(&s, argc, argv);
 	for (;;) {
-		switch (opts_next(&s, "lsPVhq:a:t:I:p:", &opt, &val)) {
+		switch (opts_next(&s, "lsPVhq:a:t:I:p:M:", &opt, &val)) {
 		case OPTS_END:
 			goto parsed;
 		case OPTS_OPERAND:
@@ -409,11 +421,10 @@ announce:
 int
 main(int argc, char **argv)
 {
-	char err[ERR_LEN], dir[PATH_LEN + 1], *text = NULL;
+	char err[ERR_LEN], dir[PATH_LEN + 1];
 	struct args a;
 	model_t *m = NULL;
 	crew_t *crew = NULL;
-	size_t len;
 	int rc = 1;
 
 	switch (parse_args(argc, argv, &a)) {
@@ -437,13 +448,10 @@ main(int argc, char **argv)
 	if (!a.trace)
 		crew = crew_start(a.opts.threads, a.opts.threads <=
 		    online_processors());
-	if (model_read_file(a.scene, &text, &len, err) < 0) {
-		fail(err);
-		goto done;
-	}
 	folder_of(a.scene, dir);
 	a.dirs[0] = dir;
-	m = model_load(a.scene ? a.scene : "stdin", a.dirs, text, len, err);
+	m = model_load_file(a.scene, a.scene ? a.scene : "stdin", a.dirs,
+	    a.mib, err);
 	if (m == NULL) {
 		fail(err);
 		goto done;
@@ -475,7 +483,6 @@ main(int argc, char **argv)
 done:
 	crew_stop(crew);
 	model_free(m);
-	free(text);
 	if (fclose(stdout) != 0 && rc == 0)
 		rc = fail("cannot write to standard output");
 	return rc;

@@ -117,8 +117,15 @@ typedef double ext_t;
  * instructor's scenes hold 1 to 4).
  */
 #define LINEAR_OBJECTS  4
-/* Largest scene file, in bytes. */
-#define MAX_SCENE_BYTES (64L * 1024 * 1024)
+/*
+ * Largest scene file, in MiB, unless -M says otherwise: a ceiling far
+ * above any scene a script writes for the machines of the course (ten
+ * million spheres are some 900 MiB of text), and below what would only
+ * fill the memory; the scene is read in pieces, never held whole.
+ */
+#define SCENE_MIB       4096L
+/* The pieces the scene is read in, in bytes. */
+#define SCAN_CHUNK      (256 * 1024)
 /* Most samples per pixel that -a accepts. */
 #define MAX_SAMPLES     1024
 /* Most threads that -t accepts. */
@@ -271,7 +278,8 @@ typedef struct object_type {
 	material_t *mat;
 	int index;		/* its place in the file, from 0 */
 	int planar;		/* priv begins with a plane_t that hits go through */
-	long cost;		/* the work of one hits call, in sphere tests */
+	int cost;		/* the work of one hits call, in sphere tests */
+	int live;		/* rays being traced that leave from its hit point */
 	void (*getamb)(struct object_type *obj, drgb_t *value);
 	void (*getdiff)(struct object_type *obj, drgb_t *value);
 	/*
@@ -288,11 +296,15 @@ typedef struct object_type {
 	 */
 	int (*rejects)(const vec_t *base, const vec_t *dir,
 	    const struct object_type *obj, double limit);
-	int live;		/* rays being traced that leave from its hit point */
 	void (*dumper)(FILE *out, struct object_type *obj);
 	const char *type;	/* "sphere", "plane", ... as the log prints it */
 	const struct object_kind *kind;
-	char name[NAME_LEN + 1];
+	/*
+	 * Its name, in the model's pool of names (object.c): a million
+	 * objects would otherwise carry NAME_LEN + 1 bytes each, in every
+	 * thread's copy.
+	 */
+	const char *name;
 } object_t;
 
 /* The geometry of a sphere. */
@@ -352,6 +364,11 @@ typedef struct object_kind {
 	    double limit);
 	/* Keep what hits computes from the viewpoint alone; NULL: nothing. */
 	void (*view)(object_t *obj, const vec_t *view);
+	/*
+	 * Its data comes from the model's pool (object_priv), freed with the
+	 * model, not with free(): a million spheres cost no million mallocs.
+	 */
+	int pooled;
 } object_kind_t;
 
 struct lightbuf_type;
@@ -384,11 +401,13 @@ typedef struct light_type {
 
 struct bvh_type;
 struct pixtrace_type;
+struct name_pool;
 
 /*
  * The state of one tracer of a scene: what tracing a ray changes besides
- * the objects' hit points.  Each thread traces with its own (image.c),
- * which starts zeroed but for its marks.
+ * the objects' hit points.  Each thread traces with its own (image.c): the
+ * helpers' start zeroed but for their marks, the calling thread's is the
+ * model's.
  */
 typedef struct trace_state {
 	long long work_left;	/* what the camera ray being traced may still cost */
@@ -424,9 +443,10 @@ typedef struct trace_state {
 } trace_state_t;
 
 /*
- * A loaded scene and the state of one tracer of it (st).  Each thread
- * traces its own copy (image.c): the scene as it is, with its own objects
- * (they hold that thread's hit points), and a fresh state.
+ * A loaded scene and the state of one tracer of it (st).  The calling
+ * thread traces it, each other thread its own copy (image.c): the scene as
+ * it is, with its own objects (they hold that thread's hit points), and a
+ * fresh state.
  */
 typedef struct model_type {
 	camera_t *cam;
@@ -437,6 +457,9 @@ typedef struct model_type {
 	list_t *textures;
 	long long ray_work;	/* the work of one ray and its shadow rays */
 	object_t *objv;		/* the objects in file order: what rays change */
+	link_t *objlinks;	/* the links of objs, one block (model_index) */
+	struct name_pool *names;	/* the objects' names (object.c) */
+	struct name_pool *privs;	/* the pooled kinds' data (object.c) */
 	int nobj;
 	int objcap;		/* the slots of objv while it is loaded */
 	long scan_cost;		/* the work of testing every object once */
@@ -535,13 +558,21 @@ typedef struct attrs_type {
 	int endline;			/* the line of the closing brace */
 } attrs_t;
 
-/* The scanner: a scene text being read token by token. */
+/*
+ * The scanner: a scene text being read token by token, from memory or, in
+ * pieces of SCAN_CHUNK bytes, from a file (scan_stream).
+ */
 typedef struct scan_type {
 	const char *fname;	/* the name messages give */
 	const char *const *dirs; /* where texture files are looked for */
-	const char *text;
+	const char *text;	/* the text, or the piece being read */
 	size_t len;
 	size_t pos;
+	FILE *in;		/* the file the pieces come from, or NULL */
+	char *chunk;		/* the buffer of the pieces */
+	const char *inname;	/* the file's name in the limit's message */
+	unsigned long long total;	/* bytes read so far */
+	unsigned long long limit;	/* most bytes the file may have */
 	int line;		/* line of the next character */
 	char tok[256];		/* the current token, NUL-terminated */
 	size_t toklen;		/* its true length (may exceed the buffer) */

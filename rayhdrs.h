@@ -10,7 +10,10 @@
 
 /* scan.c */
 void scan_init(scan_t *s, const char *fname, const char *text, size_t len);
+void scan_stream(scan_t *s, FILE *in, const char *inname, char *chunk,
+    unsigned long long limit);
 int scan_next(scan_t *s);
+double scan_strtod(const char *tok, char **end);
 void scan_unget(scan_t *s);
 const char *scan_quote(scan_t *s, char *buf);
 int scan_error(scan_t *s, int line, const char *fmt, ...)
@@ -22,6 +25,10 @@ int scan_error(scan_t *s, int line, const char *fmt, ...)
 /* model.c */
 model_t *model_load(const char *fname, const char *const *dirs,
     const char *text, size_t len, char *err);
+model_t *model_load_file(const char *path, const char *fname,
+    const char *const *dirs, long mib, char *err);
+model_t *model_read_scene(const char *path, const char *const *dirs,
+    long mib, char *err);
 int model_read_file(const char *path, char **text, size_t *len, char *err);
 void model_dump(FILE *out, model_t *m);
 void model_free(model_t *m);
@@ -59,6 +66,8 @@ int fplane_rejects(const vec_t *base, const vec_t *dir, const object_t *obj,
     double limit);
 
 /* object.c */
+void *object_priv(model_t *m, size_t size);
+void object_names_free(model_t *m);
 int object_add(model_t *m, const char *name,
     const object_kind_t *kind, attrs_t *a, void *priv, scan_t *s);
 void object_dump_head(FILE *out, object_t *obj);
@@ -188,7 +197,7 @@ object_t *bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base,
 
 /* accel/lightbuf.c */
 struct lightbuf_maker *lightbuf_maker_new(const object_t *objv, int nobj,
-    const float *const *balls, double reach);
+    const float (*balls)[4], double reach);
 void lightbuf_maker_free(struct lightbuf_maker *mk);
 struct lightbuf_type *lightbuf_make(struct lightbuf_maker *mk,
     const vec_t *at, size_t left);
