@@ -81,6 +81,13 @@ refill(scan_t *s)
 		s->in = NULL;	/* the end: never read again */
 		return 0;
 	}
+	/*
+	 * At the end of the file already: this piece is the last, and a
+	 * terminal's Ctrl-D is not asked for twice (a read after it waits
+	 * for more typing).
+	 */
+	if (feof(s->in))
+		s->in = NULL;
 	return 1;
 }
 
