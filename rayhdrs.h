@@ -173,6 +173,7 @@ void box_grow(box_t *b, double by);
 void box_join(box_t *a, const box_t *b);
 double box_area(const box_t *b);
 double box_slack(double reach, const box_t *b);
+float box_float_out(double v, int up);
 
 /* accel/bvh.c */
 int bvh_build(model_t *m);

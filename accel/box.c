@@ -98,3 +98,20 @@ box_area(const box_t *b)
 		return 0;
 	return dx * dy + dy * dz + dz * dx;
 }
+
+/*
+ * The float just below (or, up != 0, above) the double v: a box's or a
+ * rectangle's bound in floats that still holds it (the hierarchy's nodes,
+ * the light buffers' faces).
+ */
+float
+box_float_out(double v, int up)
+{
+	float f = (float)v;
+
+	if (!up && (double)f > v)
+		f = nextafterf(f, -HUGE_VALF);
+	if (up && (double)f < v)
+		f = nextafterf(f, HUGE_VALF);
+	return f;
+}

@@ -46,29 +46,16 @@ struct build {
 	int nnodes;
 };
 
-/* The float just below (or, up != 0, above) the double v. */
-static float
-round_out(double v, int up)
-{
-	float f = (float)v;
-
-	if (!up && (double)f > v)
-		f = nextafterf(f, -HUGE_VALF);
-	if (up && (double)f < v)
-		f = nextafterf(f, HUGE_VALF);
-	return f;
-}
-
 /* Store the box b as child c of the node n, in floats that hold it. */
 void
 bvh_node_box(bvh_node_t *n, int c, const box_t *b)
 {
-	n->lo[0][c] = round_out(b->lo.x, 0);
-	n->lo[1][c] = round_out(b->lo.y, 0);
-	n->lo[2][c] = round_out(b->lo.z, 0);
-	n->hi[0][c] = round_out(b->hi.x, 1);
-	n->hi[1][c] = round_out(b->hi.y, 1);
-	n->hi[2][c] = round_out(b->hi.z, 1);
+	n->lo[0][c] = box_float_out(b->lo.x, 0);
+	n->lo[1][c] = box_float_out(b->lo.y, 0);
+	n->lo[2][c] = box_float_out(b->lo.z, 0);
+	n->hi[0][c] = box_float_out(b->hi.x, 1);
+	n->hi[1][c] = box_float_out(b->hi.y, 1);
+	n->hi[2][c] = box_float_out(b->hi.z, 1);
 }
 
 /* Round b outwards to floats, as the nodes store boxes. */
@@ -380,7 +367,7 @@ set_balls(struct bvh_type *bvh, const box_t *boxes, const vec_t *centre)
 		bvh->balls[k][0] = (float)c->x;
 		bvh->balls[k][1] = (float)c->y;
 		bvh->balls[k][2] = (float)c->z;
-		bvh->balls[k][3] = boxes[i].ball > 0 ? round_out(boxes[i].ball +
+		bvh->balls[k][3] = boxes[i].ball > 0 ? box_float_out(boxes[i].ball +
 		    2 * mag * FLT_EPSILON, 1) : -1;
 	}
 }

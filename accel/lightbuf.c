@@ -99,19 +99,6 @@ float_below(double v)
 	return f;
 }
 
-/* The float just below (or, up != 0, above) the double v. */
-static float
-float_out(double v, int up)
-{
-	float f = (float)v;
-
-	if (!up && (double)f > v)
-		f = nextafterf(f, -HUGE_VALF);
-	if (up && (double)f < v)
-		f = nextafterf(f, HUGE_VALF);
-	return f;
-}
-
 /*
  * The slopes w_b / w_a of the two tangents from the origin to the circle
  * of radius r about (qa, qb), for qa > r and qb >= 0: the roots of
@@ -244,7 +231,7 @@ object_extent(const object_t *obj, const float *ball, double reach,
 		o->on[f] = (signed char)face_rect(f, &q, r, rect);
 		if (o->on[f])
 			for (i = 0; i < 4; i++)
-				o->rect[f][i] = float_out(rect[i], i % 2);
+				o->rect[f][i] = box_float_out(rect[i], i % 2);
 	}
 	return 1;
 }
