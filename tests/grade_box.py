@@ -12,6 +12,7 @@ a normal user.
 """
 import csv
 import os
+import re
 import resource
 import shutil
 import socket
@@ -294,6 +295,32 @@ def memory(c, who):
              % (who, rss[0] if rss else '?'), out + err)
 
 
+def textures_and_keep(c, who):
+    """A texture that the references' folder does not hold is taken by its
+    file name from -I DIR into the box's scenes, where the scene names it;
+    -k keeps the work folder (with that copy and the submission's folder)
+    and says where."""
+    t, tmp = c.t, c.tmp
+    refs = os.path.join(tmp, 'refs-textures')
+    os.mkdir(refs)
+    for f in ('scenes/texplane1.txt', 'tests/golden/texplane1.ppm'):
+        shutil.copy(os.path.join(t.root, f), refs)
+    grade_cases.killer(c.sub('textured'))
+    status, out, err, report = c.grade([c.sub('textured')], ['-r', refs, '-k', '-I',
+                                       os.path.join(t.root, 'scenes', 'textures')], report='report-textures')
+    m = re.search(r'grade: work folders kept in (\S+)', err)
+    work = m.group(1) if m else ''
+    copied = os.path.join(work, 'scenes', 'texplane1', 'textures', 'checker.ppm')
+    with open(os.path.join(t.root, 'scenes', 'textures', 'checker.ppm'), 'rb') as f:
+        want = f.read()
+    got = open(copied, 'rb').read() if os.path.isfile(copied) else None
+    t.result(status == 0 and got == want and os.path.isdir(os.path.join(work, 'textured.kept', 'src')),
+             'grade (%s) -I DIR: the texture is copied into the box by its name; -k keeps the work folder'
+             % who, out + err)
+    if work.startswith(os.path.join(tmp, 'work') + '/'):
+        subprocess.run(['rm', '-rf', work])
+
+
 def unsafe_default(c, who):
     """Without bwrap, grade refuses before any submission runs; -S none
     runs them with its warning printed first."""
@@ -389,6 +416,7 @@ def run(t):
         attacks(c, who, t.tarball)
         memory(c, who)
         unsafe_default(c, who)
+        textures_and_keep(c, who)
         if os.geteuid() == 0:
             concurrent_runs(c, t.tarball)
         why = nobody_can_run(tmp)
