@@ -301,7 +301,17 @@ camera_free(camera_t *cam)
 	if (cam == NULL)
 		return;
 	pixels_free(cam);
+	free(cam->mask);
 	free(cam->aim_x);
 	free(cam->aim_y);
 	free(cam);
+}
+
+/* Allocate the knife-edge mask, a byte a pixel, zeroed; -1 when out of memory. */
+int
+camera_alloc_mask(camera_t *cam)
+{
+	free(cam->mask);
+	cam->mask = calloc((size_t)cam->pixel_dim[0], (size_t)cam->pixel_dim[1]);
+	return cam->mask ? 0 : -1;
 }

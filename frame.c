@@ -7,12 +7,16 @@
  * row1 = row2 x row0, so r = rot v has r.x along the projected xdir, r.y
  * across it in the plane, and r.z along the normal.
  */
+#include <float.h>
 #include <math.h>
 
 #include "ray.h"
 #include "rayhdrs.h"
 #include "rayfuncs.h"
 #include "vector.h"
+
+static void frame_knife(knife_t *k, const frame_t *f, const vec_t *h,
+    const vec_t *d, double c, int i);
 
 /* Fill f from the attributes (its plane must be set); -1 if xdir is along the normal. */
 int
@@ -69,10 +73,39 @@ frame_inside(const frame_t *f, const vec_t *h, vec_t *r)
 
 	vec_diff(&f->plane.point, h, &d);
 	r->x = vec_dot(&f->row[0], &d);
+	if (knife_on)
+		frame_knife(knife_here(), f, h, &d, r->x, 0);
 	if (!(r->x >= 0 && r->x <= f->dims[0]))
 		return 0;
 	r->y = vec_dot(&f->row[1], &d);
+	if (knife_on)
+		frame_knife(knife_here(), f, h, &d, r->y, 1);
 	return r->y >= 0 && r->y <= f->dims[1];
+}
+
+/*
+ * The bound of the error of a plane coordinate of the point h (whose own
+ * bound is k->eh), d = h - point: the rounding of d, of the rows and of
+ * the dot product.
+ */
+double
+frame_coord_error(const knife_t *k, const frame_t *f, const vec_t *h,
+    const vec_t *d)
+{
+	return k->eh + 2 * DBL_EPSILON * (knife_mag(h) +
+	    knife_mag(&f->plane.point)) + 8 * DBL_EPSILON * knife_mag(d);
+}
+
+/* The knife edges of frame_inside's test of coordinate c (axis i). */
+static void
+frame_knife(knife_t *k, const frame_t *f, const vec_t *h, const vec_t *d,
+    double c, int i)
+{
+	double e = frame_coord_error(k, f, h, d);
+
+	knife_edge(k, "a rectangle's edge", c, e);
+	knife_edge(k, "a rectangle's edge", c - f->dims[i], e +
+	    DBL_EPSILON * f->dims[i]);
 }
 
 /* Print dimensions, xdir, projected and (when matrix) the rotation. */

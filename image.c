@@ -92,6 +92,8 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 			sy = y + w * ((ext_t)v - 0.5);
 		}
 		camera_getdir(cam, sx, sy, &dir);
+		if (m->st.knife)
+			knife_camera(m->st.knife);
 		if (m->st.log)
 			pixtrace_sample(m, i, opts->samples, sx, sy, &dir);
 		ray_trace(m, &cam->view_point, &dir, pix, 0, NULL);
@@ -113,8 +115,9 @@ int
 image_trace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
     int full, const char *scene, FILE *out)
 {
-	drgb_t pix;
+	drgb_t pix = {0, 0, 0};
 	rng_t g;
+	int rc;
 
 	if (pixtrace_begin(m, x, y, opts, jitter_width(opts->samples), full,
 	    scene, out) < 0)
@@ -124,18 +127,52 @@ image_trace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
 		rng_skip(&g, 2ULL * (unsigned long long)opts->samples *
 		    ((unsigned long long)y * (unsigned long long)
 		    m->cam->pixel_dim[0] + (unsigned long long)x));
+	if (knife_begin(m) < 0) {
+		pixtrace_end(m, x, y, opts, &pix);
+		return -2;
+	}
+	knife_pixel(m->st.knife);
 	pixel_colour(m, x, y, opts, &g, &pix);
-	return pixtrace_end(m, x, y, opts, &pix);
+	if (opts->samples > 1)
+		m->st.knife->epix /= opts->samples;
+	knife_quantise(m->st.knife, &pix, opts->quant);
+	rc = pixtrace_end(m, x, y, opts, &pix);
+	knife_end(m);
+	return rc;
 }
 
-/* Compute pixel (x, y) and store it. */
+/*
+ * The knife edge of pixel (x, y) whose colour is pix (explain/knife.c):
+ * the error of the colour is that of the samples' sum, divided as the sum
+ * is; the mask gets 255 where some decision lay within its error.
+ */
+static void
+knife_pixel_end(model_t *m, int x, int y, const render_opts_t *opts,
+    const drgb_t *pix)
+{
+	knife_t *k = m->st.knife;
+	camera_t *cam = m->cam;
+
+	if (opts->samples > 1)
+		k->epix /= opts->samples;
+	knife_quantise(k, pix, opts->quant);
+	if (cam->mask)
+		cam->mask[(size_t)(cam->pixel_dim[1] - 1 - y) *
+		    (size_t)cam->pixel_dim[0] + (size_t)x] = k->marked ? 255 : 0;
+}
+
+/* Compute pixel (x, y) and store it (and its knife edge, with a mask). */
 void
 make_pixel(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g)
 {
 	drgb_t pix;
 
+	if (m->st.knife)
+		knife_pixel(m->st.knife);
 	pixel_colour(m, x, y, opts, g, &pix);
 	camera_store_pixel(m->cam, x, y, &pix, opts->quant);
+	if (m->st.knife)
+		knife_pixel_end(m, x, y, opts, &pix);
 }
 
 /*
@@ -236,7 +273,7 @@ row_alloc(const model_t *m, const render_opts_t *opts, struct row *row)
 
 	row->dirs = NULL;
 	row->hits = NULL;
-	if (opts->samples > 1 || m->st.log != NULL || m->linear)
+	if (opts->samples > 1 || m->st.log != NULL || m->linear || knife_on)
 		return;
 	row->dirs = malloc(w * sizeof(*row->dirs));
 	row->hits = malloc(w * sizeof(*row->hits));
@@ -310,6 +347,7 @@ render_job(void *arg, int k)
 {
 	struct job *j = arg;
 
+	knife_bind(j->tracer[k]);
 	render_rows(j->r, j->tracer[k], &j->row[k], k == 0 ? j->prog : NULL);
 }
 
@@ -370,7 +408,7 @@ make_image(model_t *m, const render_opts_t *opts, crew_t *crew)
 	 */
 	for (i = 0; i < n; i++) {
 		tracer[i] = i > 0 ? tracer_copy(m) : m;
-		if (tracer[i] == NULL)
+		if (tracer[i] == NULL || (knife_on && knife_begin(tracer[i]) < 0))
 			rc = -1;
 		row_alloc(m, opts, &row[i]);
 	}
@@ -384,6 +422,8 @@ make_image(model_t *m, const render_opts_t *opts, crew_t *crew)
 		progress_end(&prog);
 	}
 	for (i = 0; i < n; i++) {
+		if (tracer[i])
+			knife_end(tracer[i]);
 		if (tracer[i] != m)
 			tracer_free(tracer[i]);
 		free(row[i].dirs);
@@ -395,14 +435,32 @@ make_image(model_t *m, const render_opts_t *opts, crew_t *crew)
 }
 
 /*
+ * Whether image_write writes the knife-edge mask (image_write_mask): a
+ * grey PGM or PNG of cam->mask instead of the picture.
+ */
+static int out_mask;
+
+/*
  * Write the picture to out, as a PNG if png is set, else as a PPM; name
  * names it in messages.  -1 with a message in err.
  */
 static int
 write_stream(camera_t *cam, FILE *out, int png, const char *name, char *err)
 {
-	int rc = png ? png_write(out, cam->pixmap, cam->pixel_dim[0],
-	    cam->pixel_dim[1]) : camera_write_image(cam, out);
+	int rc;
+
+	if (!out_mask) {
+		rc = png ? png_write(out, cam->pixmap, cam->pixel_dim[0],
+		    cam->pixel_dim[1]) : camera_write_image(cam, out);
+	} else {
+		int w = cam->pixel_dim[0], h = cam->pixel_dim[1];
+		size_t n = (size_t)w * (size_t)h;
+
+		rc = png ? png_write_bytes(out, cam->mask, w, h, 1) :
+		    fprintf(out, "P5 %d %d 255\n", w, h) < 0 ||
+		    fwrite(cam->mask, 1, n, out) != n || fflush(out) != 0 ?
+		    -1 : 0;
+	}
 
 	if (rc < 0) {
 		snprintf(err, ERR_LEN, "cannot write the image to %.300s: %s",
@@ -578,8 +636,36 @@ fail:
 }
 
 /*
+ * Write the knife-edge mask (cam->mask: 255 a knife edge, 0 not) to path
+ * as image_write writes the picture: a grey PNG for a name ending in
+ * .png, else a binary PGM; atomically.  -1 with a message in err.
+ */
+int
+image_write_mask(camera_t *cam, const char *path, char *err)
+{
+	int rc;
+
+	out_mask = 1;
+	rc = image_write(cam, path, err);
+	out_mask = 0;
+	return rc;
+}
+
+/* image_check_output for the mask's name (image_write_mask). */
+int
+image_check_mask(const char *path, char *err)
+{
+	int rc;
+
+	out_mask = 1;
+	rc = image_check_output(path, err);
+	out_mask = 0;
+	return rc;
+}
+
+/*
  * The kind of picture a name asks for: 1 PNG (.png), 0 PPM (.ppm, .pnm or
- * no extension), -1 any other extension (.jpg: refused, rather than a PPM
+ * no extension; a mask's .pgm, .pnm or none), -1 any other extension (.jpg: refused, rather than a PPM
  * named .jpg).  In any case; a leading dot is no extension.
  */
 static int
@@ -594,7 +680,8 @@ image_kind(const char *path)
 	if (png_name(path))
 		return 1;
 	if (strlen(dot) == 4 && (dot[1] == 'p' || dot[1] == 'P') &&
-	    (dot[3] == 'm' || dot[3] == 'M') && strchr("pPnN", dot[2]))
+	    (dot[3] == 'm' || dot[3] == 'M') && strchr(out_mask ? "gGnN" :
+	    "pPnN", dot[2]))
 		return 0;
 	return -1;
 }
@@ -634,9 +721,10 @@ image_check_output(const char *path, char *err)
 		return -1;
 	}
 	if (image_kind(path) < 0) {
-		snprintf(err, ERR_LEN, "cannot write '%s': ray writes PPM "
-		    "(.ppm, .pnm or no extension) and PNG (.png), not '%.20s'",
-		    path, strrchr(path, '.'));
+		snprintf(err, ERR_LEN, "cannot write '%s': ray writes %s "
+		    "(.%s, .pnm or no extension) and PNG (.png), not '%.20s'",
+		    path, out_mask ? "a mask as PGM" : "PPM", out_mask ?
+		    "pgm" : "ppm", strrchr(path, '.'));
 		return -1;
 	}
 	slash = strrchr(path, '/');

@@ -4,6 +4,7 @@
  * projectors are lights with a visibility test of their own (spotlight.c,
  * projector.c).
  */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -105,11 +106,37 @@ find_occluder(model_t *m, light_t *lt, vec_t *start, vec_t *ldir,
     object_t *skip, double remaining, double *close)
 {
 	if (!m->linear && !m->has_transparent && m->nobj > LINEAR_OBJECTS &&
-	    bvh_covers(m->bvh, start))
+	    !m->st.knife && bvh_covers(m->bvh, start))
 		return bvh_any(m, lt->buf, start, ldir, skip, remaining, close);
-	/* The trace of a pixel tells of the nearest, even beyond the light. */
-	return find_nearer_object(m, start, ldir, skip, m->st.log ? HUGE_VAL :
-	    remaining, close);
+	/*
+	 * The trace of a pixel tells of the nearest, even beyond the light;
+	 * the knife edges need it, to tell whether it lies at the light.
+	 */
+	return find_nearer_object(m, start, ldir, skip, m->st.log ||
+	    m->st.knife ? HUGE_VAL : remaining, close);
+}
+
+/*
+ * The error bounds of a light's geometry at a hit point (knife edges,
+ * explain/knife.c): of the hit point and normal, of the unit direction to
+ * the light, of the distance to divide by and of the cosine.
+ */
+struct knife_light {
+	double eh, en, el, edist, ecos;
+};
+
+/* Fill *kl for the light at dist from obj's hit point (k: its state). */
+static void
+knife_light_make(const knife_t *k, const object_t *obj, double dist,
+    struct knife_light *kl)
+{
+	const knife_err_t *e = &k->obj[obj->index];
+
+	kl->eh = e->h;
+	kl->en = e->n;
+	kl->el = e->h / dist + 4 * DBL_EPSILON;
+	kl->edist = e->h + 2 * DBL_EPSILON * dist;
+	kl->ecos = kl->el + kl->en + 4 * DBL_EPSILON;
 }
 
 /*
@@ -122,16 +149,23 @@ find_occluder(model_t *m, light_t *lt, vec_t *start, vec_t *ldir,
  */
 static int
 shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
-    drgb_t *emiss, double *dist)
+    drgb_t *emiss, double *dist, struct knife_light *kl)
 {
 	vec_t *start = hit, to_light;
 	object_t *skip = obj, *occ;
-	double close, remaining = *dist;
+	double close, remaining = *dist, erem = kl ? kl->edist : 0;
 	drgb_t tint;
 	int depth;
 
 	for (depth = 0; depth <= MAX_DEPTH; depth++) {
+		if (kl)
+			knife_ray(m->st.knife, start, depth ? m->st.knife->obj[
+			    skip->index].h : kl->eh, kl->el);
 		occ = find_occluder(m, lt, start, ldir, skip, remaining, &close);
+		if (kl && occ)
+			knife_edge(m->st.knife, "a shadow ray's end at the "
+			    "light", close - remaining, erem +
+			    m->st.knife->obj[occ->index].t);
 		if (occ == NULL || close >= remaining) {
 			if (m->st.log)
 				pixtrace_shadow(m, start, ldir, remaining, occ,
@@ -154,10 +188,15 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 		skip = occ;
 		vec_diff(start, &lt->location, &to_light);
 		remaining = vec_len(&to_light);
+		if (kl)
+			erem = m->st.knife->obj[occ->index].h +
+			    2 * DBL_EPSILON * remaining;
 		/* The reference program does this, and its images show it. */
 		if (obj->kind->id == KIND_PLANE &&
 		    occ->kind->id == KIND_SPHERE) {
 			*dist = remaining;
+			if (kl)
+				kl->edist = erem;
 			if (m->st.log)
 				pixtrace_note(m, "a plane shadowed by a sphere: "
 				    "the distance is the sphere's to the light,",
@@ -317,6 +356,10 @@ light_dir(model_t *m, const light_t *lt, const vec_t *hit, const vec_t *n,
 	light_geometry(lt, hit, n, ldir, dist, cosine);
 }
 
+static void knife_glint(model_t *m, const object_t *obj, const vec_t *hit,
+    const vec_t *base, const vec_t *ldir, const vec_t *h, const vec_t *n,
+    double spec, const drgb_t *emiss, const struct knife_light *kl);
+
 /*
  * Add the light lt's contribution at the hit point of obj to *pix: the
  * diffuse term, and the glint when the material is shiny.  base is where
@@ -326,20 +369,28 @@ light_dir(model_t *m, const light_t *lt, const vec_t *hit, const vec_t *n,
  * underflows to 0), adds nothing: the diffuse term divides by the distance.
  * A pixel's trace (m->st.log) is told each step.
  */
-void
-illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
+static void
+light_at(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 {
 	vec_t *hit = &obj->hitloc, *n = object_normal(obj), ldir, h;
 	vec_t hit0, base0;
 	double dist, cosine, spec;
 	drgb_t emiss, diff, term, glint;
 	int shiny = obj->mat->shininess != 0, early;
+	struct knife_light kls, *kl = NULL;
 
 	light_dir(m, lt, hit, n, &ldir, &dist, &cosine);
 	if (!(dist > 0)) {
 		if (m->st.log)
 			pixtrace_light(m, lt, dist, 0, LIGHT_AT_HIT);
 		return;		/* the light is at the hit point, as doubles tell */
+	}
+	if (m->st.knife) {
+		kl = &kls;
+		knife_light_make(m->st.knife, obj, dist, kl);
+		knife_edge(m->st.knife, "a light at the surface's horizon",
+		    cosine, kl->ecos);
+		m->st.knife->eh = kl->eh;
 	}
 	if (cosine <= 0) {
 		if (m->st.log)
@@ -366,7 +417,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 		base0 = *base;
 		glint_dir(m, hit, base, &ldir, &h);
 	}
-	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist))
+	if (!shadow(m, lt, obj, hit, &ldir, &emiss, &dist, kl))
 		return;
 	if (!(dist > 0)) {
 		if (m->st.log)
@@ -378,6 +429,10 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	vec_mult(&diff, &emiss, &term);
 	vec_scale((ext_t)cosine / dist, &term, &term);
 	vec_sum(pix, &term, pix);
+	if (kl)
+		m->st.knife->epix += m->st.knife->w * (knife_mag(&diff) *
+		    knife_mag(&emiss) * (kl->ecos + fabs(cosine) * (kl->edist /
+		    dist + 8 * DBL_EPSILON)) / dist);
 	if (!shiny || glint_is_zero(m, obj, hit, base, &emiss)) {
 		if (m->st.log)
 			pixtrace_lit(m, &diff, &emiss, dist, &term, NULL, 0,
@@ -392,6 +447,59 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	vec_scale(spec, &obj->mat->specular, &glint);
 	vec_mult(&emiss, &glint, &glint);
 	vec_sum(pix, &glint, pix);
+	if (kl)
+		knife_glint(m, obj, hit, base, &ldir, &h, n, spec, &emiss, kl);
 	if (m->st.log)
 		pixtrace_lit(m, &diff, &emiss, dist, &term, &glint, spec, pix);
+}
+
+/*
+ * The error of a glint pow(h.n, shininess) specular emiss, from the bounds
+ * of the view direction unit(hit - base) (the base is the stored hit point
+ * of the object the ray left, k->from, as the shadow rays may have left
+ * it), of the light's direction and of the normal; h.n = 0 decides the
+ * sign of pow's base.
+ */
+static void
+knife_glint(model_t *m, const object_t *obj, const vec_t *hit,
+    const vec_t *base, const vec_t *ldir, const vec_t *h, const vec_t *n,
+    double spec, const drgb_t *emiss, const struct knife_light *kl)
+{
+	knife_t *k = m->st.knife;
+	vec_t v, sum;
+	double E = DBL_EPSILON, hn = vec_dot(h, n), s = obj->mat->shininess;
+	double eb = k->from ? k->obj[k->from->index].h : 0, ev, eh, ehn, es;
+
+	vec_diff(base, hit, &v);
+	ev = (kl->eh + eb) / vec_len(&v) + 4 * E;
+	/* h = unit(view + ldir): the sum may nearly cancel. */
+	vec_sum(&m->st.view.dir, ldir, &sum);
+	eh = 2 * (ev + kl->el) / vec_len(&sum) + 4 * E;
+	ehn = eh + kl->en + 4 * E;
+	knife_edge(k, "a glint's halfway vector at the horizon", hn, ehn);
+	es = hn != 0 ? fabs(s * spec / hn) * ehn + 8 * E * fabs(spec) : 0;
+	k->epix += k->w * es * knife_mag(&obj->mat->specular) *
+	    knife_mag(emiss);
+}
+
+/*
+ * Add the light lt's contribution at the hit point of obj to *pix
+ * (light_at).  The knife state's ray is kept: the shadow rays change it,
+ * and the next light and the glint read it.
+ */
+void
+illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
+{
+	knife_t *k = m->st.knife;
+	double eb, ed;
+
+	if (k == NULL) {
+		light_at(m, lt, base, obj, pix);
+		return;
+	}
+	eb = k->eb;
+	ed = k->ed;
+	light_at(m, lt, base, obj, pix);
+	k->eb = eb;
+	k->ed = ed;
 }

@@ -86,6 +86,7 @@ struct args {
 	long mib;		/* -M: the largest scene file, in MiB */
 	const char *scene;
 	const char *image;
+	const char *mask;	/* -k: where the knife edges go */
 };
 
 /* Print a message in the program's form and return the failure status. */
@@ -184,11 +185,15 @@ parse_value(struct args *a, char opt, const char *val)
 
 	if (val == NULL) {
 		snprintf(msg, sizeof(msg), "-%c needs %s", opt, opt == 'I' ?
-		    "a folder" : opt == 'q' ? "a rule" : opt == 'p' ?
+		    "a folder" : opt == 'q' ? "a rule" : opt == 'k' ?
+		    "a file name for the mask" : opt == 'p' ?
 		    "a pixel X,Y" : "a number");
 		return fail_usage(msg);
 	}
 	switch (opt) {
+	case 'k':
+		a->mask = val;
+		return 0;
 	case 'p':
 		if (parse_pixel(a, val) == 0)
 			return 0;
@@ -246,7 +251,7 @@ parse_args(int argc, char **argv, struct args *a)
 	a->mib = SCENE_MIB;
 	opts_start(&s, argc, argv);
 	for (;;) {
-		switch (opts_next(&s, "lsPVhq:a:t:I:p:M:", &opt, &val)) {
+		switch (opts_next(&s, "lsPVhq:a:t:I:p:M:k:", &opt, &val)) {
 		case OPTS_END:
 			goto parsed;
 		case OPTS_OPERAND:
@@ -290,6 +295,12 @@ parsed:
 	if (a->full && !a->trace)
 		return fail_usage("-P goes with -p: it is how a pixel's trace "
 		    "prints its numbers");
+	if (a->trace && a->mask)
+		return fail_usage("-k writes a render's mask; -p tells a "
+		    "pixel's knife edge in its trace without it");
+	if (a->mask && strcmp(a->mask, "-") == 0)
+		return fail_usage("-k needs a file name: the picture may go "
+		    "to standard output, the mask may not");
 	if (a->trace && a->image && strcmp(a->image, "-") != 0) {
 		snprintf(msg, sizeof(msg), "-p prints a pixel's trace on "
 		    "standard output and writes no image: drop '%.40s'",
@@ -411,6 +422,12 @@ check_before(const struct args *a)
 	    image_check_scene(a->image, a->scene, err) < 0 ||
 	    image_check_output(a->image, err) < 0)
 		return fail(err);
+	if (a->mask && (image_check_scene(a->mask, a->scene, err) < 0 ||
+	    image_check_mask(a->mask, err) < 0))
+		return fail(err);
+	if (a->mask && a->image && strcmp(a->mask, a->image) == 0)
+		return fail("-k names the picture's own file: the mask needs "
+		    "a name of its own");
 announce:
 	if (a->scene == NULL && isatty(STDIN_FILENO))
 		fputs("ray: reading the scene from standard input (end it with "
@@ -448,6 +465,8 @@ main(int argc, char **argv)
 	if (!a.trace)
 		crew = crew_start(a.opts.threads, a.opts.threads <=
 		    online_processors());
+	/* Before the hierarchy is built: its boxes make room (box_slack). */
+	knife_on = a.mask != NULL || a.trace;
 	folder_of(a.scene, dir);
 	a.dirs[0] = dir;
 	m = model_load_file(a.scene, a.scene ? a.scene : "stdin", a.dirs,
@@ -457,7 +476,8 @@ main(int argc, char **argv)
 		goto done;
 	}
 	m->linear = a.linear;
-	if (image_check_inputs(a.image, a.scene, m, err) < 0) {
+	if (image_check_inputs(a.image, a.scene, m, err) < 0 ||
+	    (a.mask && image_check_inputs(a.mask, a.scene, m, err) < 0)) {
 		fail(err);
 		goto done;
 	}
@@ -468,14 +488,16 @@ main(int argc, char **argv)
 	if (!a.silent)
 		model_dump(stderr, m);
 	a.opts.progress = isatty(STDERR_FILENO);
-	if (make_image(m, &a.opts, crew) < 0) {
+	if ((a.mask && camera_alloc_mask(m->cam) < 0) ||
+	    make_image(m, &a.opts, crew) < 0) {
 		fail("out of memory for the image");
 		goto done;
 	}
 	/* Alone from now on: image_write blocks the signals in this thread. */
 	crew_stop(crew);
 	crew = NULL;
-	if (image_write(m->cam, a.image, err) < 0) {
+	if (image_write(m->cam, a.image, err) < 0 ||
+	    (a.mask && image_write_mask(m->cam, a.mask, err) < 0)) {
 		fail(err);
 		goto done;
 	}

@@ -74,7 +74,7 @@ LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          accel/box.c accel/bvh.c accel/walk.c accel/lightbuf.c accel/cull.c \
          threads/crew.c threads/progress.c out/fileid.c out/png.c \
          out/pngread.c cmd/opts.c \
-         explain/pixtrace.c
+         explain/pixtrace.c explain/knife.c
 LIBOBJ = $(LIBSRC:%.c=$(B)%.o)
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h accel/bvh.h
 

@@ -3,12 +3,33 @@
  * texplane, triangle) keeps a plane_t first in its private data, so that
  * plane_hits serves them all.
  */
+#include <float.h>
+#include <math.h>
 #include <stdlib.h>
 
 #include "ray.h"
 #include "rayhdrs.h"
 #include "rayfuncs.h"
 #include "vector.h"
+
+/*
+ * The knife edges of plane_distance (explain/knife.c): the signs of
+ * N.P - N.base and of N.dir, each within the bounds of their errors (the
+ * unit normal's own rounding included); k->et gets the distance's bound.
+ */
+static void
+plane_knife(knife_t *k, const plane_t *p, const vec_t *base, double ndotd,
+    double ndotb, double t)
+{
+	double E = DBL_EPSILON, ep = 5 * E * knife_mag(&p->point);
+	double eb = k->eb + 5 * E * knife_mag(base), ed = k->ed + 5 * E;
+
+	knife_edge(k, "the side of a plane a ray starts on",
+	    (ext_t)p->ndotp - ndotb, ep + eb);
+	knife_edge(k, "a ray parallel to a plane", ndotd, ed);
+	k->et = (ep + eb) / fabs(ndotd) + fabs(t) * ed / fabs(ndotd) +
+	    2 * E * fabs(t);
+}
 
 /*
  * The distance from base along dir to the plane p, or -1: parallel or
@@ -27,9 +48,14 @@ plane_distance(const plane_t *p, const vec_t *base, const vec_t *dir)
 		ndotb = vec_dot(&p->normal, base);
 
 	if (!(p->ndotp > ndotb && ndotd > 0) &&
-	    !(p->ndotp < ndotb && ndotd < 0))
+	    !(p->ndotp < ndotb && ndotd < 0)) {
+		if (knife_on)
+			plane_knife(knife_here(), p, base, ndotd, ndotb, 0);
 		return -1;
+	}
 	t = ((ext_t)p->ndotp - ndotb) / ndotd;
+	if (knife_on)
+		plane_knife(knife_here(), p, base, ndotd, ndotb, t);
 	return t > 0 ? t : -1;
 }
 
@@ -51,6 +77,14 @@ plane_hits(vec_t *base, vec_t *dir, object_t *obj)
 	vec_sum(&h, base, &h);
 	obj->hitloc = h;
 	obj->normal = p->normal;
+	if (knife_on) {
+		knife_t *k = knife_here();
+		double eh = knife_point(k, &h, t, k->et);
+
+		knife_edge(k, "a plane's hit at the z tolerance",
+		    h.z - EXT(PLANE_Z_TOL), eh);
+		knife_hit(k, obj, k->et, eh, 4 * DBL_EPSILON);
+	}
 	if (h.z > EXT(PLANE_Z_TOL))
 		return -1;
 	return t;

@@ -4,6 +4,8 @@
  * projector.  A point is lit only when the ray from the light to it passes
  * through the rectangle, and then by the emissivity times the texel there.
  */
+#include <float.h>
+#include <math.h>
 #include <stdlib.h>
 
 #include "ray.h"
@@ -18,6 +20,18 @@ typedef struct projector_type {
 	camera_t *cam;
 } projector_t;
 
+/*
+ * The knife state for the ray from the light along dir (to the hit point,
+ * whose error is k->eh): the light's location is exact.  The state of the
+ * shadow ray is kept in the caller (illuminate) and put back after.
+ */
+static void
+projector_ray(knife_t *k, const vec_t *dir)
+{
+	k->eb = 0;
+	k->ed = k->eh / sqrt(vec_dot(dir, dir)) + 4 * DBL_EPSILON;
+}
+
 /* Does the ray from the light to hit pass through the slide?  Scales *emiss by the texel. */
 static int
 projector_visible(light_t *lt, vec_t *hit, drgb_t *emiss)
@@ -28,14 +42,28 @@ projector_visible(light_t *lt, vec_t *hit, drgb_t *emiss)
 	double t;
 
 	vec_diff(&lt->location, hit, &dir);
+	if (knife_on)
+		projector_ray(knife_here(), &dir);
 	vec_unit(&dir, &dir);
 	t = plane_distance(&pj->frame.plane, &lt->location, &dir);
 	if (t < 0)
 		return 0;
 	vec_scale(t, &dir, &at);
 	vec_sum(&at, &lt->location, &at);
+	if (knife_on) {
+		knife_t *k = knife_here();
+
+		k->eh = knife_point(k, &at, t, k->et);
+	}
 	if (!frame_inside(&pj->frame, &at, &r))
 		return 0;
+	if (knife_on) {
+		knife_t *k = knife_here();
+		vec_t d;
+
+		vec_diff(&pj->frame.plane.point, &at, &d);
+		k->er = frame_coord_error(k, &pj->frame, &at, &d);
+	}
 	texture_texel(pj->tex, pj->mode, &pj->frame, pj->cam, &r, &texel);
 	vec_mult(emiss, &texel, emiss);
 	return 1;

@@ -184,6 +184,7 @@ typedef struct camera_type {
 	double world_dim[2];	/* X and Y in world units */
 	vec_t view_point;
 	irgb_t *pixmap;		/* W * H pixels, top row first */
+	unsigned char *mask;	/* the knife edges (ray -k), as pixmap, or NULL */
 	size_t pixmap_bytes;	/* its size when it is mapped, else 0 (camera.c) */
 	/*
 	 * Per column and per row, the camera ray's direction before it is
@@ -404,6 +405,54 @@ struct pixtrace_type;
 struct name_pool;
 
 /*
+ * Knife edges (explain/knife.c): the bounds multiply the first-order error
+ * by this much, for what a first-order bound leaves out.
+ */
+#define KNIFE_SAFETY    4
+/*
+ * With a mask, the boxes of the hierarchy are widened by this much of the
+ * scene's reach (box_slack), and a ray whose error exceeds it makes its
+ * pixel a knife edge: the culls stay sound for every ray they serve.
+ */
+#define KNIFE_SLACK     1e-7
+
+/* The error bounds of an object's last hit (explain/knife.c). */
+typedef struct knife_err {
+	double t, h, n;		/* its distance, hit point and normal */
+} knife_err_t;
+
+/*
+ * A thread's knife state: the error bounds of the ray being traced and of
+ * what it has met, and whether the pixel is a knife edge so far.
+ */
+typedef struct knife_type {
+	double eb, ed;		/* the ray: its base (a length), its unit direction */
+	double eh;		/* the point a hits function just made */
+	const struct object_type *from;	/* the object the ray leaves, or NULL */
+	double et;		/* the distance plane_distance just made */
+	double er;		/* the plane coordinates the texel is read at */
+	double reach;		/* the hierarchy's reach */
+	const struct box_type *box;	/* the box of its objects, or NULL: none */
+	vec_t view;		/* the camera's viewpoint, the camera rays' base */
+	knife_err_t *obj;	/* per object, by index */
+	double w;		/* the weight in the pixel of the colour being lit */
+	double etd;		/* the error of the path's total distance */
+	double epix;		/* the error of the pixel's colour so far */
+	int marked;		/* decisions within their error */
+	const char *why;	/* the first of them */
+	double margin, bound;	/* its value and the bound it lay within */
+} knife_t;
+
+/* What a hit keeps of the knife state, to give its rays and put back. */
+typedef struct knife_save {
+	double eb, ed;		/* the ray that hit */
+	const struct object_type *from;	/* the object it left, or NULL */
+	double w;		/* the weight of its colour in the pixel */
+	double etd;		/* the error of the total distance before the hit */
+	double etd_hit;		/* ... and after it */
+} knife_save_t;
+
+/*
  * The state of one tracer of a scene: what tracing a ray changes besides
  * the objects' hit points.  Each thread traces with its own (image.c): the
  * helpers' start zeroed but for their marks, the calling thread's is the
@@ -418,6 +467,8 @@ typedef struct trace_state {
 	int nlive;
 	/* Where the rays are told as they are traced (ray -p), or NULL. */
 	struct pixtrace_type *log;
+	/* The knife-edge bounds (ray -k, ray -p), or NULL. */
+	knife_t *knife;
 	/*
 	 * The glint's view direction unit(hit - base), with the hit point and
 	 * the base it was made from (light.c): every light of a hit point

@@ -41,6 +41,7 @@ void list_free(list_t *list, void (*release)(void *));
 /* camera.c */
 extern const entity_t camera_entity;
 int camera_alloc_pixmap(camera_t *cam);
+int camera_alloc_mask(camera_t *cam);
 int camera_screen_tables(camera_t *cam);
 void camera_getdir(camera_t *cam, double x, double y, vec_t *dir);
 void camera_pixel_dir(const camera_t *cam, int x, int y, vec_t *dir);
@@ -94,6 +95,8 @@ int frame_init(frame_t *f, attrs_t *a, scan_t *s);
 void frame_local(const frame_t *f, const vec_t *v, vec_t *r);
 void frame_coords(const frame_t *f, const vec_t *h, vec_t *r);
 int frame_inside(const frame_t *f, const vec_t *h, vec_t *r);
+double frame_coord_error(const knife_t *k, const frame_t *f, const vec_t *h,
+    const vec_t *d);
 void frame_dump(FILE *out, const frame_t *f, int matrix);
 
 /* fplane.c */
@@ -148,6 +151,8 @@ unsigned long png_adler32(unsigned long adler, const unsigned char *buf,
     size_t len);
 int png_name(const char *path);
 int png_write(FILE *out, const irgb_t *pixels, int w, int h);
+int png_write_bytes(FILE *out, const unsigned char *px, int w, int h,
+    int bpp);
 
 /* light.c */
 extern const entity_t light_entity;
@@ -185,6 +190,7 @@ void bvh_free(struct bvh_type *bvh);
 size_t bvh_bytes(const struct bvh_type *bvh);
 int bvh_check(const model_t *m);
 double bvh_reach(const struct bvh_type *bvh);
+const box_t *bvh_bounds(const struct bvh_type *bvh);
 
 /* accel/walk.c */
 int bvh_box_test(const box_t *b, const vec_t *base, const vec_t *dir,
@@ -241,12 +247,40 @@ int make_image(model_t *m, const render_opts_t *opts, crew_t *crew);
 int image_trace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
     int full, const char *scene, FILE *out);
 int image_write(camera_t *cam, const char *path, char *err);
+int image_write_mask(camera_t *cam, const char *path, char *err);
+int image_check_mask(const char *path, char *err);
 int image_check_terminal(const char *path, char *err);
 int image_check_output(const char *path, char *err);
 int image_check_scene(const char *path, const char *scene, char *err);
 void image_signal_cleanup(void);
 int image_check_inputs(const char *path, const char *scene, model_t *m,
     char *err);
+
+/* knife.c */
+extern int knife_on;
+int knife_begin(model_t *m);
+void knife_end(model_t *m);
+void knife_bind(model_t *m);
+void knife_camera(knife_t *k);
+knife_t *knife_here(void);
+void knife_edge(knife_t *k, const char *what, double margin, double bound);
+void knife_trunc(knife_t *k, const char *what, double x, double bound,
+    double lo, double hi);
+double knife_mag(const vec_t *v);
+void knife_pixel(knife_t *k);
+void knife_ray(knife_t *k, const vec_t *base, double eb, double ed);
+void knife_hit(knife_t *k, const object_t *obj, double et, double eh,
+    double en);
+double knife_point(const knife_t *k, const vec_t *h, double t, double et);
+void knife_nearer(knife_t *k, const object_t *obj, double t,
+    const object_t *near, double t0);
+void knife_quantise(knife_t *k, const drgb_t *pix, quant_t q);
+void knife_enter(knife_t *k, const object_t *obj, double total_dist,
+    knife_save_t *ks);
+void knife_scaled(knife_t *k, const drgb_t *unscaled, double total_dist);
+void knife_child(knife_t *k, const object_t *obj, const knife_save_t *ks,
+    double weight, double ed);
+void knife_leave(knife_t *k, const knife_save_t *ks);
 
 /* progress.c */
 void progress_start(progress_t *p, int on, int total);

@@ -2,6 +2,7 @@
  * raytrace.c - following a ray through the scene (docs/rules.md,
  * "Tracing a ray").
  */
+#include <float.h>
 #include <math.h>
 
 #include "ray.h"
@@ -20,8 +21,8 @@ static int
 skippable(const model_t *m, const object_t *obj, const vec_t *base,
     const vec_t *dir, double limit)
 {
-	if (m->linear)
-		return 0;
+	if (m->linear || m->st.knife)
+		return 0;	/* the knife edges need every test's decisions */
 	if (!obj->live && obj->rejects)
 		return obj->rejects(base, dir, obj, limit);
 	return obj->misses && obj->misses(base, dir, obj);
@@ -67,6 +68,8 @@ find_nearer_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
 		if (skippable(m, obj, base, dir, closest ? mindist : far))
 			continue;
 		t = obj->hits(base, dir, obj);
+		if (m->st.knife)
+			knife_nearer(m->st.knife, obj, t, closest, mindist);
 		if (t > 0 && (closest == NULL || t < mindist)) {
 			closest = obj;
 			mindist = t;
@@ -118,9 +121,13 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	vec_t refdir;
 	double t;
 	link_t *l;
+	knife_t *k = m->st.knife;
+	knife_save_t ks;
 
 	m->st.live[m->st.nlive++] = obj;	/* its hit point is read until we return */
 	obj->live++;
+	if (k)
+		knife_enter(k, obj, total_dist + (ext_t)dist, &ks);
 	obj->getamb(obj, &thisray);
 	if (m->st.log)
 		pixtrace_hit(m, depth, obj, dist, &thisray);
@@ -128,9 +135,11 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	for (l = m->lights->head; l; l = l->next)
 		illuminate(m, l->item, base, obj, &thisray);
 	total_dist += (ext_t)dist;
-	if (m->st.log)
+	if (m->st.log || k)
 		unscaled = thisray;
 	vec_scale(1 / (ext_t)total_dist, &thisray, &thisray);
+	if (k)
+		knife_scaled(k, &unscaled, total_dist);
 	if (m->st.log)
 		pixtrace_scaled(m, depth, &unscaled, total_dist, &thisray);
 	t = obj->mat->transparency;
@@ -139,6 +148,8 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 		if (m->st.log)
 			pixtrace_ray(m, depth + 1, "transmission", &obj->hitloc,
 			    dir, total_dist);
+		if (k)
+			knife_child(k, obj, &ks, t, ks.ed);
 		trace(m, &obj->hitloc, dir, &through, total_dist, obj,
 		    depth + 1);
 		object_tint(obj, &tint);
@@ -161,6 +172,11 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 			    &refdir, total_dist);
 			pixtrace_normal(m, depth + 1, obj, n);
 		}
+		/* A reflection keeps |error of dir|; the normal's error adds. */
+		if (k)
+			knife_child(k, obj, &ks, knife_mag(&obj->mat->specular),
+			    ks.ed + 4 * k->obj[obj->index].n +
+			    8 * DBL_EPSILON);
 		trace(m, &obj->hitloc, &refdir, &spec, total_dist, obj,
 		    depth + 1);
 		vec_mult(&obj->mat->specular, &spec, &spec);
@@ -172,6 +188,8 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	vec_sum(pix, &thisray, pix);
 	if (m->st.log)
 		pixtrace_gives(m, depth, &thisray);
+	if (k)
+		knife_leave(k, &ks);
 	obj->live--;
 	m->st.nlive--;
 }

@@ -10,6 +10,7 @@
  * approach to the axis, to a bracket of REV_BRACKET: no further, since the
  * reference images show exactly that precision.
  */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 
@@ -84,6 +85,63 @@ gap(const revsurf_t *rs, const struct revray *q, double t)
 	    q->qa + (ext_t)q->da * t, &slope);
 }
 
+/*
+ * The bound of the error of gap(t) for the knife state's ray (base off by
+ * k->eb, direction by k->ed): of the split of q0 and D, of the radial part
+ * at t and of the height the profile is read at (whose slope is at most 1
+ * in size: 4/3 is the cone's doubled slope, which the normal alone reads).
+ */
+static double
+gap_error(const knife_t *k, const struct revray *q, double t)
+{
+	double E = DBL_EPSILON, at = fabs(t);
+	double eqp = 2 * k->eb + 8 * E * (knife_mag(&q->qp) + fabs(q->qa));
+	double edp = 2 * k->ed + 8 * E;
+	double eh = k->eb + at * k->ed + 4 * E * (fabs(q->qa) + at);
+
+	return eqp + at * edp + 4 * E * (knife_mag(&q->qp) + at) +
+	    (4.0 / 3) * eh + 8 * E * 4;
+}
+
+/* The knife edge of the sign of the gap g at t. */
+static void
+gap_knife(const struct revray *q, double t, double g)
+{
+	knife_t *k = knife_here();
+
+	knife_edge(k, "a revsurf's surface (the sign of its gap)", g,
+	    gap_error(k, q, t));
+}
+
+/*
+ * The knife edges of a revsurf's hit at t, height h: the height tests, the
+ * distance and the z test; then the hit's own bounds.
+ */
+static void
+revsurf_knife(const object_t *obj, const struct revray *q, double dd,
+    double tc, double t, double h)
+{
+	const revsurf_t *rs = obj->priv;
+	knife_t *k = knife_here();
+	double E = DBL_EPSILON, ld = sqrt(dd), lq = sqrt(vec_dot(&q->qp, &q->qp));
+	double eqp = 2 * k->eb + 8 * E * (knife_mag(&q->qp) + fabs(q->qa));
+	double edp = 2 * k->ed + 8 * E;
+	/* t is a dyadic fraction of tc: the bisection moves with it. */
+	double etc = (eqp * ld + lq * edp) / dd + fabs(tc) * 2 * edp / ld +
+	    4 * E * fabs(tc);
+	double et = fabs(t / tc) * etc + 2 * E * fabs(t);
+	double eh = knife_point(k, &obj->hitloc, t, et), ea = eh + 4 * E * (knife_mag(&obj->hitloc) +
+	    knife_mag(&rs->base));
+
+	knife_edge(k, "a revsurf's height (0)", h, ea);
+	knife_edge(k, "a revsurf's height (its top)", h - rs->height, ea +
+	    E * rs->height);
+	knife_edge(k, "a revsurf's hit at the ray's base", t, et);
+	knife_edge(k, "a revsurf's hit at the z tolerance",
+	    obj->hitloc.z - EXT(REV_Z_TOL), eh);
+	knife_hit(k, obj, et, eh, 8 * (ea + E));
+}
+
 /* Do a and b have opposite signs? */
 static int
 opposite(double a, double b)
@@ -134,7 +192,12 @@ revsurf_hits(vec_t *base, vec_t *dir, object_t *obj)
 		return -1;	/* along the axis */
 	tc = -(ext_t)vec_dot(&q.qp, &q.dp) / dd;
 	ga = gap(rs, &q, 0);
-	if (!opposite(ga, gap(rs, &q, tc)))
+	gm = gap(rs, &q, tc);
+	if (knife_on) {
+		gap_knife(&q, 0, ga);
+		gap_knife(&q, tc, gm);
+	}
+	if (!opposite(ga, gm))
 		return -1;
 	a = 0;
 	b = tc;
@@ -150,6 +213,8 @@ revsurf_hits(vec_t *base, vec_t *dir, object_t *obj)
 		if (mid <= a || mid >= b)
 			break;
 		gm = gap(rs, &q, mid);
+		if (knife_on)
+			gap_knife(&q, mid, gm);
 		if (opposite(ga, gm)) {
 			b = mid;
 		} else {
@@ -159,6 +224,8 @@ revsurf_hits(vec_t *base, vec_t *dir, object_t *obj)
 	}
 	t = ((ext_t)a + b) / 2;
 	h = store_hit(obj, base, dir, t);
+	if (knife_on)
+		revsurf_knife(obj, &q, dd, tc, t, h);
 	if (h < 0 || h > rs->height) {
 		/*
 		 * A height rejection leaves the point and an unusable normal

@@ -21,6 +21,36 @@ sphere_normal(object_t *obj)
 }
 
 /*
+ * The knife edges of a sphere test (explain/knife.c): the bounds of the
+ * errors of vp = center - base, a, b, c and disc, from the ray's, and the
+ * tests of disc > 0 and of the hit's z; then the hit's own bounds.
+ */
+static void
+sphere_knife(knife_t *k, const object_t *obj, const vec_t *vp, double a,
+    double b, double c, double disc, double t, const vec_t *h)
+{
+	const sphere_t *sp = obj->priv;
+	double E = DBL_EPSILON, v = sqrt(vec_dot(vp, vp)), r = sp->radius;
+	double evp = k->eb + E * v, ea = 2 * k->ed + 3 * E;
+	double eb = 2 * (evp + v * k->ed) + 3 * E * fabs(b);
+	double ec = 2 * v * evp + 3 * E * (v * v + r * r);
+	double ed = 2 * fabs(b) * eb + 4 * (fabs(c) * ea + fabs(a) * ec) +
+	    3 * E * (b * b + 4 * fabs(a * c));
+	double sq, esq, et, eh;
+
+	knife_edge(k, "a sphere's silhouette (disc = 0)", disc, ed);
+	if (!(disc > 0))
+		return;
+	sq = sqrt(disc);
+	esq = ed / (sq + sqrt(fmax(disc - ed, 0))) + E * sq;
+	et = (eb + esq) / (2 * fabs(a)) + fabs(t) * ea / fabs(a) +
+	    2 * E * fabs(t);
+	eh = knife_point(k, h, t, et);
+	knife_edge(k, "a sphere's hit at z = 0", h->z, eh);
+	knife_hit(k, obj, et, eh, (eh + 2 * E * r) / r + 4 * E);
+}
+
+/*
  * The distance from base along the unit vector dir to where the ray enters
  * the sphere, or -1: a miss, a tangent, or an entry point at z > 0.  The
  * hit point and normal are stored whenever the ray meets the sphere, even
@@ -45,13 +75,19 @@ sphere_hits(vec_t *base, vec_t *dir, object_t *obj)
 	a = vec_dot(dir, dir);
 	b = 2 * (ext_t)vec_dot(&vp, dir);
 	disc = (ext_t)b * b - 4 * (ext_t)a * c;
-	if (!(disc > 0))
+	if (!(disc > 0)) {
+		if (knife_on)
+			sphere_knife(knife_here(), obj, &vp, a, b, c, disc, 0,
+			    NULL);
 		return -1;
+	}
 	t = ((ext_t)-b - vec_sqrt(disc)) / (2 * (ext_t)a);
 	vec_scale(t, dir, &h);
 	vec_sum(&h, base, &h);
 	obj->hitloc = h;
 	obj->normal_due = sphere_normal;
+	if (knife_on)
+		sphere_knife(knife_here(), obj, &vp, a, b, c, disc, t, &h);
 	if (h.z > 0)
 		return -1;
 	return t;

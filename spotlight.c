@@ -2,6 +2,7 @@
  * spotlight.c - spotlights: point lights that shine only into a cone of
  * half-angle theta degrees around the direction towards point.
  */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 
@@ -25,7 +26,17 @@ spotlight_visible(light_t *lt, vec_t *hit, drgb_t *emiss)
 
 	(void)emiss;
 	vec_diff(&lt->location, hit, &d);
-	vec_unit(&d, &d);
+	if (knife_on) {
+		knife_t *k = knife_here();
+		double l = sqrt(vec_dot(&d, &d));
+
+		vec_unit(&d, &d);
+		knife_edge(k, "a spotlight's cone", vec_dot(&d,
+		    &sp->direction) - sp->costheta, k->eh / l +
+		    8 * DBL_EPSILON);
+	} else {
+		vec_unit(&d, &d);
+	}
 	return vec_dot(&d, &sp->direction) > sp->costheta;
 }
 

@@ -24,6 +24,14 @@ texplane_texel(object_t *obj, drgb_t *texel)
 	vec_t r;
 
 	frame_coords(&tp->frame, &obj->hitloc, &r);
+	if (knife_on) {
+		knife_t *k = knife_here();
+		vec_t d;
+
+		vec_diff(&tp->frame.plane.point, &obj->hitloc, &d);
+		k->eh = k->obj[obj->index].h;
+		k->er = frame_coord_error(k, &tp->frame, &obj->hitloc, &d);
+	}
 	texture_texel(tp->tex, tp->mode, &tp->frame, tp->cam, &r, texel);
 }
 

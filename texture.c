@@ -6,6 +6,8 @@
 #define _POSIX_C_SOURCE 200809L	/* fileno, fstat */
 
 #include <errno.h>
+#include <float.h>
+#include <math.h>
 #include <sys/stat.h>
 #include <stdlib.h>
 #include <string.h>
@@ -139,6 +141,34 @@ texture_find(model_t *m, const char *name)
 }
 
 /*
+ * The knife edges of texture_texel: the truncations of the texel
+ * coordinates, within the bound of r's error, k->er (knife_texel_error),
+ * and of their own rounding.  In mode 0 the clamps make the first and the
+ * last texel's outer edges decide nothing.
+ */
+static void
+texture_knife(knife_t *k, const texture_t *tex, int mode, const frame_t *f,
+    const camera_t *cam, const vec_t *r)
+{
+	double E = DBL_EPSILON, c[2] = {r->x, r->y}, x, s;
+	int i;
+
+	for (i = 0; i < 2; i++) {
+		if (mode == 0) {
+			s = tex->size[i] / f->dims[i];
+			x = c[i] / f->dims[i] * tex->size[i];
+			knife_trunc(k, "a texel's edge", x, k->er * s +
+			    3 * E * fabs(x), 1, tex->size[i] - 1);
+		} else {
+			s = (double)cam->pixel_dim[i] / cam->world_dim[i];
+			x = c[i] * s;
+			knife_trunc(k, "a texel's edge", x, k->er * s +
+			    4 * E * fabs(x), -1e9, 1e9);
+		}
+	}
+}
+
+/*
  * The texel at r, a point in the frame f's coordinates.  Mode 0 fits the
  * texture to the rectangle; mode 1 tiles it with one texel per camera pixel.
  */
@@ -150,6 +180,8 @@ texture_texel(texture_t *tex, int mode, const frame_t *f, const camera_t *cam,
 	double pw, ph;		/* stored: rounded to double (docs/rules.md) */
 	irgb_t *p;
 
+	if (knife_on)
+		texture_knife(knife_here(), tex, mode, f, cam, r);
 	if (mode == 0) {
 		i = trunc_int((ext_t)r->x / f->dims[0] * xdim);
 		j = trunc_int((ext_t)r->y / f->dims[1] * ydim);

@@ -8,6 +8,8 @@
  * with r = rot H (the point is not subtracted), relx = (int)(10000 + r.x / w)
  * and rely = (int)(10000 + r.y / h), an odd relx + rely shows material.
  */
+#include <float.h>
+#include <math.h>
 #include <stdlib.h>
 
 #include "ray.h"
@@ -22,6 +24,30 @@ typedef struct tplane_type {
 	double dim[2];		/* dx, dz of the C form */
 } tplane_t;
 
+/*
+ * The knife edges of a tile: the truncations of the two tile coordinates
+ * of the hit (a, b, of sizes dim; rotated when rot), within the bounds of
+ * the hit point's error and of their own rounding.
+ */
+static void
+tplane_knife(knife_t *k, const object_t *obj, double a, double b,
+    const double *dim, int rot)
+{
+	double E = DBL_EPSILON, eh = k->obj[obj->index].h;
+	double c[2] = {a, b};
+	int i;
+
+	if (rot)
+		eh += 3 * E * knife_mag(&obj->hitloc);
+	for (i = 0; i < 2; i++) {
+		double x = rot ? TILE_OFFSET + c[i] / dim[i] :
+		    (c[i] + TILE_OFFSET) / dim[i];
+
+		knife_trunc(k, "a tile's edge", x, eh / dim[i] +
+		    2 * E * (fabs(x) + TILE_OFFSET / dim[i]), -1e9, 1e9);
+	}
+}
+
 /* The material of the tile the last hit point lies in. */
 static material_t *
 tplane_select(object_t *obj)
@@ -33,11 +59,15 @@ tplane_select(object_t *obj)
 	if (!tp->xdir_form) {
 		i = trunc_int(((ext_t)h->x + TILE_OFFSET) / tp->dim[0]);
 		j = trunc_int(((ext_t)h->z + TILE_OFFSET) / tp->dim[1]);
+		if (knife_on)
+			tplane_knife(knife_here(), obj, h->x, h->z, tp->dim, 0);
 		return (i + j) % 2 == 0 ? obj->mat : tp->alt;
 	}
 	frame_local(&tp->frame, h, &r);
 	i = trunc_int(TILE_OFFSET + (ext_t)r.x / tp->frame.dims[0]);
 	j = trunc_int(TILE_OFFSET + (ext_t)r.y / tp->frame.dims[1]);
+	if (knife_on)
+		tplane_knife(knife_here(), obj, r.x, r.y, tp->frame.dims, 1);
 	return (i + j) % 2 != 0 ? obj->mat : tp->alt;
 }
 

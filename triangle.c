@@ -2,6 +2,8 @@
  * triangle.c - triangles: the plane through vertex1 with the normal
  * unit((v2 - v1) x (v3 - v1)), and an inside test per edge.
  */
+#include <float.h>
+#include <math.h>
 #include <stdlib.h>
 
 #include "ray.h"
@@ -13,6 +15,23 @@ typedef struct triangle_type {
 	plane_t plane;		/* first: plane_hits works on it */
 	vec_t v[3];
 } triangle_t;
+
+/*
+ * The knife edge of one edge test of a triangle: the sign of
+ * ((b - a) x (H - a)) . N, within the bound of the hit point's error
+ * (k->eh) and of the rounding of the products.
+ */
+static void
+triangle_knife(knife_t *k, const triangle_t *tr, const vec_t *edge,
+    const vec_t *toh, const vec_t *c, const vec_t *h, const vec_t *a)
+{
+	double E = DBL_EPSILON, le = sqrt(vec_dot(edge, edge));
+	double lt = sqrt(vec_dot(toh, toh)), lc = sqrt(vec_dot(c, c));
+	double e = le * (k->eh + 2 * E * (knife_mag(a) + knife_mag(h))) +
+	    E * le * lt * 8 + 8 * E * lc;
+
+	knife_edge(k, "a triangle's edge", vec_dot(c, &tr->plane.normal), e);
+}
 
 /*
  * The distance to the triangle, or -1.  The plane's hit point H is stored
@@ -35,6 +54,9 @@ triangle_hits(vec_t *base, vec_t *dir, object_t *obj)
 		vec_diff(a, b, &edge);
 		vec_diff(a, &obj->hitloc, &toh);
 		vec_cross(&edge, &toh, &c);
+		if (knife_on)
+			triangle_knife(knife_here(), tr, &edge, &toh, &c,
+			    &obj->hitloc, a);
 		if (vec_dot(&c, &tr->plane.normal) < 0)
 			return -1;
 	}

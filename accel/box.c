@@ -84,7 +84,12 @@ box_magnitude(const box_t *b)
 double
 box_slack(double reach, const box_t *b)
 {
-	return 64 * DBL_EPSILON * (reach + box_magnitude(b)) + 1e-300;
+	double s = 64 * DBL_EPSILON * (reach + box_magnitude(b)) + 1e-300;
+
+	/* With a mask, room for the errors the knife edges carry (ray.h). */
+	if (knife_on)
+		s = fmax(s, KNIFE_SLACK * (reach + box_magnitude(b)));
+	return s;
 }
 
 /* Half the surface area of b (the measure of the hierarchy's heuristic). */

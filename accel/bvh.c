@@ -453,6 +453,16 @@ bvh_bytes(const struct bvh_type *bvh)
 	    (size_t)bvh->nitems * sizeof(*bvh->balls);
 }
 
+/*
+ * The box of the bounded objects, whose culls the knife edges check rays
+ * against (explain/knife.c); NULL when there are none.
+ */
+const box_t *
+bvh_bounds(const struct bvh_type *bvh)
+{
+	return bvh->nitems > 0 ? &bvh->root_box : NULL;
+}
+
 /* The reach the boxes were made for (for the unit tests). */
 double
 bvh_reach(const struct bvh_type *bvh)

@@ -220,9 +220,13 @@ struct nearest {
 
 /* Test obj and keep it when it is nearer, or as near and earlier in the file. */
 static void
-try_object(struct nearest *best, object_t *obj, vec_t *base, vec_t *dir)
+try_object(model_t *m, struct nearest *best, object_t *obj, vec_t *base,
+    vec_t *dir)
 {
 	double t = obj->hits(base, dir, obj);
+
+	if (m->st.knife)
+		knife_nearer(m->st.knife, obj, t, best->obj, best->t);
 
 	if (t > 0 && (best->obj == NULL || t < best->t ||
 	    (t == best->t && obj->index < best->obj->index))) {
@@ -245,7 +249,8 @@ stores_nothing(const struct bvh_type *bvh, const object_t *obj,
 
 	if (k >= 0 && ball_misses(bvh->balls[k], r))
 		return 1;
-	return obj->planar && plane_misses(obj->priv, base, dir);
+	/* The knife edges need the decisions of every plane (cull.c's margin is the rounding's). */
+	return obj->planar && !knife_on && plane_misses(obj->priv, base, dir);
 }
 
 /* stores_nothing, for the unit tests. */
@@ -282,7 +287,7 @@ scan_begin(model_t *m, const struct bray *r, vec_t *base, vec_t *dir,
 			continue;
 		m->st.mark[obj->index] = m->st.scan;
 		if (!stores_nothing(m->bvh, obj, r, base, dir))
-			try_object(best, obj, base, dir);
+			try_object(m, best, obj, base, dir);
 	}
 }
 
@@ -304,9 +309,10 @@ scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 		double limit = best->obj && best->t < far ? best->t : far;
 
 		if (obj == skip || m->st.mark[obj->index] == m->st.scan ||
-		    (obj->rejects && obj->rejects(base, dir, obj, limit)))
+		    (obj->rejects && !m->st.knife &&
+		    obj->rejects(base, dir, obj, limit)))
 			continue;
-		try_object(best, obj, base, dir);
+		try_object(m, best, obj, base, dir);
 		if (any && best->obj && best->t < far)
 			return;
 	}
@@ -330,9 +336,9 @@ scan_object(model_t *m, int i, const float *ball, const struct bray *r,
 	if (ball_outside(ball, r, limit) || m->st.mark[i] == m->st.scan ||
 	    obj == skip)
 		return;
-	if (obj->planar && obj->rejects(base, dir, obj, limit))
+	if (obj->planar && !m->st.knife && obj->rejects(base, dir, obj, limit))
 		return;
-	try_object(best, obj, base, dir);
+	try_object(m, best, obj, base, dir);
 }
 
 /* Test the objects of a leaf, for hits nearer than far. */

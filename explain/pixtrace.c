@@ -409,6 +409,28 @@ pixtrace_begin(model_t *m, int x, int y, const render_opts_t *opts,
  * the picture has there; m->st.log is cleared.  -1 when the trace could not
  * be written.
  */
+/*
+ * Whether the pixel is a knife edge (explain/knife.c), and the first
+ * decision that makes it one: its value and the bound it lay within.
+ */
+static void
+knife_tell(struct pixtrace_type *t, const knife_t *k)
+{
+	if (k == NULL)
+		return;
+	if (!k->marked) {
+		fputs("not a knife edge: every decision lay beyond the bound "
+		    "of its error\n", t->out);
+		return;
+	}
+	fprintf(t->out, "a knife edge: %s, at ", k->why);
+	num(t, k->margin);
+	fputs(" within the bound ", t->out);
+	num(t, k->bound);
+	fprintf(t->out, " of its error (%d such decision%s)\n", k->marked,
+	    k->marked == 1 ? "" : "s");
+}
+
 int
 pixtrace_end(model_t *m, int x, int y, const render_opts_t *opts,
     const drgb_t *pix)
@@ -424,6 +446,7 @@ pixtrace_end(model_t *m, int x, int y, const render_opts_t *opts,
 	vec(t, pix);
 	fputc('\n', out);
 	quant_tell(t, pix, opts->quant);
+	knife_tell(t, m->st.knife);
 	fprintf(out, "pixel %d %d: %d %d %d\n", x, y,
 	    quantise(pix->x, opts->quant), quantise(pix->y, opts->quant),
 	    quantise(pix->z, opts->quant));

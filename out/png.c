@@ -669,13 +669,13 @@ png_paeth(int a, int b, int c)
 
 /*
  * Filter the row of n bytes (up: the row above, NULL for the first) with
- * each of the five filters into cand (5 rows of n + 1 bytes, each after
+ * each of the five filters (bpp bytes a pixel) into cand (5 rows of n + 1 bytes, each after
  * its filter type byte); returns the one whose bytes, read as signed, have
  * the smallest sum of absolute values.
  */
 static const unsigned char *
 filter_row(const unsigned char *row, const unsigned char *up, size_t n,
-    unsigned char *cand)
+    size_t bpp, unsigned char *cand)
 {
 	unsigned long sum, best_sum = 0;
 	unsigned char *f;
@@ -687,9 +687,9 @@ filter_row(const unsigned char *row, const unsigned char *up, size_t n,
 		f[0] = (unsigned char)t;
 		sum = 0;
 		for (i = 0; i < n; i++) {
-			a = i >= 3 ? row[i - 3] : 0;
+			a = i >= bpp ? row[i - bpp] : 0;
 			b = up ? up[i] : 0;
-			c = up && i >= 3 ? up[i - 3] : 0;
+			c = up && i >= bpp ? up[i - bpp] : 0;
 			switch (t) {
 			case 0:
 				v = row[i];
@@ -725,10 +725,20 @@ filter_row(const unsigned char *row, const unsigned char *up, size_t n,
 int
 png_write(FILE *out, const irgb_t *pixels, int w, int h)
 {
+	return png_write_bytes(out, (const unsigned char *)pixels, w, h, 3);
+}
+
+/*
+ * Write w by h pixels of bpp bytes (3: RGB, 1: grey), top row first, to
+ * out as a PNG and flush it; -1 on an error, with errno saying why.
+ */
+int
+png_write_bytes(FILE *out, const unsigned char *px, int w, int h, int bpp)
+{
 	static const unsigned char sig[8] = {137, 'P', 'N', 'G', '\r', '\n',
 	    26, '\n'};
-	const unsigned char *px = (const unsigned char *)pixels, *row;
-	size_t n = (size_t)w * 3;
+	const unsigned char *row;
+	size_t n = (size_t)w * (size_t)bpp;
 	unsigned char ihdr[13], *cand;
 	struct deflate *z;
 	int y, rc = -1;
@@ -742,7 +752,7 @@ png_write(FILE *out, const irgb_t *pixels, int w, int h)
 	put32(ihdr, (unsigned long)w);
 	put32(ihdr + 4, (unsigned long)h);
 	ihdr[8] = 8;		/* bits per channel */
-	ihdr[9] = 2;		/* RGB */
+	ihdr[9] = bpp == 1 ? 0 : 2;	/* grey or RGB */
 	ihdr[10] = ihdr[11] = ihdr[12] = 0;	/* deflate, filters, no interlace */
 	if (fwrite(sig, 1, 8, out) != 8 ||
 	    write_chunk(out, "IHDR", ihdr, sizeof(ihdr)) < 0)
@@ -750,7 +760,8 @@ png_write(FILE *out, const irgb_t *pixels, int w, int h)
 	deflate_start(z, out);
 	for (y = 0; y < h && !z->err; y++) {
 		row = filter_row(px + (size_t)y * n,
-		    y > 0 ? px + (size_t)(y - 1) * n : NULL, n, cand);
+		    y > 0 ? px + (size_t)(y - 1) * n : NULL, n, (size_t)bpp,
+		    cand);
 		deflate_feed(z, row, n + 1);
 	}
 	if (!z->err)
