@@ -369,8 +369,8 @@ static void knife_glint(model_t *m, const object_t *obj, const vec_t *hit,
  * underflows to 0), adds nothing: the diffuse term divides by the distance.
  * A pixel's trace (m->st.log) is told each step.
  */
-static void
-light_at(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
+void
+illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 {
 	vec_t *hit = &obj->hitloc, *n = object_normal(obj), ldir, h;
 	vec_t hit0, base0;
@@ -480,26 +480,4 @@ knife_glint(model_t *m, const object_t *obj, const vec_t *hit,
 	es = hn != 0 ? fabs(s * spec / hn) * ehn + 8 * E * fabs(spec) : 0;
 	k->epix += k->w * es * knife_mag(&obj->mat->specular) *
 	    knife_mag(emiss);
-}
-
-/*
- * Add the light lt's contribution at the hit point of obj to *pix
- * (light_at).  The knife state's ray is kept: the shadow rays change it,
- * and the next light and the glint read it.
- */
-void
-illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
-{
-	knife_t *k = m->st.knife;
-	double eb, ed;
-
-	if (k == NULL) {
-		light_at(m, lt, base, obj, pix);
-		return;
-	}
-	eb = k->eb;
-	ed = k->ed;
-	light_at(m, lt, base, obj, pix);
-	k->eb = eb;
-	k->ed = ed;
 }

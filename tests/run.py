@@ -22,6 +22,8 @@ Sections (all by default; name some to run only those):
   pixel    ray -p X,Y: on every golden scene the trace's last line is the
            picture's pixel; the kinds of rays and cuts; bad -p values
   progress the progress line of a long render, under a pseudo-terminal and without
+  knife    ray -k: every pixel where the x87 and double renders differ is on
+           both masks (instructor, golden, random scenes); the masks' size
   arith    only when named: the extended operations of gcc's x87 build are the
            ext_t ones, and the pictures are those of the x87 build (build/387)
            on every golden, instructor and random scene (tests/arith.py)
@@ -40,6 +42,7 @@ from harness import RESULTS, RESULTS_FILE
 import sec_arith
 import sec_cli
 import sec_grade
+import sec_knife
 import sec_package
 import sec_pixel
 import sec_png
@@ -54,7 +57,7 @@ SECTIONS = [('unit', sec_scenes.test_unit), ('golden', sec_scenes.test_golden),
             ('man', sec_package.test_man), ('install', sec_package.test_install),
             ('modes', sec_scenes.test_modes), ('grade', sec_grade.test_grade),
             ('pixel', sec_pixel.test_pixel), ('progress', sec_pixel.test_progress),
-            ('arith', sec_arith.test_arith)]
+            ('knife', sec_knife.test_knife), ('arith', sec_arith.test_arith)]
 # Sections run only when named (make test-arith and test-clang name them).
 ON_DEMAND = ('arith',)
 
