@@ -3,7 +3,7 @@
  * write the picture.  Only wiring: the work is in the modules.
  *
  *   ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] [-I dir]
- *       [-M MiB] [scene.txt [image.ppm|image.png]]
+ *       [-M MiB] [-A x87|double] [scene.txt [image.ppm|image.png]]
  *   ray -p X,Y [-P] [options] [scene.txt]
  *
  * Options by getopt's conventions (cmd/opts.c), and --help, --version.
@@ -12,7 +12,10 @@
  * .png gives a PNG (png.c); .ppm, .pnm or none a PPM; any other is refused
  * before the scene is read, as is an output that cannot be written.  -p
  * traces one pixel instead, on standard output (pixtrace.c).  A signal
- * that ends a render removes the temporary file of the image.
+ * that ends a render removes the temporary file of the image.  -A picks
+ * the arithmetic: a build of the x87 one holds the double one too, a
+ * second copy of the renderer whose main is ray_double_main (the
+ * makefile's twin, docs/arithmetic.md).
  */
 #define _POSIX_C_SOURCE 200809L	/* sysconf, isatty, sigaction */
 
@@ -30,7 +33,7 @@
 #define USAGE_SHORT \
     "usage: ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] " \
     "[-I dir]\n" \
-    "           [-M MiB] [scene.txt [image.ppm|image.png]]\n" \
+    "           [-M MiB] [-A x87|double] [scene.txt [image.ppm|image.png]]\n" \
     "       ray -p X,Y [-P] [options] [scene.txt]\n"
 
 /* What a mistake on the command line ends with. */
@@ -48,6 +51,8 @@ static const char usage[] = USAGE_SHORT
     "  -l      the course's linear scan over the objects, one thread\n"
     "  -I DIR  look for texture files not found by their path in DIR\n"
     "  -M MiB  refuse a scene file larger than MiB MiB (default 4096)\n"
+    "  -A NAME the arithmetic: x87 (the reference machine's) or double;\n"
+    "          -V lists the ones this build has, its default first\n"
     "  -p X,Y  render nothing: print the rays of pixel X,Y (y = 0 at the\n"
     "          bottom) on standard output; no image file may be named\n"
     "  -P      with -p: print every number in full (%.17g)\n"
@@ -72,6 +77,29 @@ static const char arithmetic[] = "x87 extended precision via long double "
 static const char arithmetic[] = "double (ext_t is double, not the reference "
     "machine's x87: a few knife-edge pixels differ)";
 #endif
+
+/*
+ * The arithmetics of -A: the one this code computes in, and the ones the
+ * program has, its default first.  RAY_TWIN: the program holds both, this
+ * code (x87, main) and its twin (double, ray_double_main), compiled as
+ * make ARITH=double compiles the renderer.
+ */
+#if FLT_EVAL_METHOD == 2 || EXT_X87
+#define ARITH_HERE	"x87"
+#else
+#define ARITH_HERE	"double"
+#endif
+#ifdef RAY_TWIN
+#define ARITHS		"x87 double (-A picks one; the first is the default)"
+#define HAS_TWIN	1
+int ray_double_main(int argc, char **argv);
+#else
+#define ARITHS		ARITH_HERE " (the only one)"
+#define HAS_TWIN	0
+#endif
+
+/* ray's options (opts_next): pick_arith and parse_args read them alike. */
+static const char optspec[] = "lsPVhq:a:t:I:p:M:A:";
 
 /* The command line, as main understands it. */
 struct args {
@@ -103,6 +131,42 @@ fail_usage(const char *msg)
 	fail(msg);
 	fputs(try_help, stderr);
 	return 1;
+}
+
+/*
+ * The arithmetic -A asks for, read from argv before the other options so
+ * that the whole command line can go to the twin: the last -A counts, as
+ * for every option, and each is checked.  0 for this code's arithmetic,
+ * 1 for the twin's; -1 with a message for a name that is not one, or one
+ * that this build lacks (before anything is read or written).
+ */
+static int
+pick_arith(int argc, char **argv)
+{
+	char msg[ERR_LEN];
+	const char *val, *want = ARITH_HERE;
+	int opt;
+	opts_t s;
+
+	opts_start(&s, argc, argv);
+	while (opts_next(&s, optspec, &opt, &val) != OPTS_END) {
+		if (opt != 'A' || val == NULL)
+			continue;
+		if (strcmp(val, "x87") != 0 && strcmp(val, "double") != 0) {
+			snprintf(msg, sizeof(msg), "unknown arithmetic '%.40s' "
+			    "(expected x87 or double)", val);
+			fail(msg);
+			return -1;
+		}
+		if (!HAS_TWIN && strcmp(val, ARITH_HERE) != 0) {
+			snprintf(msg, sizeof(msg), "-A %s: this build has no %s "
+			    "arithmetic (ray -V lists the ones it has)", val, val);
+			fail(msg);
+			return -1;
+		}
+		want = val;
+	}
+	return strcmp(want, ARITH_HERE) != 0;
 }
 
 /* Parse the quantisation rule name into *q; -1 when unknown. */
@@ -185,7 +249,8 @@ parse_value(struct args *a, char opt, const char *val)
 	if (val == NULL) {
 		snprintf(msg, sizeof(msg), "-%c needs %s", opt, opt == 'I' ?
 		    "a folder" : opt == 'q' ? "a rule" : opt == 'p' ?
-		    "a pixel X,Y" : "a number");
+		    "a pixel X,Y" : opt == 'A' ? "an arithmetic, x87 or double" :
+		    "a number");
 		return fail_usage(msg);
 	}
 	switch (opt) {
@@ -246,7 +311,7 @@ parse_args(int argc, char **argv, struct args *a)
 	a->mib = SCENE_MIB;
 	opts_start(&s, argc, argv);
 	for (;;) {
-		switch (opts_next(&s, "lsPVhq:a:t:I:p:M:", &opt, &val)) {
+		switch (opts_next(&s, optspec, &opt, &val)) {
 		case OPTS_END:
 			goto parsed;
 		case OPTS_OPERAND:
@@ -282,6 +347,8 @@ parse_args(int argc, char **argv, struct args *a)
 				a->linear = 1;
 			else if (opt == 'P')
 				a->full = 1;
+			else if (opt == 'A')
+				;	/* read and checked by pick_arith */
 			else if (parse_value(a, (char)opt, val) != 0)
 				return 1;
 		}
@@ -427,6 +494,14 @@ main(int argc, char **argv)
 	crew_t *crew = NULL;
 	int rc = 1;
 
+	switch (pick_arith(argc, argv)) {
+	case -1:
+		return 1;
+#if defined(RAY_TWIN) && EXT_X87
+	case 1:
+		return ray_double_main(argc, argv);
+#endif
+	}
 	switch (parse_args(argc, argv, &a)) {
 	case 1:
 		return 1;
@@ -434,7 +509,8 @@ main(int argc, char **argv)
 		fputs(usage, stdout);
 		return fclose(stdout) == 0 ? 0 : 1;
 	case 3:
-		printf("ray %s\narithmetic: %s\n", RAY_VERSION, arithmetic);
+		printf("ray %s\narithmetic: %s\narithmetics: %s\n", RAY_VERSION,
+		    arithmetic, ARITHS);
 		return fclose(stdout) == 0 ? 0 : 1;
 	}
 	if (check_before(&a) != 0)

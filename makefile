@@ -17,7 +17,7 @@
 #   make fuzz       build the libFuzzer harness (docs/fuzzing.md)
 #   make clean
 #
-# CC, CFLAGS and LDFLAGS may be set on the command line.  The flags keep the
+# CC, CFLAGS, LDFLAGS (and LD, OBJCOPY, TWIN) may be set on the command line.  The flags keep the
 # images bit-identical across machines: no -ffast-math, no FMA contraction.
 
 CC      = gcc
@@ -47,6 +47,20 @@ ALL_CFLAGS = $(STRICT) $(CFLAGS) $(ARITH_FLAGS)
 # The test runner expects the arithmetic the makefile chose (387 computes
 # the same as x87).
 export RAY_ARITH := $(if $(filter 387,$(ARITH)),x87,$(ARITH))
+# The twin (docs/arithmetic.md): a build of ARITH=x87 holds the double
+# arithmetic too, for ray -A double.  Every object of the renderer is
+# compiled a second time with ARITH=double's flags into $(B)twin/, main.c's
+# main renamed ray_double_main; ld -r joins them into one object, and
+# objcopy makes every symbol of it but ray_double_main local, so that it
+# links beside the x87 objects with no clash.  Not for ARITH=387, gcc's
+# x87 build that the tests compare with (a twin there would be the same
+# double code again, at twice the compile time), nor ARITH=double.  TWIN=
+# (empty) builds an x87 ray without it; LD and OBJCOPY are binutils', for
+# gcc's and clang's objects alike.
+TWIN    = $(if $(filter x87,$(ARITH)),yes)
+LD      = ld
+OBJCOPY = objcopy
+TWIN_CFLAGS = $(STRICT) $(CFLAGS) $(ARITH_FLAGS_double)
 # Where the programs go: empty for the top folder, where the course and the
 # grader run ./ray and ./ppmdiff; the other builds name a folder of build/
 # (the sanitizer build P=build/san/).  The objects, the dependency files
@@ -76,6 +90,7 @@ LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          out/pngread.c cmd/opts.c \
          explain/pixtrace.c
 LIBOBJ = $(LIBSRC:%.c=$(B)%.o)
+TWIN_OBJ = $(if $(TWIN),$(B)twin.o)
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h accel/bvh.h
 
 SANITIZE = -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero \
@@ -92,8 +107,32 @@ all: $(P)ray $(P)ppmdiff
 PPMDIFF_OBJ = $(B)tools/ppmdiff.o $(B)ppmread.o $(B)out/fileid.o $(B)out/png.o \
               $(B)out/pngread.o $(B)cmd/opts.o
 
-$(P)ray: $(B)main.o $(LIBOBJ)
-	$(CC) $(LDFLAGS) -o $@ $(B)main.o $(LIBOBJ) $(LDLIBS)
+$(P)ray: $(B)main.o $(LIBOBJ) $(TWIN_OBJ)
+	$(CC) $(LDFLAGS) -o $@ $(B)main.o $(LIBOBJ) $(TWIN_OBJ) $(LDLIBS)
+
+# The twin: the double renderer as one object whose only global symbol is
+# ray_double_main (its references to libc and libm stay undefined, for the
+# final link).
+$(B)twin.o: $(B)twin/main.o $(LIBSRC:%.c=$(B)twin/%.o)
+	@command -v $(LD) >/dev/null && command -v $(OBJCOPY) >/dev/null || { \
+	    echo "make: the twin (ray -A double) needs binutils' $(LD) and" \
+	    "$(OBJCOPY); make TWIN= builds ray without it"; exit 1; }
+	$(LD) -r -d -o $@.tmp $(B)twin/main.o $(LIBSRC:%.c=$(B)twin/%.o)
+	$(OBJCOPY) -G ray_double_main $@.tmp $@
+	@rm -f $@.tmp
+
+$(B)twin/main.o: main.c $(B).cflags
+	@mkdir -p $(dir $@)
+	$(CC) $(TWIN_CFLAGS) -DRAY_TWIN -Dmain=ray_double_main -I. -MMD -MP -c -o $@ $<
+
+$(B)twin/%.o: %.c $(B).cflags
+	@mkdir -p $(dir $@)
+	$(CC) $(TWIN_CFLAGS) -I. -MMD -MP -c -o $@ $<
+
+# main.c of a build with the twin knows it is there (RAY_TWIN).
+$(B)main.o: main.c $(B).cflags
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) $(if $(TWIN),-DRAY_TWIN) -I. -MMD -MP -c -o $@ $<
 
 $(P)ppmdiff: $(PPMDIFF_OBJ)
 	$(CC) $(LDFLAGS) -o $@ $(PPMDIFF_OBJ) $(LDLIBS)
@@ -116,10 +155,11 @@ $(B)%.o: %.c $(B).cflags
 	$(CC) $(ALL_CFLAGS) -I. -MMD -MP -c -o $@ $<
 
 # The compiler and flags of the last build: objects are remade when they change
-# (make ARITH=double after make, for one).
+# (make ARITH=double after make, for one, or TWIN=).
+CFLAGS_SEEN = $(CC) $(ALL_CFLAGS) $(if $(TWIN),twin)
 $(B).cflags: FORCE
 	@mkdir -p $(dir $@)
-	@echo '$(CC) $(ALL_CFLAGS)' | cmp -s - $@ || echo '$(CC) $(ALL_CFLAGS)' > $@
+	@echo '$(CFLAGS_SEEN)' | cmp -s - $@ || echo '$(CFLAGS_SEEN)' > $@
 FORCE:
 
 # The tarball holds what builds ./ray and ./ppmdiff, not the tests and the
@@ -275,5 +315,5 @@ sphere.tar.gz: $(TARFILES)
 clean:
 	rm -rf ray ppmdiff build sphere.tar.gz .test-results .test-*.log refcheck
 
--include $(wildcard $(B)*.d $(B)*/*.d $(B)tests/fuzz/*.d)
+-include $(wildcard $(B)*.d $(B)*/*.d $(B)twin/*/*.d $(B)tests/fuzz/*.d)
 -include tests/fuzz/fuzz.mk
