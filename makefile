@@ -182,10 +182,13 @@ TSAN = -fsanitize=thread
 # What the quick sanitizer run needs: the malformed cases go through the
 # fuzz harness (one process for all of them), the messages are checked
 # natively; the pixel traces of every sixth golden scene.
-SAN_QUICK = unit golden cli ppmdiff png fuzz modes pixel
+SAN_QUICK = unit golden cli ppmdiff png fuzz modes pixel twin
+# The double build, which the twin section compares ray -A double with.
+DOUBLE_REF = $(MAKE) -s P=build/double/ ARITH=double build/double/ray
 
 test check: all $(B)tests/unit $(B)tests/fuzz/replay
 	@$(MAKE) -s $(SAN_FLAGS) $(SAN_BUILD)
+	@$(DOUBLE_REF)
 	@rm -f .test-results
 	@( CORPUS_EVERY=4 MODES_EVERY=6 RESULTS_FILE=$(CURDIR)/.test-results \
 	    python3 tests/run.py > .test-native.log 2>&1 ) & \
@@ -209,12 +212,14 @@ test-full:
 	@python3 tests/run.py --total .test-results 8
 
 test-plain: all $(B)tests/unit $(B)tests/fuzz/replay
+	@$(DOUBLE_REF)
 	RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
 
 # The whole suite again with ASan and UBSan: any report fails it (the
 # generated corpus, 100 ms a process under ASan, one case in five).
 test-san:
 	$(MAKE) -s $(SAN_FLAGS) $(SAN_BUILD)
+	@$(DOUBLE_REF)
 	RAY_BUILD=build/san ASAN_OPTIONS=detect_leaks=1 CORPUS_EVERY=5 \
 	    RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
 
@@ -235,7 +240,7 @@ test-double:
 	    build/double/ppmdiff build/double/tests/unit build/double/tests/fuzz/replay
 	RAY_BUILD=build/double RAY_ARITH=double MODES_EVERY=10 \
 	    RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors cli ppmdiff logs modes pixel
+	    python3 tests/run.py unit golden errors cli ppmdiff logs modes pixel twin
 
 # The reference arithmetic is in the code, not in the flags (docs/arithmetic.md):
 # gcc's dump of its x87 build (every expression extended, ARITH=387, in
@@ -253,22 +258,26 @@ test-clang:
 	@$(X87_REF) true
 	$(MAKE) -s P=build/clang/ CC=clang build/clang/ray build/clang/ppmdiff \
 	    build/clang/tests/unit build/clang/tests/fuzz/replay
+	@$(DOUBLE_REF)
 	RAY_BUILD=build/clang MODES_EVERY=3 ARITH_EVERY=3 RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors cli ppmdiff modes pixel arith
+	    python3 tests/run.py unit golden errors cli ppmdiff modes pixel twin arith
 
 # The pictures do not depend on the optimisation level (C99 rounds at every
-# store, and so does -fexcess-precision=standard): the golden images at -O0.
+# store, and so does -fexcess-precision=standard): the golden images at -O0,
+# and the twin's against the double build at -O2.
 test-o0:
 	$(MAKE) -s P=build/o0/ CFLAGS="-O0 -g" build/o0/ray build/o0/ppmdiff
-	RAY_BUILD=build/o0 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py golden
+	@$(DOUBLE_REF)
+	RAY_BUILD=build/o0 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py golden twin
 
 # ThreadSanitizer on the threaded renders (-t 2 in the modes section, and
-# the threads counting their rows for the progress line).
+# the threads counting their rows for the progress line; the twin's threads).
 test-tsan:
 	$(MAKE) -s P=build/tsan/ CFLAGS="-O1 -g $(TSAN)" LDFLAGS="$(TSAN)" \
 	    build/tsan/ray build/tsan/ppmdiff
+	@$(DOUBLE_REF)
 	RAY_BUILD=build/tsan TSAN_OPTIONS="halt_on_error=1 exitcode=66" \
-	    MODES_EVERY=10 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py modes progress
+	    MODES_EVERY=10 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py modes progress twin
 
 # The instructor's scenes against their reference images (tools/refcheck.py):
 # REFS=DIR names the folder of the instructor's test set, for make refcheck

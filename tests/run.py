@@ -22,6 +22,9 @@ Sections (all by default; name some to run only those):
   pixel    ray -p X,Y: on every golden scene the trace's last line is the
            picture's pixel; the kinds of rays and cuts; bad -p values
   progress the progress line of a long render, under a pseudo-terminal and without
+  twin     ray -A x87|double: the double arithmetic of an x87 build is build/double's
+           (make ARITH=double), byte for byte, on every golden scene, with options and
+           in traces; -V lists the arithmetics; an arithmetic a build lacks is refused
   arith    only when named: the extended operations of gcc's x87 build are the
            ext_t ones, and the pictures are those of the x87 build (build/387)
            on every golden, instructor and random scene (tests/arith.py)
@@ -54,7 +57,7 @@ SECTIONS = [('unit', sec_scenes.test_unit), ('golden', sec_scenes.test_golden),
             ('man', sec_package.test_man), ('install', sec_package.test_install),
             ('modes', sec_scenes.test_modes), ('grade', sec_grade.test_grade),
             ('pixel', sec_pixel.test_pixel), ('progress', sec_pixel.test_progress),
-            ('arith', sec_arith.test_arith)]
+            ('twin', sec_arith.test_twin), ('arith', sec_arith.test_arith)]
 # Sections run only when named (make test-arith and test-clang name them).
 ON_DEMAND = ('arith',)
 
