@@ -17,8 +17,9 @@
 #   make fuzz       build the libFuzzer harness (docs/fuzzing.md)
 #   make clean
 #
-# CC, CFLAGS, LDFLAGS (and LD, OBJCOPY, TWIN) may be set on the command line.  The flags keep the
-# images bit-identical across machines: no -ffast-math, no FMA contraction.
+# CC, CFLAGS and LDFLAGS (and LD, OBJCOPY, TWIN) may be set on the command
+# line.  The flags keep the images bit-identical across machines: no
+# -ffast-math, no FMA contraction.
 
 CC      = gcc
 CFLAGS  = -O2 -g

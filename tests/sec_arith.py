@@ -8,7 +8,7 @@ import types
 
 import arith
 import pnm
-from harness import ARITH, NO_REFS, RAY, REFS, ROOT, WRAP, result, scene_args, skip
+from harness import ARITH, NO_REFS, OTHER_BUILD, RAY, REFS, ROOT, WRAP, result, scene_args, skip
 
 
 def test_arith():
@@ -98,6 +98,8 @@ def test_twin():
         twin_options(double)
         twin_refs()
     twin_mistakes(RAY)
+    if ARITH == 'x87' and not OTHER_BUILD:
+        twin_off()
     if os.path.exists(double):
         only_one(double, 'build/double/ray')
     if ARITH == 'double':
@@ -274,3 +276,26 @@ def twin_refs():
         ok = len(diff) == n and all(x == 0 for x, _ in diff)
         result(ok, 'ray -A %s spec1.txt differs from the reference in %d pixels' % (arith, n),
                '%d pixels, columns %s' % (len(diff), sorted({x for x, _ in diff})[:10]))
+
+
+def twin_off():
+    """make TWIN=: an x87 ray without the twin lists x87 alone and refuses -A double (built
+    here, natively only: two runs at once would build the same folder)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        # Not the flags of a make that runs the tests (its jobserver is not ours).
+        env = {k: v for k, v in os.environ.items() if k not in ('MAKEFLAGS', 'MFLAGS', 'MAKELEVEL')}
+        p = subprocess.run(['make', '-s', 'P=%s/' % tmp, 'TWIN=', '%s/ray' % tmp], cwd=ROOT, env=env,
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        prog = os.path.join(tmp, 'ray')
+        result(p.returncode == 0 and p.stdout == b'' and os.path.exists(prog), 'make TWIN= builds ray, no warnings',
+               p.stdout.decode())
+        if not os.path.exists(prog):
+            return
+        result(not os.path.exists(os.path.join(tmp, 'twin.o')) and arithmetics(prog) == ['x87'],
+               'make TWIN=: no twin, ray -V lists x87 alone', str(arithmetics(prog)))
+        scene = os.path.join('scenes', 'lab4.txt')
+        rc, so, err = run(prog, ['-s', '-A', 'double', scene])
+        result(rc == 1 and so == b'' and
+               err == 'ray: -A double: this build has no double arithmetic (ray -V lists the ones it has)\n',
+               'make TWIN=: ray -A double is refused', err)
+        result(picture(prog, ['-A', 'x87', scene]) == picture(RAY, [scene]), 'make TWIN=: ray -A x87 is ray\'s picture')
