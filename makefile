@@ -17,8 +17,9 @@
 #   make fuzz       build the libFuzzer harness (docs/fuzzing.md)
 #   make clean
 #
-# CC, CFLAGS and LDFLAGS may be set on the command line.  The flags keep the
-# images bit-identical across machines: no -ffast-math, no FMA contraction.
+# CC, CFLAGS and LDFLAGS (and LD, OBJCOPY, TWIN) may be set on the command
+# line.  The flags keep the images bit-identical across machines: no
+# -ffast-math, no FMA contraction.
 
 CC      = gcc
 CFLAGS  = -O2 -g
@@ -47,6 +48,20 @@ ALL_CFLAGS = $(STRICT) $(CFLAGS) $(ARITH_FLAGS)
 # The test runner expects the arithmetic the makefile chose (387 computes
 # the same as x87).
 export RAY_ARITH := $(if $(filter 387,$(ARITH)),x87,$(ARITH))
+# The twin (docs/arithmetic.md): a build of ARITH=x87 holds the double
+# arithmetic too, for ray -A double.  Every object of the renderer is
+# compiled a second time with ARITH=double's flags into $(B)twin/, main.c's
+# main renamed ray_double_main; ld -r joins them into one object, and
+# objcopy makes every symbol of it but ray_double_main local, so that it
+# links beside the x87 objects with no clash.  Not for ARITH=387, gcc's
+# x87 build that the tests compare with (a twin there would be the same
+# double code again, at twice the compile time), nor ARITH=double.  TWIN=
+# (empty) builds an x87 ray without it; LD and OBJCOPY are binutils', for
+# gcc's and clang's objects alike.
+TWIN    = $(if $(filter x87,$(ARITH)),yes)
+LD      = ld
+OBJCOPY = objcopy
+TWIN_CFLAGS = $(STRICT) $(CFLAGS) $(ARITH_FLAGS_double)
 # Where the programs go: empty for the top folder, where the course and the
 # grader run ./ray and ./ppmdiff; the other builds name a folder of build/
 # (the sanitizer build P=build/san/).  The objects, the dependency files
@@ -76,6 +91,7 @@ LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          out/pngread.c cmd/opts.c \
          explain/pixtrace.c explain/knife.c
 LIBOBJ = $(LIBSRC:%.c=$(B)%.o)
+TWIN_OBJ = $(if $(TWIN),$(B)twin.o)
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h accel/bvh.h
 
 SANITIZE = -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero \
@@ -92,8 +108,32 @@ all: $(P)ray $(P)ppmdiff
 PPMDIFF_OBJ = $(B)tools/ppmdiff.o $(B)ppmread.o $(B)out/fileid.o $(B)out/png.o \
               $(B)out/pngread.o $(B)cmd/opts.o
 
-$(P)ray: $(B)main.o $(LIBOBJ)
-	$(CC) $(LDFLAGS) -o $@ $(B)main.o $(LIBOBJ) $(LDLIBS)
+$(P)ray: $(B)main.o $(LIBOBJ) $(TWIN_OBJ)
+	$(CC) $(LDFLAGS) -o $@ $(B)main.o $(LIBOBJ) $(TWIN_OBJ) $(LDLIBS)
+
+# The twin: the double renderer as one object whose only global symbol is
+# ray_double_main (its references to libc and libm stay undefined, for the
+# final link).
+$(B)twin.o: $(B)twin/main.o $(LIBSRC:%.c=$(B)twin/%.o)
+	@command -v $(LD) >/dev/null && command -v $(OBJCOPY) >/dev/null || { \
+	    echo "make: the twin (ray -A double) needs binutils' $(LD) and" \
+	    "$(OBJCOPY); make TWIN= builds ray without it"; exit 1; }
+	$(LD) -r -d -o $@.tmp $(B)twin/main.o $(LIBSRC:%.c=$(B)twin/%.o)
+	$(OBJCOPY) -G ray_double_main $@.tmp $@
+	@rm -f $@.tmp
+
+$(B)twin/main.o: main.c $(B).cflags
+	@mkdir -p $(dir $@)
+	$(CC) $(TWIN_CFLAGS) -DRAY_TWIN -Dmain=ray_double_main -I. -MMD -MP -c -o $@ $<
+
+$(B)twin/%.o: %.c $(B).cflags
+	@mkdir -p $(dir $@)
+	$(CC) $(TWIN_CFLAGS) -I. -MMD -MP -c -o $@ $<
+
+# main.c of a build with the twin knows it is there (RAY_TWIN).
+$(B)main.o: main.c $(B).cflags
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) $(if $(TWIN),-DRAY_TWIN) -I. -MMD -MP -c -o $@ $<
 
 $(P)ppmdiff: $(PPMDIFF_OBJ)
 	$(CC) $(LDFLAGS) -o $@ $(PPMDIFF_OBJ) $(LDLIBS)
@@ -116,10 +156,11 @@ $(B)%.o: %.c $(B).cflags
 	$(CC) $(ALL_CFLAGS) -I. -MMD -MP -c -o $@ $<
 
 # The compiler and flags of the last build: objects are remade when they change
-# (make ARITH=double after make, for one).
+# (make ARITH=double after make, for one, or TWIN=).
+CFLAGS_SEEN = $(CC) $(ALL_CFLAGS) $(if $(TWIN),twin)
 $(B).cflags: FORCE
 	@mkdir -p $(dir $@)
-	@echo '$(CC) $(ALL_CFLAGS)' | cmp -s - $@ || echo '$(CC) $(ALL_CFLAGS)' > $@
+	@echo '$(CFLAGS_SEEN)' | cmp -s - $@ || echo '$(CFLAGS_SEEN)' > $@
 FORCE:
 
 # The tarball holds what builds ./ray and ./ppmdiff, not the tests and the
@@ -142,10 +183,13 @@ TSAN = -fsanitize=thread
 # What the quick sanitizer run needs: the malformed cases go through the
 # fuzz harness (one process for all of them), the messages are checked
 # natively; the pixel traces of every sixth golden scene.
-SAN_QUICK = unit golden cli ppmdiff png fuzz modes pixel
+SAN_QUICK = unit golden cli ppmdiff png fuzz modes pixel twin
+# The double build, which the twin section compares ray -A double with.
+DOUBLE_REF = $(MAKE) -s P=build/double/ ARITH=double build/double/ray
 
 test check: all $(B)tests/unit $(B)tests/fuzz/replay
 	@$(MAKE) -s $(SAN_FLAGS) $(SAN_BUILD)
+	@$(DOUBLE_REF)
 	@rm -f .test-results
 	@( CORPUS_EVERY=4 MODES_EVERY=6 RESULTS_FILE=$(CURDIR)/.test-results \
 	    python3 tests/run.py > .test-native.log 2>&1 ) & \
@@ -169,12 +213,14 @@ test-full:
 	@python3 tests/run.py --total .test-results 8
 
 test-plain: all $(B)tests/unit $(B)tests/fuzz/replay
+	@$(DOUBLE_REF)
 	RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
 
 # The whole suite again with ASan and UBSan: any report fails it (the
 # generated corpus, 100 ms a process under ASan, one case in five).
 test-san:
 	$(MAKE) -s $(SAN_FLAGS) $(SAN_BUILD)
+	@$(DOUBLE_REF)
 	RAY_BUILD=build/san ASAN_OPTIONS=detect_leaks=1 CORPUS_EVERY=5 \
 	    RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
 
@@ -195,7 +241,7 @@ test-double:
 	    build/double/ppmdiff build/double/tests/unit build/double/tests/fuzz/replay
 	RAY_BUILD=build/double RAY_ARITH=double MODES_EVERY=10 \
 	    RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors cli ppmdiff logs modes pixel
+	    python3 tests/run.py unit golden errors cli ppmdiff logs modes pixel twin
 
 # The reference arithmetic is in the code, not in the flags (docs/arithmetic.md):
 # gcc's dump of its x87 build (every expression extended, ARITH=387, in
@@ -213,22 +259,26 @@ test-clang:
 	@$(X87_REF) true
 	$(MAKE) -s P=build/clang/ CC=clang build/clang/ray build/clang/ppmdiff \
 	    build/clang/tests/unit build/clang/tests/fuzz/replay
+	@$(DOUBLE_REF)
 	RAY_BUILD=build/clang MODES_EVERY=3 ARITH_EVERY=3 RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors cli ppmdiff modes pixel arith
+	    python3 tests/run.py unit golden errors cli ppmdiff modes pixel twin arith
 
 # The pictures do not depend on the optimisation level (C99 rounds at every
-# store, and so does -fexcess-precision=standard): the golden images at -O0.
+# store, and so does -fexcess-precision=standard): the golden images at -O0,
+# and the twin's against the double build at -O2.
 test-o0:
 	$(MAKE) -s P=build/o0/ CFLAGS="-O0 -g" build/o0/ray build/o0/ppmdiff
-	RAY_BUILD=build/o0 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py golden
+	@$(DOUBLE_REF)
+	RAY_BUILD=build/o0 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py golden twin
 
 # ThreadSanitizer on the threaded renders (-t 2 in the modes section, and
-# the threads counting their rows for the progress line).
+# the threads counting their rows for the progress line; the twin's threads).
 test-tsan:
 	$(MAKE) -s P=build/tsan/ CFLAGS="-O1 -g $(TSAN)" LDFLAGS="$(TSAN)" \
 	    build/tsan/ray build/tsan/ppmdiff
+	@$(DOUBLE_REF)
 	RAY_BUILD=build/tsan TSAN_OPTIONS="halt_on_error=1 exitcode=66" \
-	    MODES_EVERY=10 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py modes progress
+	    MODES_EVERY=10 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py modes progress twin
 
 # The instructor's scenes against their reference images (tools/refcheck.py):
 # REFS=DIR names the folder of the instructor's test set, for make refcheck
@@ -275,5 +325,5 @@ sphere.tar.gz: $(TARFILES)
 clean:
 	rm -rf ray ppmdiff build sphere.tar.gz .test-results .test-*.log refcheck
 
--include $(wildcard $(B)*.d $(B)*/*.d $(B)tests/fuzz/*.d)
+-include $(wildcard $(B)*.d $(B)*/*.d $(B)twin/*/*.d $(B)tests/fuzz/*.d)
 -include tests/fuzz/fuzz.mk
