@@ -92,7 +92,7 @@ pixel_colour(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g,
 			sy = y + w * ((ext_t)v - 0.5);
 		}
 		camera_getdir(cam, sx, sy, &dir);
-		if (m->st.knife)
+		if (knife_on)
 			knife_camera(m->st.knife);
 		if (m->st.log)
 			pixtrace_sample(m, i, opts->samples, sx, sy, &dir);
@@ -167,11 +167,11 @@ make_pixel(model_t *m, int x, int y, const render_opts_t *opts, rng_t *g)
 {
 	drgb_t pix;
 
-	if (m->st.knife)
+	if (knife_on)
 		knife_pixel(m->st.knife);
 	pixel_colour(m, x, y, opts, g, &pix);
 	camera_store_pixel(m->cam, x, y, &pix, opts->quant);
-	if (m->st.knife)
+	if (knife_on)
 		knife_pixel_end(m, x, y, opts, &pix);
 }
 

@@ -106,14 +106,14 @@ find_occluder(model_t *m, light_t *lt, vec_t *start, vec_t *ldir,
     object_t *skip, double remaining, double *close)
 {
 	if (!m->linear && !m->has_transparent && m->nobj > LINEAR_OBJECTS &&
-	    !m->st.knife && bvh_covers(m->bvh, start))
+	    !knife_on && bvh_covers(m->bvh, start))
 		return bvh_any(m, lt->buf, start, ldir, skip, remaining, close);
 	/*
 	 * The trace of a pixel tells of the nearest, even beyond the light;
 	 * the knife edges need it, to tell whether it lies at the light.
 	 */
 	return find_nearer_object(m, start, ldir, skip, m->st.log ||
-	    m->st.knife ? HUGE_VAL : remaining, close);
+	    knife_on ? HUGE_VAL : remaining, close);
 }
 
 /*
@@ -385,7 +385,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 			pixtrace_light(m, lt, dist, 0, LIGHT_AT_HIT);
 		return;		/* the light is at the hit point, as doubles tell */
 	}
-	if (m->st.knife) {
+	if (knife_on) {
 		kl = &kls;
 		knife_light_make(m->st.knife, obj, dist, kl);
 		knife_edge(m->st.knife, "a light at the surface's horizon",

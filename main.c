@@ -98,6 +98,16 @@ int ray_double_main(int argc, char **argv);
 #define HAS_TWIN	0
 #endif
 
+/*
+ * The knife edges (ray -k, ray -p) are made by a copy of this program's
+ * renderer compiled with them (RAY_KNIFE, explain/knife.c), whose main is
+ * ray_knife_main: the copy that makes the picture alone has none of their
+ * work (docs/knife-edges.md).
+ */
+#ifndef RAY_KNIFE
+int ray_knife_main(int argc, char **argv);
+#endif
+
 /* ray's options (opts_next): pick_arith and parse_args read them alike. */
 static const char optspec[] = "lsPVhq:a:t:I:p:M:A:k:";
 
@@ -530,6 +540,10 @@ main(int argc, char **argv)
 		    arithmetic, ARITHS);
 		return fclose(stdout) == 0 ? 0 : 1;
 	}
+#ifndef RAY_KNIFE
+	if (a.mask || a.trace)
+		return ray_knife_main(argc, argv);
+#endif
 	if (check_before(&a) != 0)
 		goto done;
 	catch_signals();
@@ -541,8 +555,6 @@ main(int argc, char **argv)
 	if (!a.trace)
 		crew = crew_start(a.opts.threads, a.opts.threads <=
 		    online_processors());
-	/* Before the hierarchy is built: its boxes make room (box_slack). */
-	knife_on = a.mask != NULL || a.trace;
 	folder_of(a.scene, dir);
 	a.dirs[0] = dir;
 	m = model_load_file(a.scene, a.scene ? a.scene : "stdin", a.dirs,

@@ -92,6 +92,7 @@ LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          explain/pixtrace.c explain/knife.c
 LIBOBJ = $(LIBSRC:%.c=$(B)%.o)
 TWIN_OBJ = $(if $(TWIN),$(B)twin.o)
+KNIFE_OBJ = $(B)knife.o
 HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h accel/bvh.h
 
 SANITIZE = -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero \
@@ -108,19 +109,50 @@ all: $(P)ray $(P)ppmdiff
 PPMDIFF_OBJ = $(B)tools/ppmdiff.o $(B)ppmread.o $(B)out/fileid.o $(B)out/png.o \
               $(B)out/pngread.o $(B)cmd/opts.o
 
-$(P)ray: $(B)main.o $(LIBOBJ) $(TWIN_OBJ)
-	$(CC) $(LDFLAGS) -o $@ $(B)main.o $(LIBOBJ) $(TWIN_OBJ) $(LDLIBS)
+$(P)ray: $(B)main.o $(LIBOBJ) $(KNIFE_OBJ) $(TWIN_OBJ)
+	$(CC) $(LDFLAGS) -o $@ $(B)main.o $(LIBOBJ) $(KNIFE_OBJ) $(TWIN_OBJ) $(LDLIBS)
 
 # The twin: the double renderer as one object whose only global symbol is
 # ray_double_main (its references to libc and libm stay undefined, for the
 # final link).
-$(B)twin.o: $(B)twin/main.o $(LIBSRC:%.c=$(B)twin/%.o)
-	@command -v $(LD) >/dev/null && command -v $(OBJCOPY) >/dev/null || { \
-	    echo "make: the twin (ray -A double) needs binutils' $(LD) and" \
-	    "$(OBJCOPY); make TWIN= builds ray without it"; exit 1; }
-	$(LD) -r -d -o $@.tmp $(B)twin/main.o $(LIBSRC:%.c=$(B)twin/%.o)
-	$(OBJCOPY) -G ray_double_main $@.tmp $@
-	@rm -f $@.tmp
+$(B)twin.o: $(B)twin/main.o $(LIBSRC:%.c=$(B)twin/%.o) $(B)twinknife.o
+	@$(BINUTILS)
+	$(call blob,ray_double_main)
+
+# The knife edges' copies of the renderer (ray -k, ray -p), of this
+# arithmetic and of the twin's: compiled with RAY_KNIFE, main.c's main
+# renamed ray_knife_main, joined as the twin is (docs/knife-edges.md).
+$(B)knife.o: $(B)knife/main.o $(LIBSRC:%.c=$(B)knife/%.o)
+	@$(BINUTILS)
+	$(call blob,ray_knife_main)
+
+$(B)twinknife.o: $(B)twinknife/main.o $(LIBSRC:%.c=$(B)twinknife/%.o)
+	@$(BINUTILS)
+	$(call blob,ray_knife_main)
+
+$(B)knife/main.o: main.c $(B).cflags
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -DRAY_KNIFE -Dmain=ray_knife_main -I. -MMD -MP -c -o $@ $<
+
+$(B)knife/%.o: %.c $(B).cflags
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) -DRAY_KNIFE -I. -MMD -MP -c -o $@ $<
+
+$(B)twinknife/main.o: main.c $(B).cflags
+	@mkdir -p $(dir $@)
+	$(CC) $(TWIN_CFLAGS) -DRAY_KNIFE -Dmain=ray_knife_main -I. -MMD -MP -c -o $@ $<
+
+$(B)twinknife/%.o: %.c $(B).cflags
+	@mkdir -p $(dir $@)
+	$(CC) $(TWIN_CFLAGS) -DRAY_KNIFE -I. -MMD -MP -c -o $@ $<
+
+# $(call blob,MAIN): join the prerequisites into the target, one object
+# (ld -r) whose only global symbol is MAIN; its references to libc and libm
+# stay undefined, for the final link.
+BINUTILS = command -v $(LD) >/dev/null && command -v $(OBJCOPY) >/dev/null || { \
+	echo "make: ray's second renderers (-A double, -k) need binutils' $(LD) and $(OBJCOPY)"; \
+	exit 1; }
+blob = $(LD) -r -d -o $@.tmp $^ && $(OBJCOPY) -G $(1) $@.tmp $@ && rm -f $@.tmp
 
 $(B)twin/main.o: main.c $(B).cflags
 	@mkdir -p $(dir $@)
@@ -325,5 +357,6 @@ sphere.tar.gz: $(TARFILES)
 clean:
 	rm -rf ray ppmdiff build sphere.tar.gz .test-results .test-*.log refcheck
 
--include $(wildcard $(B)*.d $(B)*/*.d $(B)twin/*/*.d $(B)tests/fuzz/*.d)
+-include $(wildcard $(B)*.d $(B)*/*.d $(B)twin/*/*.d $(B)knife/*/*.d \
+	$(B)twinknife/*/*.d $(B)tests/fuzz/*.d)
 -include tests/fuzz/fuzz.mk

@@ -416,6 +416,19 @@ struct name_pool;
  */
 #define KNIFE_SLACK     1e-7
 
+/*
+ * Whether this copy of the renderer makes knife edges (ray -k, ray -p): a
+ * constant, so that the copy that makes the picture alone has no trace of
+ * them (main.c hands those commands to the other, compiled with RAY_KNIFE).
+ */
+#ifdef RAY_KNIFE
+#define knife_on        1
+#else
+#define knife_on        0
+#endif
+/* The tracer m's knife state; NULL where there is none. */
+#define KNIFE(m)        (knife_on ? (m)->st.knife : NULL)
+
 /* The error bounds of an object's last hit (explain/knife.c). */
 typedef struct knife_err {
 	double t, h, n;		/* its distance, hit point and normal */

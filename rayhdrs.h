@@ -257,7 +257,6 @@ int image_check_inputs(const char *path, const char *scene, model_t *m,
     char *err);
 
 /* knife.c */
-extern int knife_on;
 int knife_begin(model_t *m);
 void knife_end(model_t *m);
 void knife_bind(model_t *m);

@@ -21,7 +21,7 @@ static int
 skippable(const model_t *m, const object_t *obj, const vec_t *base,
     const vec_t *dir, double limit)
 {
-	if (m->linear || m->st.knife)
+	if (m->linear || knife_on)
 		return 0;	/* the knife edges need every test's decisions */
 	if (!obj->live && obj->rejects)
 		return obj->rejects(base, dir, obj, limit);
@@ -68,7 +68,7 @@ find_nearer_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
 		if (skippable(m, obj, base, dir, closest ? mindist : far))
 			continue;
 		t = obj->hits(base, dir, obj);
-		if (m->st.knife)
+		if (knife_on)
 			knife_nearer(m->st.knife, obj, t, closest, mindist);
 		if (t > 0 && (closest == NULL || t < mindist)) {
 			closest = obj;
@@ -121,7 +121,7 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	vec_t refdir;
 	double t;
 	link_t *l;
-	knife_t *k = m->st.knife;
+	knife_t *k = KNIFE(m);
 	knife_save_t ks;
 
 	m->st.live[m->st.nlive++] = obj;	/* its hit point is read until we return */

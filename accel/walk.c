@@ -225,7 +225,7 @@ try_object(model_t *m, struct nearest *best, object_t *obj, vec_t *base,
 {
 	double t = obj->hits(base, dir, obj);
 
-	if (m->st.knife)
+	if (knife_on)
 		knife_nearer(m->st.knife, obj, t, best->obj, best->t);
 
 	if (t > 0 && (best->obj == NULL || t < best->t ||
@@ -309,7 +309,7 @@ scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 		double limit = best->obj && best->t < far ? best->t : far;
 
 		if (obj == skip || m->st.mark[obj->index] == m->st.scan ||
-		    (obj->rejects && !m->st.knife &&
+		    (obj->rejects && !knife_on &&
 		    obj->rejects(base, dir, obj, limit)))
 			continue;
 		try_object(m, best, obj, base, dir);
@@ -336,7 +336,7 @@ scan_object(model_t *m, int i, const float *ball, const struct bray *r,
 	if (ball_outside(ball, r, limit) || m->st.mark[i] == m->st.scan ||
 	    obj == skip)
 		return;
-	if (obj->planar && !m->st.knife && obj->rejects(base, dir, obj, limit))
+	if (obj->planar && !knife_on && obj->rejects(base, dir, obj, limit))
 		return;
 	try_object(m, best, obj, base, dir);
 }

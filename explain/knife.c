@@ -20,7 +20,9 @@
  * double renders differ must be on the mask (tests/sec_knife.py).
  *
  * The work is done only when the mask is asked for: the tracer's hooks
- * test knife_on, a flag set before the render starts.
+ * test knife_on, a constant (ray.h): ray -k and ray -p run a second copy
+ * of the renderer compiled with them (RAY_KNIFE, main.c), so that the
+ * picture alone costs not one instruction more.
  */
 #include <float.h>
 #include <math.h>
@@ -37,8 +39,6 @@
 #define E	DBL_EPSILON
 /* The error of a camera ray's unit direction (its pixel's few operations). */
 #define KNIFE_CAMERA	(16 * E)
-
-int knife_on;
 
 /* Each thread's knife state (knife_begin), for the hits functions. */
 static pthread_key_t knife_key;
@@ -103,9 +103,7 @@ knife_end(model_t *m)
 knife_t *
 knife_here(void)
 {
-	if (!knife_on)
-		return NULL;
-	return pthread_getspecific(knife_key);
+	return knife_on ? pthread_getspecific(knife_key) : NULL;
 }
 
 /*

@@ -120,6 +120,10 @@ def recall(what, scene, cwd, args, tmp, double, plain=None, sizes=None):
            % (what, len(diff)), '%d are not, first at %s (trace them with ray -p)' % (len(off), where))
     if plain is not None:
         result(plain == pa, 'knife %s: the picture is the same bytes with -k' % what)
+        out = os.path.join(tmp, 'double-plain.ppm')
+        p = subprocess.run(double + ['-s'] + args + [scene, out], cwd=cwd, stderr=subprocess.PIPE)
+        result(p.returncode == 0 and read_pnm(out)[3] == pb,
+               'knife %s: the double picture is the same bytes with -k' % what)
     if sizes is not None:
         sizes.append((sum(1 for v in ma if v) / (w * h), what))
 
