@@ -468,13 +468,14 @@ knife_glint(model_t *m, const object_t *obj, const vec_t *hit,
 	knife_t *k = m->st.knife;
 	vec_t v, sum;
 	double E = DBL_EPSILON, hn = vec_dot(h, n), s = obj->mat->shininess;
-	double eb = k->from ? k->obj[k->from->index].h : 0, ev, eh, ehn, es;
+	double eb = k->from ? k->obj[k->from->index].h : 0, ev, eh, ehn, es, ls;
 
 	vec_diff(base, hit, &v);
 	ev = (kl->eh + eb) / vec_len(&v) + 4 * E;
 	/* h = unit(view + ldir): the sum may nearly cancel. */
 	vec_sum(&m->st.view.dir, ldir, &sum);
-	eh = 2 * (ev + kl->el) / vec_len(&sum) + 4 * E;
+	ls = vec_len(&sum);
+	eh = ls > 0 ? 2 * (ev + kl->el) / ls + 4 * E : HUGE_VAL;	/* no direction */
 	ehn = eh + kl->en + 4 * E;
 	knife_edge(k, "a glint's halfway vector at the horizon", hn, ehn);
 	es = hn != 0 ? fabs(s * spec / hn) * ehn + 8 * E * fabs(spec) : 0;

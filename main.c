@@ -33,7 +33,8 @@
 #define USAGE_SHORT \
     "usage: ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] " \
     "[-I dir]\n" \
-    "           [-M MiB] [-A x87|double] [scene.txt [image.ppm|image.png]]\n" \
+    "           [-M MiB] [-A x87|double] [-k mask.pgm|mask.png]\n" \
+    "           [scene.txt [image.ppm|image.png]]\n" \
     "       ray -p X,Y [-P] [options] [scene.txt]\n"
 
 /* What a mistake on the command line ends with. */
@@ -53,8 +54,12 @@ static const char usage[] = USAGE_SHORT
     "  -M MiB  refuse a scene file larger than MiB MiB (default 4096)\n"
     "  -A NAME the arithmetic: x87 (the reference machine's) or double;\n"
     "          -V lists the ones this build has, its default first\n"
+    "  -k MASK write beside the picture the mask of its knife edges, the\n"
+    "          pixels a rounding could change: 255 there, 0 elsewhere\n"
+    "          (a PGM, or a PNG for a name ending in .png)\n"
     "  -p X,Y  render nothing: print the rays of pixel X,Y (y = 0 at the\n"
-    "          bottom) on standard output; no image file may be named\n"
+    "          bottom) on standard output, and whether it is a knife edge\n"
+    "          and why; no image file may be named\n"
     "  -P      with -p: print every number in full (%.17g)\n"
     "  -V, --version  print the version and the arithmetic of this build\n"
     "  -h, --help     print this help\n"

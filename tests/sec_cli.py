@@ -399,7 +399,8 @@ def pty_run(args, cwd, stdin_tty=False, stdout_tty=False, stderr_tty=False, feed
 def test_terminal_input(tmp):
     """Plain ray on a terminal shows the usage; a scene read from a terminal is announced, and read."""
     short = ('usage: ray [-lsV] [-q floor255|round255|trunc256] [-a N] [-t N] [-I dir]\n'
-             '           [-M MiB] [-A x87|double] [scene.txt [image.ppm|image.png]]\n'
+             '           [-M MiB] [-A x87|double] [-k mask.pgm|mask.png]\n'
+             '           [scene.txt [image.ppm|image.png]]\n'
              '       ray -p X,Y [-P] [options] [scene.txt]\n'
              "Try 'ray -h' for more.\n")
     rc, got, _ = pty_run([], tmp, stdin_tty=True, stdout_tty=True, stderr_tty=True, seconds=20)

@@ -21,7 +21,9 @@ counts, "" for none; the ten million is some 900 MB of text and is rendered
 once), each rendered at 320x240 with the default threads, and at 2x2 for the
 load (wall); the parse alone in MB of scene text a processor second
 (build/tests/unit --parse); the peak memory is the child's own, and per
-object it is that peak over the spheres.  Benchmarks
+object it is that peak over the spheres.  The knife-edge mask: the anchor
+scenes and the showcase with ray -k and without, in turn, and the ratio.
+Benchmarks
 print figures; they pass or fail nothing.
 
 The runs of one thread (ray -t 1, -l, the peers, RAY_BEFORE) are pinned to
@@ -255,6 +257,26 @@ def bench_spheres():
             os.unlink(tiny)
 
 
+def bench_knife():
+    """The knife-edge mask (ray -k): each anchor scene and the showcase
+    rendered with and without it in turn, one thread, pinned; the ratio of
+    the CPU times."""
+    scenes = [(n, os.path.join(ANCHORS, n + '.txt'), []) for n, _, _ in SCENES
+              if os.path.isdir(ANCHORS)]
+    scenes.append(('showcase -a 4', os.path.join(ROOT, 'scenes', 'showcase.txt'), ['-a', '4']))
+    print('%-26s %9s %9s  %s' % ('knife mask, -t 1', 'user s', 'with -k', 'times the render'))
+    with tempfile.TemporaryDirectory() as tmp:
+        mask = os.path.join(tmp, 'mask.pgm')
+        for name, scene, args in scenes:
+            plain, knife = [], []
+            for _ in range(RUNS):
+                plain.append(run([RAY, '-s', '-t', '1'] + args + [scene, '/dev/null'], pin=True))
+                knife.append(run([RAY, '-s', '-t', '1', '-k', mask] + args + [scene, '/dev/null'],
+                                 pin=True))
+            print('%-26s %9.3f %9.3f  %.2f' % (name, median(plain, 0), median(knife, 0),
+                                               median(knife, 0) / median(plain, 0)))
+
+
 def main():
     print('ray benchmark: medians of %d runs (%s)' % (RUNS, os.uname().machine))
     choose_cpu()
@@ -264,6 +286,7 @@ def main():
         print('(no ../shared/anchors: the c-ray anchor scenes are skipped)')
     if os.path.isdir(MP3):
         bench_mp3()
+    bench_knife()
     bench_spheres()
     runs = [run([RAY, '-s', '-a', '4', os.path.join(ROOT, 'scenes', 'showcase.txt'), '/dev/null'])
             for _ in range(RUNS)]
