@@ -2,7 +2,7 @@
  * ppmread.c - reading a netpbm PPM image, P6 (binary) or P3 (text), with
  * any valid header: comments, any white space, a maxval from 1 to 255, for
  * textures; and, for ppmdiff, PPM and PGM with a maxval up to 65535 on the
- * 0..255 scale (pnm_decode).
+ * 0..255 scale (pnm_decode), and a PGM as a mask (pgm_marks).
  */
 #include <ctype.h>
 #include <stdlib.h>
@@ -160,16 +160,17 @@ buf_uint(struct pnm_buf *b)
 }
 
 /*
- * Decode a netpbm picture held in memory (data, len bytes) for ppmdiff:
- * P6 and P3 (colour) or P5 and P2 (grey, which becomes R = G = B), with a
- * maxval from 1 to 65535 (16-bit binary samples are big-endian).  Values
- * come out on the 0..255 scale, (v 255 + maxval / 2) / maxval for a maxval
- * other than 255, into a new array *pixels of *w by *h, top row first.
- * -1 with a message in err (errsize bytes).  Textures use ppm_read.
+ * Decode a netpbm picture held in memory (data, len bytes) into a new
+ * array *out of *w by *h, top row first: P6, P3, P5 or P2 with a maxval
+ * from 1 to 65535 (16-bit binary samples are big-endian).  Without marks,
+ * 3 bytes a pixel on the 0..255 scale (grey becomes R = G = B); with
+ * marks, a grey picture only and 1 byte a pixel, 1 where the sample is not
+ * 0 (whatever the maxval: 1 of 65535 is 0 on the 0..255 scale, and a mark
+ * all the same), else 0.  -1 with a message in err (errsize bytes).
  */
-int
-pnm_decode(const unsigned char *data, size_t len, int *w, int *h,
-    irgb_t **pixels, char *err, size_t errsize)
+static int
+pnm_decode_as(const unsigned char *data, size_t len, int *w, int *h,
+    unsigned char **pixels, int marks, char *err, size_t errsize)
 {
 	struct pnm_buf b;
 	long width, height, maxv, v;
@@ -187,6 +188,10 @@ pnm_decode(const unsigned char *data, size_t len, int *w, int *h,
 		return -1;
 	}
 	chans = kind == '3' || kind == '6' ? 3 : 1;
+	if (marks && chans == 3) {
+		snprintf(err, errsize, "a colour PPM, not a grey PGM");
+		return -1;
+	}
 	width = buf_uint(&b);
 	height = buf_uint(&b);
 	maxv = buf_uint(&b);
@@ -223,7 +228,7 @@ pnm_decode(const unsigned char *data, size_t len, int *w, int *h,
 		    "%ld x %ld pixels)", width, height);
 		return -1;
 	}
-	out = malloc((size_t)width * (size_t)height * 3);
+	out = malloc((size_t)width * (size_t)height * (marks ? 1 : 3));
 	if (out == NULL) {
 		snprintf(err, errsize, "out of memory");
 		return -1;
@@ -250,6 +255,10 @@ pnm_decode(const unsigned char *data, size_t len, int *w, int *h,
 			free(out);
 			return -1;
 		}
+		if (marks) {
+			out[i] = v != 0;
+			continue;
+		}
 		if (maxv != 255)
 			v = (v * 255 + maxv / 2) / maxv;
 		if (chans == 3)
@@ -260,6 +269,37 @@ pnm_decode(const unsigned char *data, size_t len, int *w, int *h,
 	}
 	*w = (int)width;
 	*h = (int)height;
+	*pixels = out;
+	return 0;
+}
+
+/*
+ * Decode a netpbm picture held in memory for ppmdiff: P6, P3, P5 or P2
+ * (grey becomes R = G = B) on the 0..255 scale, (v 255 + maxval / 2) /
+ * maxval for a maxval other than 255, into a new array *pixels of *w by
+ * *h, top row first.  -1 with a message in err (errsize bytes).  Textures
+ * use ppm_read.
+ */
+int
+pnm_decode(const unsigned char *data, size_t len, int *w, int *h,
+    irgb_t **pixels, char *err, size_t errsize)
+{
+	unsigned char *out;
+
+	if (pnm_decode_as(data, len, w, h, &out, 0, err, errsize) < 0)
+		return -1;
 	*pixels = (irgb_t *)out;
 	return 0;
+}
+
+/*
+ * Decode a PGM (P5 or P2, any maxval) held in memory into a new array
+ * *marks of *w by *h bytes, top row first: 1 where the sample is not 0,
+ * else 0 (ppmdiff's mask of knife edges).  -1 with a message in err.
+ */
+int
+pgm_marks(const unsigned char *data, size_t len, int *w, int *h,
+    unsigned char **marks, char *err, size_t errsize)
+{
+	return pnm_decode_as(data, len, w, h, marks, 1, err, errsize);
 }

@@ -136,12 +136,16 @@ int ppm_read(FILE *in, int *w, int *h, int *maxval, irgb_t **pixels,
     char *err, size_t errsize);
 int pnm_decode(const unsigned char *data, size_t len, int *w, int *h,
     irgb_t **pixels, char *err, size_t errsize);
+int pgm_marks(const unsigned char *data, size_t len, int *w, int *h,
+    unsigned char **marks, char *err, size_t errsize);
 
 /* pngread.c */
 int png_decode(const unsigned char *data, size_t len, int *w, int *h,
     irgb_t **pixels, char *err, size_t errsize);
 int picture_decode(const unsigned char *data, size_t len, int *w, int *h,
     irgb_t **pixels, char *err, size_t errsize);
+int mask_decode(const unsigned char *data, size_t len, int *w, int *h,
+    unsigned char **marks, char *err, size_t errsize);
 
 /* png.c */
 int png_paeth(int a, int b, int c);

@@ -5,8 +5,9 @@
  * undone; grey, RGB, palette, grey with alpha and RGBA, at every bit depth
  * PNG allows (1 to 16), not interlaced.  The picture becomes 8-bit RGB:
  * 16-bit samples by ppmdiff's rule for other maxvals, (v 255 + 32767) /
- * 65535, and alpha is ignored (ray writes none).  Used by ppmdiff; the
- * fuzz harness feeds it malformed files (tests/fuzz/fuzz.c).
+ * 65535, and alpha is ignored (ray writes none).  Used by ppmdiff, which
+ * also reads a mask of knife edges here (mask_decode); the fuzz harness
+ * feeds it malformed files (tests/fuzz/fuzz.c).
  */
 #include <stdlib.h>
 #include <string.h>
@@ -672,4 +673,73 @@ picture_decode(const unsigned char *data, size_t len, int *w, int *h,
 		return pnm_decode(data, len, w, h, pixels, err, errsize);
 	snprintf(err, errsize, "not a PPM, PGM or PNG image");
 	return -1;
+}
+
+/* What a PNG of IHDR's bit depth and colour type is called, in a message. */
+static const char *
+png_kind(int depth, int colour)
+{
+	switch (colour) {
+	case 0:
+		return depth == 16 ? "a 16-bit grey PNG" :
+		    "a grey PNG of fewer than 8 bits";
+	case 2:
+		return "an RGB PNG";
+	case 3:
+		return "a palette PNG";
+	case 4:
+		return "a grey and alpha PNG";
+	default:
+		return "an RGBA PNG";
+	}
+}
+
+/*
+ * Decode a mask of knife edges for ppmdiff -k: a PGM (P5 or P2, any
+ * maxval) or an 8-bit grey PNG, into a new array *marks of *w by *h bytes,
+ * top row first, 1 where the sample is not 0, else 0.  A picture of
+ * another kind is refused, saying what it is: a mask is never colour.  -1
+ * with a message in err (errsize bytes).
+ */
+int
+mask_decode(const unsigned char *data, size_t len, int *w, int *h,
+    unsigned char **marks, char *err, size_t errsize)
+{
+	static const char kinds[] = "a mask is a PGM (P5, P2) or an 8-bit "
+	    "grey PNG";
+	irgb_t *px;
+	unsigned char *m;
+	size_t i, n;
+
+	if (len >= 2 && data[0] == 'P' && (data[1] == '3' || data[1] == '6')) {
+		snprintf(err, errsize, "a colour PPM is not a mask: %s", kinds);
+		return -1;
+	}
+	if (len >= 2 && data[0] == 'P' && (data[1] == '2' || data[1] == '5'))
+		return pgm_marks(data, len, w, h, marks, err, errsize);
+	if (len < 4 || data[0] != 137 || memcmp(data + 1, "PNG", 3) != 0) {
+		snprintf(err, errsize, "not a mask: %s", kinds);
+		return -1;
+	}
+	if (png_decode(data, len, w, h, &px, err, errsize) < 0)
+		return -1;
+	/* Decoded, so IHDR is the first chunk: depth and type at 24, 25. */
+	if (data[24] != 8 || data[25] != 0) {
+		snprintf(err, errsize, "%s is not a mask: %s",
+		    png_kind(data[24], data[25]), kinds);
+		free(px);
+		return -1;
+	}
+	n = (size_t)*w * (size_t)*h;
+	m = malloc(n);
+	if (m == NULL) {
+		snprintf(err, errsize, "out of memory");
+		free(px);
+		return -1;
+	}
+	for (i = 0; i < n; i++)
+		m[i] = px[i].r != 0;
+	free(px);
+	*marks = m;
+	return 0;
 }

@@ -10,6 +10,7 @@ import tempfile
 import zlib
 
 import pnm
+import ppmdiff_mask
 from harness import ROOT, PPMDIFF, WRAP, result, skip, ray, ppmdiff, scene_args, snapshot, tmpfs, read_only_output
 
 
@@ -83,6 +84,7 @@ def test_ppmdiff():
         result(p.returncode == 2 and p.stderr.startswith(b'usage: ppmdiff'), 'ppmdiff usage')
         test_ppmdiff_options(tmp, write, a, d)
         test_ppmdiff_formats(tmp, write)
+        ppmdiff_mask.test_ppmdiff_mask(tmp)
 
 
 def ray_here(cwd=None):
@@ -158,7 +160,7 @@ def test_ppmdiff_options(tmp, write, a, d):
     os.unlink(os.path.join(tmp, '-a.ppm'))
     rc, out, err = run_ppmdiff(['-h'])
     rc2, out2, _ = run_ppmdiff(['--help'])
-    result(rc == rc2 == 0 and out == out2 and out.startswith('usage: ppmdiff [-q] [-f N] [-o ') and '-f N' in out and
+    result(rc == rc2 == 0 and out == out2 and out.startswith('usage: ppmdiff [-qS] [-f N] [-k mask] [-o ') and '-f N' in out and '-k MASK' in out and
            'PNG' in out and err == '', 'ppmdiff -h and --help print the usage', out + err)
     rc, out, err = run_ppmdiff(['--version'])
     rc2, out2, _ = run_ppmdiff(['-V'])
@@ -167,7 +169,7 @@ def test_ppmdiff_options(tmp, write, a, d):
     hint = "Try 'ppmdiff -h' for more.\n"
     for args, msg in ((['-x', a, f], "ppmdiff: unknown option '-x'\n"), (['--bogus'], "ppmdiff: unknown option '--bogus'\n"),
                       (['-o'], 'ppmdiff: -o needs a file name\n'), ([a, f, '-f'], 'ppmdiff: -f needs a tolerance\n'),
-                      ([a, f, a], 'usage: ppmdiff [-q] [-f N] [-o diff.ppm|diff.png] a b\n')):
+                      ([a, f, a], 'usage: ppmdiff [-qS] [-f N] [-k mask] [-o diff.ppm|diff.png] a b\n')):
         rc, out, err = run_ppmdiff(args)
         result(rc == 2 and out == '' and err == msg + hint, 'ppmdiff %s: one line and the hint' % ' '.join(
             os.path.basename(x) for x in args), repr(err))

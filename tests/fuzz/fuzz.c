@@ -4,7 +4,8 @@
  * model dump, make_image and model_free.  The camera is clamped to at most
  * 4 x 3 pixels first, so that an input is cheap whatever pixeldim it asks.
  * The same input goes through ppmdiff's picture readers too (PNG, PPM and
- * PGM: picture_decode), whose first bytes tell them apart from a scene.
+ * PGM: picture_decode, and a mask: mask_decode), whose first bytes tell
+ * them apart from a scene.
  *
  * Built with -fsanitize=fuzzer (clang's libFuzzer, or AFL++'s driver under
  * afl-clang-fast) it is a fuzz target; built with -DFUZZ_REPLAY_MAIN it is
@@ -50,18 +51,24 @@ dump_stream(void)
 volatile unsigned fuzz_sink;	/* not static: nothing may optimise the reads away */
 
 /*
- * Run one input through ppmdiff's picture readers; every pixel of what
- * they return is read, so that the sanitizers see a short array.
+ * Run one input through ppmdiff's picture and mask readers; every pixel of
+ * what they return is read, so that the sanitizers see a short array.
  */
 static void
 fuzz_picture(const uint8_t *data, size_t size)
 {
 	char err[ERR_LEN];
 	irgb_t *px;
+	unsigned char *marks;
 	unsigned sum = 0;
 	size_t i;
 	int w, h;
 
+	if (mask_decode(data, size, &w, &h, &marks, err, sizeof(err)) == 0) {
+		for (i = 0; i < (size_t)w * (size_t)h; i++)
+			sum += marks[i];
+		free(marks);
+	}
 	if (picture_decode(data, size, &w, &h, &px, err, sizeof(err)) < 0)
 		return;
 	for (i = 0; i < (size_t)w * (size_t)h; i++)
