@@ -184,8 +184,8 @@ def browser_check(what, index, tmp, png_decode):
     and check it as a reader sees it: every picture loads, every link of
     the page leads somewhere, the figures are labelled, the flip shows the
     other picture and back, and the crop of the differences, as drawn,
-    shows a single differing pixel as a square of 8 x 8 screen pixels at
-    the least.  Writes a screenshot of the page into SHOTS.  Skipped where
+    shows a single differing pixel (red, or blue on a knife edge) as a
+    square of 8 x 8 screen pixels at the least.  Writes a screenshot of the page into SHOTS.  Skipped where
     Chromium, chromedriver or python3-selenium are missing."""
     import base64
     import json
@@ -215,9 +215,11 @@ def browser_check(what, index, tmp, png_decode):
     result(len(flip) == 3 and flip[0][0] == 'reference' and flip[0][1] == ['reference'] and
            flip[1][0] != 'reference' and flip[1][1] == [flip[1][0]] and flip[2] == flip[0],
            '%s in a browser: flip shows the other picture in place, and back' % what, '%r' % flip)
-    reds = 0
-    if got['crop']:
+    marked = 0
+    if got['crop']:         # red off the knife edges, blue on them (refcheck's ppmdiff -k)
         w, h, px = png_decode(base64.b64decode(got['crop']), alpha=True)[:3]
-        reds = sum(1 for j in range(0, len(px), 3) if px[j] > 200 and px[j + 1] < 100 and px[j + 2] < 100)
-    result(reds >= 64, '%s in a browser: the crop shows the differing pixel (%d red screen pixels)' % (what, reds))
+        marked = sum(1 for j in range(0, len(px), 3) if max(px[j], px[j + 2]) > 200 and px[j + 1] < 100 and
+                     min(px[j], px[j + 2]) < 100)
+    result(marked >= 64, '%s in a browser: the crop shows the differing pixel (%d red or blue screen pixels)'
+           % (what, marked))
     result(os.path.exists(shot), '%s in a browser: a screenshot of the page is in %s' % (what, shot))

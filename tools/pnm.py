@@ -7,6 +7,9 @@ tools/bench.py and the tests (tests/run.py and its sections):
                              or P3 picture (of that size, when given);
                              ValueError when it is not one
     read_ppm(path, cap, size) the same of a file (at most cap bytes read)
+    parse_pgm(data, size)    (w, h, grey bytes) of a P5 or P2 picture, the
+                             same way (the masks of ray -k)
+    read_pgm(path, size)     the same of a file
     png_chunk(kind, body)    one PNG chunk, its length and CRC around it
     png_bytes(w, h, px)      an 8-bit RGB PNG of the pixels (filter None)
     write_png(path, w, h, px)
@@ -23,10 +26,11 @@ import zlib
 _VALUE = re.compile(rb'\S+')      # a P3 value, or what stands in its place
 
 
-def _header(data):
-    """(w, h, maxval, where the pixels start) of a PPM, or ValueError."""
-    if data[:2] not in (b'P6', b'P3'):
-        raise ValueError('not a PPM image')
+def _header(data, magics=(b'P6', b'P3')):
+    """(w, h, maxval, where the pixels start) of a PPM (or with magics
+    (b'P5', b'P2') a PGM), or ValueError."""
+    if data[:2] not in magics:
+        raise ValueError('not a %s image' % ('PPM' if magics[0] == b'P6' else 'PGM'))
     fields, pos = [], 2
     while len(fields) < 3:
         while data[pos:pos + 1].isspace():
@@ -61,11 +65,23 @@ def parse_ppm(data, size=None):
     with size=(w, h) a picture of another size is a ValueError.  Memory
     stays within the data's and the picture's: P3 values are parsed one at
     a time, only as many as the picture has."""
-    w, h, maxval, pos = _header(data)
+    return _parse(data, size, (b'P6', b'P3'), 3)
+
+
+def parse_pgm(data, size=None):
+    """(w, h, grey bytes on the 0..255 scale) of the P5 or P2 picture data,
+    as parse_ppm."""
+    return _parse(data, size, (b'P5', b'P2'), 1)
+
+
+def _parse(data, size, magics, channels):
+    """(w, h, samples on the 0..255 scale) of a picture of the binary and
+    text magics, channels samples a pixel."""
+    w, h, maxval, pos = _header(data, magics)
     if size is not None and (w, h) != tuple(size):
         raise ValueError('a picture of %d x %d, not %d x %d' % ((w, h) + tuple(size)))
-    n = 3 * w * h
-    if data[:2] == b'P6':
+    n = channels * w * h
+    if data[:2] == magics[0]:
         px = data[pos + 1:pos + 1 + n]
     else:
         px = bytearray()
@@ -88,6 +104,12 @@ def read_ppm(path, cap=None, size=None):
     with open(path, 'rb') as f:
         data = f.read() if cap is None else f.read(cap)
     return parse_ppm(data, size)
+
+
+def read_pgm(path, size=None):
+    """(w, h, grey bytes on the 0..255 scale) of the PGM file path, as read_ppm."""
+    with open(path, 'rb') as f:
+        return parse_pgm(f.read(), size)
 
 
 def png_chunk(kind, body):
