@@ -268,7 +268,8 @@ def _png_rgb(path):
 def test_mask_spec1(tmp):
     """The instructor's spec1 against a render in double arithmetic: 53 pixels differ
     (docs/arithmetic.md); with a mask of them and a few more, all 53 on the knife edges and
-    exit 0; with one of them left out, that one off them and exit 1."""
+    exit 0; with one of them left out, that one off them and exit 1; with the mask ray -k
+    writes, all 53 on it."""
     spec = os.path.join(REFS, 'files', 'spec')
     ref = os.path.join(spec, 'spec1.ppm')
     if not os.path.exists(ref):
@@ -308,3 +309,9 @@ def test_mask_spec1(tmp):
     rc, out, err = run(['-k', path, ref, ours])
     result(rc == 1 and out == want and 'on the knife edges: 52 of 53,' in out and 'off the knife edges: 1 of 53,' in out,
            'ppmdiff -k on spec1 in double, a mask without one of them: that one off, exit 1', out + err)
+    # The mask ray -k writes of spec1 (this build's render, either arithmetic) holds them all too.
+    kmask, kpic = os.path.join(tmp, 'spec1-k.pgm'), os.path.join(tmp, 'spec1-k.ppm')
+    p = subprocess.run(WRAP + [RAY, '-s', '-k', kmask, 'spec1.txt', kpic], cwd=spec, stderr=subprocess.PIPE)
+    rc, out, err = run(['-k', kmask, ref, ours]) if p.returncode == 0 else (p.returncode, '', p.stderr.decode())
+    result(rc == 0 and 'on the knife edges: all 53,' in out and 'off the knife edges: none\n' in out,
+           "ppmdiff -k with ray -k's own mask of spec1: all 53 on the knife edges, exit 0", out + err)
