@@ -275,13 +275,18 @@ def test_mask_spec1(tmp):
     if not os.path.exists(ref):
         skip('ppmdiff -k on spec1: ' + NO_REFS)
         return
+    from sec_arith import arithmetics
+    double = os.path.join(ROOT, 'build', 'double', 'ray')
     if ARITH == 'double':
         ray = WRAP + [RAY]
+    elif 'double' in arithmetics(RAY):
+        ray = WRAP + [RAY, '-A', 'double']
+    elif os.path.exists(double):
+        ray = [double]
     else:
-        ray = [os.path.join(ROOT, 'build', 'double', 'ray')]
-        if not os.path.exists(ray[0]):
-            skip('ppmdiff -k on spec1: no build/double/ray (make P=build/double/ ARITH=double build/double/ray)')
-            return
+        skip('ppmdiff -k on spec1: this ray has no -A double and there is no build/double/ray '
+             '(make P=build/double/ ARITH=double build/double/ray)')
+        return
     ours = os.path.join(tmp, 'spec1-double.ppm')
     p = subprocess.run(ray + ['-s', 'spec1.txt', ours], cwd=spec, stderr=subprocess.PIPE)
     if p.returncode != 0:
