@@ -149,8 +149,9 @@ def test_knife():
     with tempfile.TemporaryDirectory() as tmp:
         check_files(tmp)
         if double is None:
-            skip('knife recall: this build has only the double arithmetic')
+            skip('knife: README\'s example and the recall: this build has only the double arithmetic')
             return
+        readme_example(tmp)
         if os.path.isdir(REFS):
             sizes = []
             for scene, cwd, args in instructor_scenes():
@@ -185,6 +186,26 @@ def random_scenes(tmp, double):
         with open(path, 'w') as f:
             f.write(gen_scenes.scene(seed))
         recall('tests/gen_scenes.py %d' % seed, path, tmp, [], tmp, double)
+
+
+def readme_example(tmp):
+    """README's example of ppmdiff -k on spec1 rendered in double is what the programs print."""
+    spec = os.path.join(REFS, 'files', 'spec')
+    if not os.path.isdir(spec):
+        skip('knife: README\'s spec1 example: %s' % NO_REFS)
+        return
+    with open(os.path.join(ROOT, 'README.md')) as f:
+        text = f.read()
+    block = text.split('    $ ./ppmdiff -k mask.pgm spec1.ppm mine.ppm\n', 1)[-1].split('\n\n', 1)[0]
+    want = [l[4:] for l in block.splitlines() if l.strip() != '...']
+    mask, mine = os.path.join(tmp, 'mask.pgm'), os.path.join(tmp, 'mine.ppm')
+    rc, _, err = ray(['-s', '-A', 'double', '-k', mask, 'spec1.txt', mine], cwd=spec)
+    p = subprocess.run(WRAP + [os.path.join(os.path.dirname(RAY), 'ppmdiff'), '-k', mask,
+                               'spec1.ppm', mine], cwd=spec, stdout=subprocess.PIPE)
+    got = p.stdout.decode().splitlines()
+    result(rc == 0 and p.returncode == 0 and len(want) >= 4 and all(l in got for l in want),
+           'knife: README\'s ppmdiff -k example on spec1 is what ppmdiff prints',
+           'want %s\ngot %s' % (want, got))
 
 
 def check_files(tmp):
