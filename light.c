@@ -471,7 +471,8 @@ knife_glint(model_t *m, const object_t *obj, const vec_t *hit,
 	double eb = k->from ? k->obj[k->from->index].h : 0, ev, eh, ehn, es, ls;
 
 	vec_diff(base, hit, &v);
-	ev = (kl->eh + eb) / vec_len(&v) + 4 * E;
+	ls = vec_len(&v);
+	ev = ls > 0 ? (kl->eh + eb) / ls + 4 * E : HUGE_VAL;
 	/* h = unit(view + ldir): the sum may nearly cancel. */
 	vec_sum(&m->st.view.dir, ldir, &sum);
 	ls = vec_len(&sum);

@@ -215,7 +215,7 @@ TSAN = -fsanitize=thread
 # What the quick sanitizer run needs: the malformed cases go through the
 # fuzz harness (one process for all of them), the messages are checked
 # natively; the pixel traces of every sixth golden scene.
-SAN_QUICK = unit golden cli ppmdiff png fuzz modes pixel twin
+SAN_QUICK = unit golden cli ppmdiff png fuzz modes pixel twin knife
 # The double build, which the twin section compares ray -A double with.
 DOUBLE_REF = $(MAKE) -s P=build/double/ ARITH=double build/double/ray
 
@@ -223,9 +223,9 @@ test check: all $(B)tests/unit $(B)tests/fuzz/replay
 	@$(MAKE) -s $(SAN_FLAGS) $(SAN_BUILD)
 	@$(DOUBLE_REF)
 	@rm -f .test-results
-	@( CORPUS_EVERY=4 MODES_EVERY=6 RESULTS_FILE=$(CURDIR)/.test-results \
+	@( CORPUS_EVERY=4 MODES_EVERY=6 KNIFE_EVERY=3 RESULTS_FILE=$(CURDIR)/.test-results \
 	    python3 tests/run.py > .test-native.log 2>&1 ) & \
-	RAY_BUILD=build/san ASAN_OPTIONS=detect_leaks=1 MODES_EVERY=30 PIXEL_EVERY=6 \
+	RAY_BUILD=build/san ASAN_OPTIONS=detect_leaks=1 MODES_EVERY=30 PIXEL_EVERY=6 KNIFE_EVERY=15 \
 	    RESULTS_FILE=$(CURDIR)/.test-results python3 tests/run.py $(SAN_QUICK) \
 	    > .test-san.log 2>&1; wait; \
 	echo '== native (corpus and modes sampled)'; cat .test-native.log; \
@@ -264,7 +264,7 @@ test-san:
 test-valgrind: all $(B)tests/unit $(B)tests/fuzz/replay
 	RAY_WRAP="$(VALGRIND)" RAY_ARITH=double CORPUS_EVERY=25 MODES_EVERY=50 \
 	    RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors corpus cli png fuzz modes
+	    python3 tests/run.py unit golden errors corpus cli png fuzz modes knife
 
 # The suite against a build in double arithmetic, as on a machine without
 # x87 (make ARITH=double): everything but the arithmetic-dependent pictures.
@@ -273,7 +273,7 @@ test-double:
 	    build/double/ppmdiff build/double/tests/unit build/double/tests/fuzz/replay
 	RAY_BUILD=build/double RAY_ARITH=double MODES_EVERY=10 \
 	    RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors cli ppmdiff logs modes pixel twin
+	    python3 tests/run.py unit golden errors cli ppmdiff logs modes pixel twin knife
 
 # The reference arithmetic is in the code, not in the flags (docs/arithmetic.md):
 # gcc's dump of its x87 build (every expression extended, ARITH=387, in
@@ -292,8 +292,8 @@ test-clang:
 	$(MAKE) -s P=build/clang/ CC=clang build/clang/ray build/clang/ppmdiff \
 	    build/clang/tests/unit build/clang/tests/fuzz/replay
 	@$(DOUBLE_REF)
-	RAY_BUILD=build/clang MODES_EVERY=3 ARITH_EVERY=3 RESULTS_FILE=$(RESULTS_FILE) \
-	    python3 tests/run.py unit golden errors cli ppmdiff modes pixel twin arith
+	RAY_BUILD=build/clang MODES_EVERY=3 ARITH_EVERY=3 KNIFE_EVERY=3 RESULTS_FILE=$(RESULTS_FILE) \
+	    python3 tests/run.py unit golden errors cli ppmdiff modes pixel twin knife arith
 
 # The pictures do not depend on the optimisation level (C99 rounds at every
 # store, and so does -fexcess-precision=standard): the golden images at -O0,
@@ -310,7 +310,7 @@ test-tsan:
 	    build/tsan/ray build/tsan/ppmdiff
 	@$(DOUBLE_REF)
 	RAY_BUILD=build/tsan TSAN_OPTIONS="halt_on_error=1 exitcode=66" \
-	    MODES_EVERY=10 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py modes progress twin
+	    MODES_EVERY=10 KNIFE_EVERY=30 RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py modes progress twin knife
 
 # The instructor's scenes against their reference images (tools/refcheck.py):
 # REFS=DIR names the folder of the instructor's test set, for make refcheck

@@ -27,8 +27,8 @@ plane_knife(knife_t *k, const plane_t *p, const vec_t *base, double ndotd,
 	knife_edge(k, "the side of a plane a ray starts on",
 	    (ext_t)p->ndotp - ndotb, ep + eb);
 	knife_edge(k, "a ray parallel to a plane", ndotd, ed);
-	k->et = (ep + eb) / fabs(ndotd) + fabs(t) * ed / fabs(ndotd) +
-	    2 * E * fabs(t);
+	k->et = ndotd != 0 ? (ep + eb) / fabs(ndotd) + fabs(t) * ed /
+	    fabs(ndotd) + 2 * E * fabs(t) : HUGE_VAL;
 }
 
 /*

@@ -28,8 +28,10 @@ typedef struct projector_type {
 static void
 projector_ray(knife_t *k, const vec_t *dir)
 {
+	double l = sqrt(vec_dot(dir, dir));
+
 	k->eb = 0;
-	k->ed = k->eh / sqrt(vec_dot(dir, dir)) + 4 * DBL_EPSILON;
+	k->ed = l > 0 ? k->eh / l + 4 * DBL_EPSILON : HUGE_VAL;
 }
 
 /* Does the ray from the light to hit pass through the slide?  Scales *emiss by the texel. */

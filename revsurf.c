@@ -129,7 +129,7 @@ revsurf_knife(const object_t *obj, const struct revray *q, double dd,
 	/* t is a dyadic fraction of tc: the bisection moves with it. */
 	double etc = (eqp * ld + lq * edp) / dd + fabs(tc) * 2 * edp / ld +
 	    4 * E * fabs(tc);
-	double et = fabs(t / tc) * etc + 2 * E * fabs(t);
+	double et = (tc != 0 ? fabs(t / tc) * etc : 0) + 2 * E * fabs(t);
 	double eh = knife_point(k, &obj->hitloc, t, et), ea = eh + 4 * E * (knife_mag(&obj->hitloc) +
 	    knife_mag(&rs->base));
 

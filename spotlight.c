@@ -32,8 +32,8 @@ spotlight_visible(light_t *lt, vec_t *hit, drgb_t *emiss)
 
 		vec_unit(&d, &d);
 		knife_edge(k, "a spotlight's cone", vec_dot(&d,
-		    &sp->direction) - sp->costheta, k->eh / l +
-		    8 * DBL_EPSILON);
+		    &sp->direction) - sp->costheta, l > 0 ? k->eh / l +
+		    8 * DBL_EPSILON : HUGE_VAL);
 	} else {
 		vec_unit(&d, &d);
 	}
