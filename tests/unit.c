@@ -753,6 +753,7 @@ main(int argc, char **argv)
 	test_revsurf();
 	test_revsurf_height_state();
 	test_jitter_width();
+	test_knife_decisions();
 	test_trace();
 	test_texture();
 	test_projector();

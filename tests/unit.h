@@ -31,6 +31,7 @@ int bvh_bytes_of(const char *path);
 /* tests/unit_rules.c */
 void test_revsurf_height_state(void);
 void test_jitter_width(void);
+void test_knife_decisions(void);
 
 /* tests/unit_build.c */
 void test_arith(void);

@@ -110,3 +110,39 @@ test_jitter_width(void)
 		check_exact(what, jitter_width(other[i]), 1);
 	}
 }
+
+/*
+ * The knife-edge tests (explain/knife.c): a decision within KNIFE_SAFETY
+ * times its bound marks the pixel, one beyond it does not, a NaN margin
+ * (which decides alike in every arithmetic) does not, a NaN bound does;
+ * the first such decision is the one kept.  A truncation is a knife edge
+ * only near an integer between lo and hi.
+ */
+void
+test_knife_decisions(void)
+{
+	knife_t k;
+
+	memset(&k, 0, sizeof(k));
+	knife_edge(&k, "beyond", 4.1e-10, 1e-10);
+	check(k.marked == 0, "knife: 4.1 bounds away is no knife edge", "", "");
+	knife_edge(&k, "nan margin", NAN, 1);
+	check(k.marked == 0, "knife: a NaN margin is no knife edge", "", "");
+	knife_edge(&k, "first", -3.9e-10, 1e-10);
+	knife_edge(&k, "second", 0, 1);
+	check(k.marked == 2 && strcmp(k.why, "first") == 0,
+	    "knife: 3.9 bounds away is one, and the first is named", k.why, "first");
+	check_exact("knife: the margin kept", k.margin, -3.9e-10);
+	memset(&k, 0, sizeof(k));
+	knife_edge(&k, "nan bound", 1, NAN);
+	check(k.marked == 1, "knife: a NaN bound knows nothing: a knife edge", "", "");
+	memset(&k, 0, sizeof(k));
+	knife_trunc(&k, "t", 255 - 2e-14, 1e-14, 1, 255);
+	check(k.marked == 1, "knife: 255 v just below 255 is a knife edge", "", "");
+	memset(&k, 0, sizeof(k));
+	knife_trunc(&k, "t", 0.5, 1e-14, 1, 255);
+	knife_trunc(&k, "t", 1e-17, 1e-14, 1, 255);
+	knife_trunc(&k, "t", 256, 1e-14, 1, 255);
+	knife_trunc(&k, "t", 17.5, 0.1, 1, 255);
+	check(k.marked == 0, "knife: mid-way, 0 and 256 decide no byte", "", "");
+}
