@@ -88,7 +88,7 @@ LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          raytrace.c random.c image.c \
          accel/box.c accel/bvh.c accel/walk.c accel/lightbuf.c accel/cull.c \
          threads/crew.c threads/progress.c out/fileid.c out/png.c \
-         out/pngread.c cmd/opts.c \
+         out/pngread.c out/imagefile.c cmd/opts.c \
          explain/pixtrace.c explain/knife.c
 LIBOBJ = $(LIBSRC:%.c=$(B)%.o)
 TWIN_OBJ = $(if $(TWIN),$(B)twin.o)

@@ -250,6 +250,8 @@ void make_pixel(model_t *m, int x, int y, const render_opts_t *opts,
 int make_image(model_t *m, const render_opts_t *opts, crew_t *crew);
 int image_trace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
     int full, const char *scene, FILE *out);
+
+/* imagefile.c */
 int image_write(camera_t *cam, const char *path, char *err);
 int image_write_mask(camera_t *cam, const char *path, char *err);
 int image_check_mask(const char *path, char *err);
