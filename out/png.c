@@ -283,10 +283,18 @@ huff_lengths(const unsigned long *freq, int n, int limit, unsigned char *len)
 		len[i] = (unsigned char)(w[i] > 0 ? depth[i] : 0);
 }
 
-/* The canonical codes of the lengths c->len[0..n-1], bit-reversed for output. */
+/*
+ * The canonical codes of the lengths c->len[0..n-1], bit-reversed for
+ * output (0 for an unused symbol).  They are made in an array of their own
+ * and copied: gcc 12 for aarch64 (-O1 and above) addressed c->code[i] from
+ * the pointer to c->len[i], as 288 - c + 2 * &c->len[i], then took the
+ * function for one that stores nothing through c and dropped every call,
+ * so that the PNGs held codes from the stack (make test-arm found it).
+ */
 static void
 huff_codes(struct code *c, int n)
 {
+	unsigned short codes[L_CODES];
 	int count[MAX_BITS + 1] = {0}, next[MAX_BITS + 1];
 	int i, bits, code = 0, r, k;
 
@@ -298,13 +306,12 @@ huff_codes(struct code *c, int n)
 		next[bits] = code;
 	}
 	for (i = 0; i < n; i++) {
-		if (c->len[i] == 0)
-			continue;
-		code = next[c->len[i]]++;
+		code = c->len[i] > 0 ? next[c->len[i]]++ : 0;
 		for (r = 0, k = 0; k < c->len[i]; k++, code >>= 1)
 			r = r << 1 | (code & 1);
-		c->code[i] = (unsigned short)r;
+		codes[i] = (unsigned short)r;
 	}
+	memcpy(c->code, codes, (size_t)n * sizeof(codes[0]));
 }
 
 /* The length code (0..28) of a match length. */
