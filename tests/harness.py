@@ -3,8 +3,8 @@ environment, read once here; the one results object; running ray and
 ppmdiff; a few helpers of more than one section.
 
 The environment (tests/run.py's usage says what each variable does):
-RAY_BUILD, RAY_WRAP, RAY_ARITH, CORPUS_EVERY, MODES_EVERY, PIXEL_EVERY and
-RESULTS_FILE.
+RAY_BUILD, RAY_EMU, RAY_WRAP, RAY_ARITH, RAY_DOUBLE_BUILD, CORPUS_EVERY,
+MODES_EVERY, PIXEL_EVERY and RESULTS_FILE.
 """
 import contextlib
 import os
@@ -33,10 +33,20 @@ REFS = os.path.abspath(os.environ.get('RAY_REFS') or
                        os.path.join(ROOT, '..', 'shared', 'course-refs', 'mp3'))
 NO_REFS = 'no reference folder %s (make test REFS=DIR names one)' % REFS
 WRAP = shlex.split(os.environ.get('RAY_WRAP', ''))
+# RAY_EMU runs the programs of a build for another machine: the emulator
+# (make test-arm: qemu-aarch64 for the aarch64 build, explicitly, for a
+# kernel may have no binfmt entry for it).  Every program of the build goes
+# through it: ray, ppmdiff, the unit test and the fuzz replay.  Unlike
+# RAY_WRAP, which checks the programs and is slow, no check is skipped for it.
+EMU = shlex.split(os.environ.get('RAY_EMU', ''))
 # The arithmetic the programs compute in (the makefile exports it): x87, or
 # double for a double build and under valgrind, which simulates x87 in double.
 ARITH = os.environ.get('RAY_ARITH') or (
     'x87' if platform.machine() in ('x86_64', 'i386', 'i686') else 'double')
+# The native double build (make test-arm: build/double): the pictures of
+# the golden scenes that depend on the arithmetic (tests/arith-dependent.txt)
+# are compared with its, where the build under test computes in double.
+DOUBLE_BUILD = os.environ.get('RAY_DOUBLE_BUILD') and os.path.join(ROOT, os.environ['RAY_DOUBLE_BUILD'])
 # Every N-th case only, of the generated corpus, the modes and the pixels.
 CORPUS_EVERY = int(os.environ.get('CORPUS_EVERY', '1'))
 MODES_EVERY = int(os.environ.get('MODES_EVERY', '1'))
@@ -72,14 +82,14 @@ skip = RESULTS.skip
 
 def ray(args, cwd=ROOT, stdin=None, stdout=None):
     """Run ray with args; return (status, stdout bytes, stderr text)."""
-    p = subprocess.run(WRAP + [RAY] + args, cwd=cwd, input=stdin,
+    p = subprocess.run(EMU + WRAP + [RAY] + args, cwd=cwd, input=stdin,
                        stdout=stdout or subprocess.PIPE, stderr=subprocess.PIPE)
     return p.returncode, p.stdout, p.stderr.decode('utf-8', 'replace')
 
 
 def ppmdiff(a, b):
     """Run ppmdiff on two pictures; return (status, its report)."""
-    p = subprocess.run([PPMDIFF, a, b], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    p = subprocess.run(EMU + [PPMDIFF, a, b], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     return p.returncode, p.stdout.decode()
 
 
@@ -118,7 +128,7 @@ def on_terminal(args, stdin=None, seconds=60):
     got = b''
     try:
         with open(stdin or os.devnull, 'rb') as fin, tempfile.TemporaryFile() as ferr:
-            p = subprocess.Popen(WRAP + [RAY] + args, cwd=ROOT, stdin=fin, stdout=slave, stderr=ferr)
+            p = subprocess.Popen(EMU + WRAP + [RAY] + args, cwd=ROOT, stdin=fin, stdout=slave, stderr=ferr)
             deadline = time.time() + seconds
             # Read the terminal while ray runs, so that a program that does write there cannot block on it.
             while True:

@@ -25,10 +25,16 @@ Sections (all by default; name some to run only those):
   arith    only when named: the extended operations of gcc's x87 build are the
            ext_t ones, and the pictures are those of the x87 build (build/387)
            on every golden, instructor and random scene (tests/arith.py)
+  double   only when named: a build in double (the aarch64 one) against the
+           native double build (RAY_DOUBLE_BUILD): the same bytes on every
+           instructor scene and random scenes (every ARITH_EVERY-th)
 
 Set RAY_WRAP to run every ray command under a wrapper, for example
 RAY_WRAP="valgrind -q --error-exitcode=99 --leak-check=full", RAY_BUILD to
-test the programs of another build folder (build/san), CORPUS_EVERY=N to
+test the programs of another build folder (build/san), RAY_EMU to run all
+of that build's programs under an emulator (qemu-aarch64), RAY_DOUBLE_BUILD
+to compare the golden pictures that depend on the arithmetic with that
+native double build's (build/double) instead of skipping them, CORPUS_EVERY=N to
 run only every N-th case of the generated corpus, PIXEL_EVERY=N to trace the
 pixels of every N-th golden scene and options only.
 Ends with the line "N passed, M failed"; exits 1 when anything failed.
@@ -54,9 +60,9 @@ SECTIONS = [('unit', sec_scenes.test_unit), ('golden', sec_scenes.test_golden),
             ('man', sec_package.test_man), ('install', sec_package.test_install),
             ('modes', sec_scenes.test_modes), ('grade', sec_grade.test_grade),
             ('pixel', sec_pixel.test_pixel), ('progress', sec_pixel.test_progress),
-            ('arith', sec_arith.test_arith)]
-# Sections run only when named (make test-arith and test-clang name them).
-ON_DEMAND = ('arith',)
+            ('arith', sec_arith.test_arith), ('double', sec_arith.test_double)]
+# Sections run only when named (make test-arith, test-clang and test-arm name them).
+ON_DEMAND = ('arith', 'double')
 
 
 def total(path, want):

@@ -7,7 +7,7 @@ import shutil
 import subprocess
 import tempfile
 
-from harness import ROOT, RAY, WRAP, ARITH, OTHER_BUILD, result, skip, ray, ppmdiff, snapshot, on_terminal, tmpfs, read_only_output
+from harness import EMU, ROOT, RAY, WRAP, ARITH, OTHER_BUILD, result, skip, ray, ppmdiff, snapshot, on_terminal, tmpfs, read_only_output
 
 
 def test_cli():
@@ -153,7 +153,7 @@ def test_output_is_input(tmp):
             ('the scene read from standard input', ['-', 'hard.txt'], scene, None,
              "ray: the output 'hard.txt' is the scene itself (read from standard input)\n")):
         with open(stdin or os.devnull, 'rb') as fin, open(stdout or os.devnull, 'ab') as fout:
-            p = subprocess.run(WRAP + [RAY] + args, cwd=d, stdin=fin, stdout=fout, stderr=subprocess.PIPE)
+            p = subprocess.run(EMU + WRAP + [RAY] + args, cwd=d, stdin=fin, stdout=fout, stderr=subprocess.PIPE)
         err = p.stderr.decode('utf-8', 'replace')
         after = snapshot(d)
         result(p.returncode == 1 and err == want and after == before, 'output is %s: refused' % what,
@@ -218,7 +218,7 @@ def test_out_of_memory(tmp):
     def limit():
         resource.setrlimit(resource.RLIMIT_AS, (256 << 20, 256 << 20))
     out = os.path.join(tmp, 'big.ppm')
-    p = subprocess.run([RAY, '-s', scene, out], preexec_fn=limit, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p = subprocess.run(EMU + [RAY, '-s', scene, out], preexec_fn=limit, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     result(p.returncode == 1 and p.stderr == b'ray: out of memory for the image\n' and not os.path.exists(out),
            'out of memory for the image', p.stderr.decode())
     os.unlink(scene)
@@ -364,7 +364,7 @@ def pty_run(args, cwd, stdin_tty=False, stdout_tty=False, stderr_tty=False, feed
             os.setsid()
             fcntl.ioctl(slave, termios.TIOCSCTTY, 0)
     with tempfile.TemporaryFile() as ferr, open(os.devnull, 'rb') as null:
-        p = subprocess.Popen(WRAP + [RAY] + args, cwd=cwd, stdin=slave if stdin_tty else null,
+        p = subprocess.Popen(EMU + WRAP + [RAY] + args, cwd=cwd, stdin=slave if stdin_tty else null,
                              stdout=slave if stdout_tty else (stdout or subprocess.DEVNULL),
                              stderr=slave if stderr_tty else ferr, preexec_fn=setup)
         # The slave stays open here until ray has ended and its output is read: once
@@ -462,7 +462,7 @@ def test_signals(tmp):
     for sig, name in ((signal.SIGINT, 'old.png'), (signal.SIGTERM, 'old.png'), (signal.SIGINT, 'old.ppm')):
         seen = False
         with open(os.devnull, 'rb') as null:
-            p = subprocess.Popen(WRAP + [RAY, '-s', scene, name], cwd=tmp, stdin=null, stdout=subprocess.PIPE,
+            p = subprocess.Popen(EMU + WRAP + [RAY, '-s', scene, name], cwd=tmp, stdin=null, stdout=subprocess.PIPE,
                                  stderr=subprocess.PIPE, preexec_fn=default_signals)
             deadline = time.time() + 120
             while p.poll() is None and time.time() < deadline:
@@ -484,7 +484,7 @@ def test_signals(tmp):
     def ignore_int():
         default_signals()
         signal.signal(signal.SIGINT, signal.SIG_IGN)
-    p = subprocess.Popen(WRAP + [RAY, '-s', '-a', '16', small, 'new.ppm'], cwd=tmp, stdin=subprocess.DEVNULL,
+    p = subprocess.Popen(EMU + WRAP + [RAY, '-s', '-a', '16', small, 'new.ppm'], cwd=tmp, stdin=subprocess.DEVNULL,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=ignore_int)
     time.sleep(0.2)
     p.send_signal(signal.SIGINT)

@@ -7,7 +7,7 @@ import shutil
 import subprocess
 import tempfile
 
-from harness import PPMDIFF, RAY, ROOT, result, skip, ray, ppmdiff
+from harness import EMU, PPMDIFF, RAY, ROOT, result, skip, ray, ppmdiff
 
 
 def test_tarball():
@@ -106,14 +106,14 @@ def test_man():
             text = p.stdout.decode('ascii', 'replace')
             section = text[text.find('\nOPTIONS\n'):]
             section = section[:re.search(r'\n[A-Z][A-Z ]+\n', section[1:]).start() + 1] if '\nOPTIONS' in text else ''
-            h = subprocess.run([RAY if prog == 'ray' else PPMDIFF, '-h'], stdout=subprocess.PIPE,
+            h = subprocess.run(EMU + [RAY if prog == 'ray' else PPMDIFF, '-h'], stdout=subprocess.PIPE,
                                stderr=subprocess.STDOUT).stdout.decode()
             opts = sorted(set(re.findall(r'(?<![\w-])-[A-Za-z]\b', h)))
             alone = [o for o in opts if not re.search(r'^ {7}%s\b' % re.escape(o), section, re.M)]
             result(section and not alone, '%s: every option starts an entry of its own in OPTIONS' % page,
                    'not at an entry: %s' % ' '.join(alone))
     rc, so, _ = ray(['-h'])
-    p = subprocess.run([PPMDIFF], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p = subprocess.run(EMU + [PPMDIFF], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     for page, usage in (('man/ray.1', so.decode()), ('man/ppmdiff.1', p.stderr.decode())):
         with open(os.path.join(ROOT, page)) as f:
             text = f.read()

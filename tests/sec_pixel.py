@@ -8,7 +8,7 @@ import subprocess
 import tempfile
 
 import pnm
-from harness import ROOT, RAY, WRAP, ARITH, OTHER_BUILD, PIXEL_EVERY, result, skip, ray, scene_args, on_terminal
+from harness import EMU, ROOT, RAY, WRAP, ARITH, OTHER_BUILD, PIXEL_EVERY, result, skip, ray, scene_args, on_terminal
 
 
 def read_ppm(data):
@@ -235,7 +235,7 @@ def test_trace_cost():
                 resource.setrlimit(resource.RLIMIT_AS, (256 << 20, 256 << 20))
         start = time.time()
         try:
-            p = subprocess.run(WRAP + [RAY, '-s', '-a', '1024', '-p', '16383,16383', scene], preexec_fn=limit,
+            p = subprocess.run(EMU + WRAP + [RAY, '-s', '-a', '1024', '-p', '16383,16383', scene], preexec_fn=limit,
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=60)
             out, err, rc = p.stdout.decode(), p.stderr.decode(), p.returncode
         except subprocess.TimeoutExpired:
@@ -281,7 +281,7 @@ def test_trace_errors():
         with open(scene, 'rb') as f:
             before = f.read()
         with open(scene, 'ab') as out:
-            p = subprocess.run(WRAP + [RAY, '-s', '-p', '1,1', scene], stdout=out, stderr=subprocess.PIPE)
+            p = subprocess.run(EMU + WRAP + [RAY, '-s', '-p', '1,1', scene], stdout=out, stderr=subprocess.PIPE)
         with open(scene, 'rb') as f:
             same = f.read() == before
         result(p.returncode == 1 and same and p.stderr.decode() == "ray: standard output is the scene '%s' itself\n"
@@ -309,7 +309,7 @@ def on_terminal_stderr(args, cwd):
     master, slave = pty.openpty()
     got = b''
     with tempfile.TemporaryFile() as fout:
-        p = subprocess.Popen(WRAP + [RAY] + args, cwd=cwd, stdin=subprocess.DEVNULL, stdout=fout, stderr=slave)
+        p = subprocess.Popen(EMU + WRAP + [RAY] + args, cwd=cwd, stdin=subprocess.DEVNULL, stdout=fout, stderr=slave)
         os.close(slave)
         while True:
             ready = select.select([master], [], [], 0.1)[0]

@@ -10,7 +10,7 @@ import tempfile
 import zlib
 
 import pnm
-from harness import ROOT, PPMDIFF, WRAP, result, skip, ray, ppmdiff, scene_args, snapshot, tmpfs, read_only_output
+from harness import EMU, ROOT, PPMDIFF, WRAP, result, skip, ray, ppmdiff, scene_args, snapshot, tmpfs, read_only_output
 
 
 def test_ppmdiff():
@@ -50,14 +50,14 @@ def test_ppmdiff():
             rc, out = ppmdiff(a, path)
             result(rc == 2 and out.startswith('ppmdiff: '), 'ppmdiff: %s exits 2' % name, out)
         where = os.path.join(tmp, 'where.ppm')
-        p = subprocess.run([PPMDIFF, '-o', where, a, d], stdout=subprocess.PIPE)
+        p = subprocess.run(EMU + [PPMDIFF, '-o', where, a, d], stdout=subprocess.PIPE)
         with open(where, 'rb') as f:
             pic = f.read()
         body = pic[len(b'P6 3 2 255\n'):]
         red = [body[3 * i] == 255 and body[3 * i + 1] < 128 for i in range(6)]
         result(p.returncode == 1 and pic.startswith(b'P6 3 2 255\n') and
                red == [False, False, True, False, True, False], 'ppmdiff -o marks the differing pixels', repr(pic))
-        p = subprocess.run([PPMDIFF, '-o', os.path.join(tmp, 'nodir', 'w.ppm'), a, d],
+        p = subprocess.run(EMU + [PPMDIFF, '-o', os.path.join(tmp, 'nodir', 'w.ppm'), a, d],
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         result(p.returncode == 2 and p.stderr.startswith(b"ppmdiff: cannot open '"),
                'ppmdiff -o into a missing folder exits 2', p.stderr.decode())
@@ -73,13 +73,13 @@ def test_ppmdiff():
                                  "the output '%s' is the input '%s' itself" % (os.path.join(tmp, 'd-link.ppm'), d)),
                                 ('the second input by ./', './d.ppm', "the output './d.ppm' is the input '%s' itself"
                                  % d)):
-            p = subprocess.run([PPMDIFF, '-o', out, a, d], cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+            p = subprocess.run(EMU + [PPMDIFF, '-o', out, a, d], cwd=tmp, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
             err = p.stderr.decode()
             result(p.returncode == 2 and err == 'ppmdiff: %s\n' % want and p.stdout == b'' and snapshot(tmp) == before,
                    'ppmdiff -o onto %s is refused' % what, 'status %d, stderr %r, want %r' % (p.returncode, err, want))
-        p = subprocess.run([PPMDIFF, '-q', a, d], stdout=subprocess.PIPE)
+        p = subprocess.run(EMU + [PPMDIFF, '-q', a, d], stdout=subprocess.PIPE)
         result(p.returncode == 1 and p.stdout == b'', 'ppmdiff -q prints nothing')
-        p = subprocess.run([PPMDIFF, a], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        p = subprocess.run(EMU + [PPMDIFF, a], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         result(p.returncode == 2 and p.stderr.startswith(b'usage: ppmdiff'), 'ppmdiff usage')
         test_ppmdiff_options(tmp, write, a, d)
         test_ppmdiff_formats(tmp, write)
@@ -92,7 +92,7 @@ def ray_here(cwd=None):
 
 def run_ppmdiff(args, cwd=None):
     """Run ppmdiff with args; (status, stdout text, stderr text)."""
-    p = subprocess.run([PPMDIFF] + args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p = subprocess.run(EMU + [PPMDIFF] + args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     return p.returncode, p.stdout.decode('utf-8', 'replace'), p.stderr.decode('utf-8', 'replace')
 
 
@@ -460,8 +460,8 @@ def test_png_ppmdiff(tmp):
         cases.append(('random %d x %d pictures' % (w, h), pa, pb))
     for what, a, b in cases:
         dppm, dpng = os.path.join(tmp, 'd.ppm'), os.path.join(tmp, 'd.png')
-        p1 = subprocess.run([PPMDIFF, '-q', '-o', dppm, a, b])
-        p2 = subprocess.run([PPMDIFF, '-q', '-o', dpng, a, b])
+        p1 = subprocess.run(EMU + [PPMDIFF, '-q', '-o', dppm, a, b])
+        p2 = subprocess.run(EMU + [PPMDIFF, '-q', '-o', dpng, a, b])
         if p1.returncode not in (0, 1) or p2.returncode != p1.returncode or not os.path.exists(dpng):
             result(False, 'ppmdiff -o d.png, %s' % what, 'status %d and %d' % (p1.returncode, p2.returncode))
             continue
@@ -488,14 +488,14 @@ def test_png_errors(tmp):
         rc, _, err = ray(['-s', lab4, full])
         result(rc == 1 and err == "ray: cannot write the image to '%s': No space left on device\n" % full,
                'png onto /dev/full (a link named full.png)', err)
-        p = subprocess.run([PPMDIFF, '-q', '-o', full, 'tests/golden/lab4.ppm', 'tests/golden/lab4-round.ppm'],
+        p = subprocess.run(EMU + [PPMDIFF, '-q', '-o', full, 'tests/golden/lab4.ppm', 'tests/golden/lab4-round.ppm'],
                            cwd=ROOT, stderr=subprocess.PIPE)
         result(p.returncode == 2 and p.stderr.decode() == "ppmdiff: cannot write '%s': No space left on device\n"
                % full, 'ppmdiff -o onto /dev/full (a link named full.png) exits 2', p.stderr.decode())
         os.unlink(full)
     if WRAP:
         return      # valgrind: the rest runs the same code of png.c again
-    p = subprocess.run([PPMDIFF, '-o', out, 'tests/golden/lab4.ppm', 'tests/golden/lab4.ppm'], cwd=ROOT,
+    p = subprocess.run(EMU + [PPMDIFF, '-o', out, 'tests/golden/lab4.ppm', 'tests/golden/lab4.ppm'], cwd=ROOT,
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     result(p.returncode == 2 and p.stderr.decode().startswith("ppmdiff: cannot open '%s'" % out),
            'ppmdiff -o x.png into a missing folder exits 2', p.stderr.decode())

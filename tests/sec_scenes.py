@@ -8,11 +8,11 @@ import shutil
 import subprocess
 import tempfile
 
-from harness import ROOT, OTHER_BUILD, TESTBIN, UNIT, REFS, NO_REFS, WRAP, ARITH, CORPUS_EVERY, MODES_EVERY, RESULTS, result, skip, ray, ppmdiff, scene_args, normalise_log
+from harness import DOUBLE_BUILD, EMU, ROOT, OTHER_BUILD, TESTBIN, UNIT, REFS, NO_REFS, WRAP, ARITH, CORPUS_EVERY, MODES_EVERY, RESULTS, result, skip, ray, ppmdiff, scene_args, normalise_log
 
 
 def test_unit():
-    p = subprocess.run(WRAP + [UNIT], cwd=ROOT, stdout=subprocess.PIPE,
+    p = subprocess.run(EMU + WRAP + [UNIT], cwd=ROOT, stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT)
     out = p.stdout.decode()
     m = re.search(r'unit: (\d+) passed, (\d+) failed', out)
@@ -33,6 +33,30 @@ def arith_dependent():
         return {line.split()[0] for line in f if line.strip() and not line.startswith('#')}
 
 
+def double_golden(scene, out, tmp):
+    """A golden scene whose pixels depend on the arithmetic, rendered in double
+    as out: byte for byte the picture of the native double build
+    (RAY_DOUBLE_BUILD, make test-arm), or skipped without one (IEEE double
+    without contraction rounds alike on every machine)."""
+    if not DOUBLE_BUILD:
+        skip('golden %s: its pixels depend on the arithmetic '
+             '(tests/arith-dependent.txt), and this build computes in double' % scene)
+        return
+    ref, prog = os.path.join(tmp, 'double.ppm'), os.path.join(DOUBLE_BUILD, 'ray')
+    if not os.path.isfile(prog):
+        result(False, 'golden %s: the double build %s has a ray (make test-arm builds it)' % (scene, DOUBLE_BUILD))
+        return
+    p = subprocess.run([prog, '-s'] + scene_args(scene) + [scene, ref],
+                       cwd=ROOT, stderr=subprocess.PIPE)
+    if p.returncode != 0:
+        result(False, 'golden %s: rendered by %s' % (scene, DOUBLE_BUILD), p.stderr.decode(errors='replace'))
+        return
+    with open(out, 'rb') as f, open(ref, 'rb') as g:
+        same = f.read() == g.read()
+    result(same, 'golden %s: the picture of the double build %s (its pixels depend on the arithmetic)'
+           % (scene, DOUBLE_BUILD), '' if same else ppmdiff(out, ref)[1])
+
+
 def test_golden():
     golden = os.path.join(ROOT, 'tests', 'golden')
     with tempfile.TemporaryDirectory() as tmp:
@@ -51,8 +75,7 @@ def test_golden():
                 result(False, 'render %s' % scene, err)
                 continue
             if ARITH == 'double' and base in arith_dependent():
-                skip('golden %s: its pixels depend on the arithmetic '
-                     '(tests/arith-dependent.txt), and this build computes in double' % scene)
+                double_golden(scene, out, tmp)
                 continue
             rc, diff = ppmdiff(out, ref)
             result(rc == 0, 'golden %s' % scene, diff)
@@ -249,7 +272,7 @@ def test_fuzz():
                              and os.path.isfile(os.path.join(ROOT, p, f))]) for p in paths)
             try:
                 # A finding that hangs again must fail here, not stall the suite.
-                p = subprocess.run(WRAP + [replay] + paths, cwd=ROOT, stdout=subprocess.PIPE,
+                p = subprocess.run(EMU + WRAP + [replay] + paths, cwd=ROOT, stdout=subprocess.PIPE,
                                    stderr=subprocess.PIPE, timeout=900)
             except subprocess.TimeoutExpired:
                 result(False, 'fuzz harness replays %s' % what, 'no end after 900 s')
