@@ -5,8 +5,11 @@
 #                   under ASan + UBSan, side by side (also: make check)
 #   make test-full  every test: the whole suite natively, under the
 #                   sanitizers, a subset under valgrind, the double build,
-#                   ThreadSanitizer, the arithmetic against gcc's x87 build
-#                   and the suite on a clang build (CI runs it)
+#                   ThreadSanitizer, the arithmetic against gcc's x87 build,
+#                   the suite on a clang build and on an aarch64 build
+#                   under qemu (CI runs it)
+#   make test-arm   the aarch64 build under qemu-user: needs Debian's
+#                   gcc-aarch64-linux-gnu and qemu-user (CROSS_CC, QEMU)
 #   make test-plain the suite once, natively
 #   make refcheck   compare with the reference images in REFS=DIR (and
 #                   write the report refcheck/index.html)
@@ -84,7 +87,7 @@ VALGRIND = valgrind -q --error-exitcode=99 --leak-check=full \
            --errors-for-leak-kinds=definite,indirect
 
 .PHONY: FORCE all test check test-full test-plain test-san test-valgrind test-double test-tsan test-o0 tar bench clean \
-        test-arith test-clang \
+        test-arith test-clang test-arm \
         refcheck fuzz install uninstall
 
 all: $(P)ray $(P)ppmdiff
@@ -126,7 +129,7 @@ FORCE:
 # tools: there the test targets say so instead of failing on a missing file.
 ifeq ($(wildcard tests/run.py),)
 test check test-full test-plain test-san test-valgrind test-double test-tsan test-o0 \
-refcheck bench:
+test-arith test-clang test-arm refcheck bench:
 	@echo "make $@: the tests are not part of the hand-in; run them in a clone of the project"
 	@exit 1
 else
@@ -166,7 +169,8 @@ test-full:
 	-@$(MAKE) --no-print-directory test-o0 RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-arith RESULTS_FILE=$(CURDIR)/.test-results
 	-@$(MAKE) --no-print-directory test-clang RESULTS_FILE=$(CURDIR)/.test-results
-	@python3 tests/run.py --total .test-results 8
+	-@$(MAKE) --no-print-directory test-arm RESULTS_FILE=$(CURDIR)/.test-results
+	@python3 tests/run.py --total .test-results 9
 
 test-plain: all $(B)tests/unit $(B)tests/fuzz/replay
 	RESULTS_FILE=$(RESULTS_FILE) python3 tests/run.py
@@ -215,6 +219,31 @@ test-clang:
 	    build/clang/tests/unit build/clang/tests/fuzz/replay
 	RAY_BUILD=build/clang MODES_EVERY=3 ARITH_EVERY=3 RESULTS_FILE=$(RESULTS_FILE) \
 	    python3 tests/run.py unit golden errors cli ppmdiff modes pixel arith
+
+# The portable build where it runs: ray, ppmdiff and the test programs
+# cross-built for aarch64 into build/arm/ and run under qemu-user, named
+# as RAY_EMU (a container may have no binfmt entry for aarch64 binaries).
+# Linked statically, so that qemu needs no aarch64 loader and libc (-L).
+# long double is IEEE quad there, so ARITH is double (the X87_OK probe
+# fails; ray -V and the unit test check it): IEEE double without
+# contraction rounds alike everywhere, so every picture must be the native
+# double build's, byte for byte: the golden ones that depend on the
+# arithmetic are compared with build/double's (RAY_DOUBLE_BUILD), and the
+# section double renders the instructor's scenes and random ones with
+# both.  qemu is some 20 times slower: the modes and the random scenes
+# are sampled.  Without the cross compiler or qemu it fails, saying so.
+CROSS_CC = aarch64-linux-gnu-gcc
+QEMU     = qemu-aarch64
+ARM_SECTIONS = unit golden errors cli ppmdiff png fuzz modes pixel double
+test-arm:
+	@for p in $(CROSS_CC) $(QEMU); do command -v $$p >/dev/null || { echo "make test-arm: \
+	no $$p here (Debian: apt-get install gcc-aarch64-linux-gnu qemu-user)"; exit 1; }; done
+	$(MAKE) -s P=build/double/ ARITH=double build/double/ray build/double/ppmdiff
+	$(MAKE) -s P=build/arm/ CC=$(CROSS_CC) LDFLAGS=-static build/arm/ray \
+	    build/arm/ppmdiff build/arm/tests/unit build/arm/tests/fuzz/replay
+	RAY_BUILD=build/arm RAY_EMU=$(QEMU) RAY_ARITH=double RAY_DOUBLE_BUILD=build/double \
+	    MODES_EVERY=30 ARITH_EVERY=5 RESULTS_FILE=$(RESULTS_FILE) \
+	    python3 tests/run.py $(ARM_SECTIONS)
 
 # The pictures do not depend on the optimisation level (C99 rounds at every
 # store, and so does -fexcess-precision=standard): the golden images at -O0.
