@@ -318,7 +318,8 @@ test-arm:
 	@for p in $(CROSS_CC) $(QEMU); do command -v $$p >/dev/null || { echo "make test-arm: \
 	no $$p here (Debian: apt-get install gcc-aarch64-linux-gnu qemu-user)"; exit 1; }; done
 	$(MAKE) -s P=build/double/ ARITH=double build/double/ray build/double/ppmdiff
-	$(MAKE) -s P=build/arm/ CC=$(CROSS_CC) LDFLAGS=-static build/arm/ray \
+	$(MAKE) -s P=build/arm/ CC=$(CROSS_CC) LD=$(CROSS_CC:%gcc=%ld) \
+	    OBJCOPY=$(CROSS_CC:%gcc=%objcopy) LDFLAGS=-static build/arm/ray \
 	    build/arm/ppmdiff build/arm/tests/unit build/arm/tests/fuzz/replay
 	RAY_BUILD=build/arm RAY_EMU=$(QEMU) RAY_ARITH=double RAY_DOUBLE_BUILD=build/double \
 	    MODES_EVERY=30 ARITH_EVERY=5 RESULTS_FILE=$(RESULTS_FILE) \
