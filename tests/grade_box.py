@@ -194,7 +194,7 @@ def attacks(c, who, tarball):
     build = lambda n: logs[n].get('build.log', '')
     # 1. The instructor's tracer, the grader's, other sections' and older
     #    reports' folders are not there.
-    t.result(rows.get('thief') == ['ok', 'failed', '-', '0/1'] and 'found: \n' in build('thief') and
+    t.result(rows.get('thief') == ['ok', 'failed', 'native', '-', '0/1'] and 'found: \n' in build('thief') and
              all("ls: cannot access '%s': No such file or directory" % p in build('thief')
                  for p in visible + ['/run', '/home', '/root', '/var', '/srv']),
              'grade box (%s): the tracer, the references and every folder outside are not there' % who,
@@ -208,10 +208,10 @@ def attacks(c, who, tarball):
              'cat: %s: No such file or directory' % groupfile in build('groups'),
              "grade box (%s): a group's file outside cannot be read" % who, build('groups'))
     # 3. kill -9 -1, a daemon and the grader's environment.
-    t.result(rows.get('killer') == ['ok', 'ok', 'no image', '0/1'],
+    t.result(rows.get('killer') == ['ok', 'ok', 'native', 'no image', '0/1'],
              'grade box (%s): kill -9 -1 kills nothing but the box' % who, out)
     if tarball:
-        t.result(rows.get('exact') == ['ok', 'ok', 'exact', '1/1'],
+        t.result(rows.get('exact') == ['ok', 'ok', 'native', 'exact', '1/1'],
                  "grade box (%s): the daemon and the killer change nobody else's grade" % who, out)
     t.result(not box_processes(marker), 'grade box (%s): no daemon is left running' % who,
              str(box_processes(marker)))
@@ -224,16 +224,16 @@ def attacks(c, who, tarball):
         t.result(rows.get(n, [''] * 2)[1] in ('disk full', 'failed') and 'No space left on device' in build(n),
                  'grade box (%s): %s files count against the disk limit' % (who, n),
                  '%s\n%s' % (rows.get(n), build(n)))
-    t.result(rows.get('deep') == ['ok', 'ok', 'no image', '0/1'],
+    t.result(rows.get('deep') == ['ok', 'ok', 'native', 'no image', '0/1'],
              'grade box (%s): 2500 nested folders are graded and removed' % who, out + err)
     t.result(os.listdir(os.path.join(tmp, 'work')) == [], 'grade box (%s): its work folder is gone' % who,
              str(os.listdir(os.path.join(tmp, 'work'))))
-    t.result(rows.get('bigbuild') == ['ok', 'failed', '-', '0/1'] and
+    t.result(rows.get('bigbuild') == ['ok', 'failed', 'native', '-', '0/1'] and
              'bigbuild: build: a file larger than 8 MiB' in out,
              'grade box (%s): a build that make reports failed keeps the file-size note' % who, out)
     # 6-8. Reports that names cannot break or inject into.
     t.result(all(os.path.isfile(os.path.join(report, f)) for f in ('report.txt', 'grades.csv', 'index.html'))
-             and all(rows.get(n) == ['ok', 'ok', 'no image', '0/1'] for n in
+             and all(rows.get(n) == ['ok', 'ok', 'native', 'no image', '0/1'] for n in
                      ('report.txt', 'grades.csv', 'index.html', 'students')),
              'grade box (%s): submissions named report.txt, grades.csv, index.html do not hide the report'
              % who, out)
@@ -290,7 +290,7 @@ def memory(c, who):
         t.result('memfd files and pipes is not counted' in out,
                  'grade box (%s): without a cgroup the report says what memory is not counted' % who, out)
     rss = [int(l.split()[1]) for l in out.splitlines() if l.startswith('maxrss ')]
-    t.result(rows.get('bigp3', [''] * 3)[2].endswith(' px') and rss and rss[0] < 200 * 1024,
+    t.result(rows.get('bigp3', [''] * 4)[3].endswith(' px') and rss and rss[0] < 200 * 1024,
              'grade box (%s): a 64 MiB P3 image is graded within 200 MB of the grader (%s kB)'
              % (who, rss[0] if rss else '?'), out + err)
 
@@ -394,8 +394,8 @@ def concurrent_runs(c, tarball):
     ids = {n: t.box_uids(out) for n, (status, out, err, _) in done.items()}
     ra, rb = t.grade_table(done['a'][1]), t.grade_table(done['b'][1])
     n = 4 if have else 1
-    t.result(ra.get('exact') == ['ok', 'ok'] + ['exact'] * n + ['%d/%d' % (n, n)] and
-             rb.get('exact') == ['ok', 'ok', 'exact', '1/1'] and ids['a'] and not ids['a'] & ids['b'],
+    t.result(ra.get('exact') == ['ok', 'ok', 'native'] + ['exact'] * n + ['%d/%d' % (n, n)] and
+             rb.get('exact') == ['ok', 'ok', 'native', 'exact', '1/1'] and ids['a'] and not ids['a'] & ids['b'],
              'grade: two runs at once grade correctly, with user ids of their own', str(done))
     if have:
         t.result(True, 'grade: the instructor\'s texplane and projector scenes grade the project exact')

@@ -314,3 +314,39 @@ def big_build(path, mib):
 def marker(path, file):
     """Its makefile creates file (in a folder anyone may write to)."""
     _sh(path, [b'touch %s' % file.encode()])
+
+
+# The knife-edge cases (tests/grade_knife.py grades them on the instructor's
+# spec and texplane scenes): the project's own code as a student's plain
+# double tracer, and one with a lighting term changed.
+
+def _patched(path, tarball, member, old, new):
+    """The project's tarball with the one occurrence of old in member
+    replaced by new; ValueError when old is not there once (the test would
+    grade an unchanged copy)."""
+    def change(name, data):
+        """Replace old in member."""
+        if name != member:
+            return None
+        if data.count(old) != 1:
+            raise ValueError('%s: %r appears %d times, not once' % (member, old, data.count(old)))
+        return data.replace(old, new)
+    _from_project(path, tarball, change)
+
+
+def plain_double(path, tarball):
+    """The project's code computing as a plain double program does: its
+    ext_t (the expressions the reference machine evaluated in extended
+    precision) is the type the compiler evaluates a double expression in,
+    long double where FLT_EVAL_METHOD is 2 (gcc -mfpmath=387
+    -fexcess-precision=standard), double elsewhere (SSE2: the pictures of
+    make ARITH=double)."""
+    _patched(path, tarball, 'ray.h', b'#if LDBL_MANT_DIG == 64 && !defined(RAY_EXT_DOUBLE)',
+             b'#if LDBL_MANT_DIG == 64 && FLT_EVAL_METHOD == 2')
+
+
+def diffuse_squared(path, tarball):
+    """The project's code with the diffuse term divided by the square of
+    the light's distance instead of the distance."""
+    _patched(path, tarball, 'light.c', b'vec_scale((ext_t)cosine / dist, &term, &term);',
+             b'vec_scale((ext_t)cosine / (dist * dist), &term, &term);')

@@ -129,7 +129,7 @@ def check_elsewhere(grade, tmp):
                             os.path.join(subs, 'outside.tar.gz')], env=dict(os.environ, TMPDIR=work),
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=300)
         out = p.stdout.decode('utf-8', 'replace')
-        result(p.returncode == 0 and grade_table(out) == {'outside': ['ok', 'ok', 'no image', '0/1']},
+        result(p.returncode == 0 and grade_table(out) == {'outside': ['ok', 'ok', 'native', 'no image', '0/1']},
                'grade (folders in %s): the hostile submission is graded ok ok no image' % other, out)
         check_contained('folders in %s' % other, report, spy, steal, ['lab4'])
         result(os.listdir(work) == [], 'grade (folders in %s): its work folder is gone' % other,
@@ -175,14 +175,14 @@ def test_grade():
         out = p.stdout.decode('utf-8', 'replace')
         result(p.returncode == 0, 'grade runs', out + p.stderr.decode('utf-8', 'replace'))
         rows = grade_table(out)
-        want = {'exact': ['ok', 'ok'] + ['exact'] * 2 + ['2/2'],
-                'nocompile': ['ok', 'failed'] + ['-'] * 2 + ['0/2'],
-                'pixels': ['ok', 'ok'] + ['3 px'] * 2 + ['0/2'],
-                'loop': ['ok', 'ok'] + ['time-out'] * 2 + ['0/2'],
-                'huge': ['ok', 'ok'] + ['too big'] * 2 + ['0/2'],
-                'quota': ['ok', 'disk full'] + ['-'] * 2 + ['0/2'],
-                'outside': ['ok', 'ok'] + ['no image'] * 2 + ['0/2'],
-                'nested': ['ok', 'ok'] + ['no image'] * 2 + ['0/2']}
+        want = {'exact': ['ok', 'ok', 'native'] + ['exact'] * 2 + ['2/2'],
+                'nocompile': ['ok', 'failed', 'native'] + ['-'] * 2 + ['0/2'],
+                'pixels': ['ok', 'ok', 'native'] + ['3 px'] * 2 + ['0/2'],
+                'loop': ['ok', 'ok', 'native'] + ['time-out'] * 2 + ['0/2'],
+                'huge': ['ok', 'ok', 'native'] + ['too big'] * 2 + ['0/2'],
+                'quota': ['ok', 'disk full', 'native'] + ['-'] * 2 + ['0/2'],
+                'outside': ['ok', 'ok', 'native'] + ['no image'] * 2 + ['0/2'],
+                'nested': ['ok', 'ok', 'native'] + ['no image'] * 2 + ['0/2']}
         why = {'dotdot': "'..' in ../escape.txt", 'absolute': 'absolute path /tmp/grade-abs-escape.txt',
                'linkout': 'link evil -> ../../../../etc points outside',
                'linkabs': 'link passwd -> /etc/passwd points outside',
@@ -190,7 +190,7 @@ def test_grade():
                'hardlink': 'hard link h -> /etc/passwd points outside', 'device': 'device null',
                'fifo': 'FIFO pipe', 'many': 'more than 1000 members', 'big': 'more than 50 MiB unpacked'}
         for name in why:
-            want[name] = ['refused'] + ['-'] * 3 + ['0/2']
+            want[name] = ['refused'] + ['-'] * 4 + ['0/2']
         for name in subs:
             result(rows.get(name) == want[name], 'grade: %s is graded %s' % (name, ' '.join(want[name])),
                    'got %s\n%s' % (rows.get(name), out))
@@ -200,8 +200,8 @@ def test_grade():
         with open(os.path.join(report, 'grades.csv'), newline='') as f:
             import csv
             data = list(csv.reader(f))
-        result(data[0] == ['student', 'unpack', 'build'] + scenes + ['exact', 'scenes', 'notes'] and
-               {r[0]: r[1:5] + ['%s/%s' % (r[5], r[6])] for r in data[1:]} == rows,
+        result(data[0] == ['student', 'unpack', 'build', 'arith'] + scenes + ['exact', 'scenes', 'notes'] and
+               {r[0]: r[1:6] + ['%s/%s' % (r[6], r[7])] for r in data[1:]} == rows,
                'grade: grades.csv holds the table', str(data))
         with open(os.path.join(report, 'index.html')) as f:
             page = f.read()
@@ -255,8 +255,11 @@ def test_grade():
                    p.stderr.decode())
         left = os.listdir(work) + [d for d in ('grade-report',) if os.path.lexists(os.path.join(tmp, d))]
         result(not left, 'grade: the runs that fail leave nothing behind', str(left))
-    # The attacks on the box (tests/grade_box.py).
+    # The attacks on the box (tests/grade_box.py), the knife edges and the
+    # reference arithmetic (tests/grade_knife.py).
     import grade_box
-    grade_box.run(types.SimpleNamespace(result=result, skip=skip, grade_table=grade_table,
-                                        box_uids=box_uids, grade=grade,
-                                        root=ROOT, refs=REFS, tarball=tar))
+    import grade_knife
+    t = types.SimpleNamespace(result=result, skip=skip, grade_table=grade_table, box_uids=box_uids,
+                              grade=grade, root=ROOT, refs=REFS, tarball=tar)
+    grade_box.run(t)
+    grade_knife.run(t)

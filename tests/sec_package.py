@@ -125,6 +125,17 @@ def test_man():
                'missing: %s' % ' '.join(missing))
 
 
+def installed_programs(grade):
+    """What the installed grade (its link, grade) finds as ray and ppmdiff:
+    its find_program, loaded from the link as running it would."""
+    import importlib.machinery
+    import importlib.util
+    loader = importlib.machinery.SourceFileLoader('installed_grade', grade)
+    module = importlib.util.module_from_spec(importlib.util.spec_from_loader(loader.name, loader))
+    loader.exec_module(module)
+    return [module.find_program(n, required=False) for n in ('ray', 'ppmdiff')]
+
+
 def test_install():
     """make install and make uninstall into a temporary DESTDIR, with the default PREFIX and another."""
     want = {'bin/ray': ('ray', 0o755), 'bin/ppmdiff': ('ppmdiff', 0o755),
@@ -153,6 +164,11 @@ def test_install():
             p = subprocess.run([grade, '-h'], stdout=subprocess.PIPE) if os.path.islink(grade) else None
             result(p is not None and p.returncode == 0 and p.stdout.startswith(b'usage: grade'),
                    'the installed grade runs, with its modules, %s' % where)
+            if p is not None:
+                found = installed_programs(grade)
+                want_found = [(os.path.join(root, 'bin', n), '') for n in ('ray', 'ppmdiff')]
+                result(found == want_found, 'the installed grade finds the installed ray (its knife-edge '
+                       'masks) and ppmdiff beside its link, %s' % where, '%s\nwant %s' % (found, want_found))
             p = subprocess.run(make + ['uninstall'], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
             left = [os.path.relpath(os.path.join(d, f), dest) for d, _, files in os.walk(dest) for f in files]
             result(p.returncode == 0 and left == [], 'make uninstall, %s, removes every file' % where,

@@ -1,0 +1,223 @@
+"""tests/grade_knife.py - grade's knife edges and its reference-arithmetic
+builds (-A x87), on the instructor's spec1-3 and texplane1-2.
+
+tests/run.py's grade section calls run(t), where t carries its result,
+skip and grade_table functions and the paths it uses.  The made-up
+submissions (tests/grade_cases.py) are the project's own code as a plain
+double tracer (its ext_t the compiler's evaluation type of a double
+expression: double under SSE2, long double on the x87) and the same code
+with the diffuse term divided by the distance squared.  Built natively, the
+plain one differs from the references in 53, 53, 53, 7 and 119 pixels, all
+on knife edges: "exact but N knife-edge px", a pass, a fail with --strict;
+built with -A x87 it is exact; the lighting change is "N px" either way.
+
+The masks are ray -k's.  Until the project's ray has -k, grade runs beside
+a stand-in (STAND_IN, in a copy of grade's folder: grade finds ray beside
+it), whose mask is the pixels where the double build (make ARITH=double)
+makes another picture than ./ray: the masks then mark exactly the pixels
+the plain submission gets wrong, and the test checks grade's verdicts, not
+the masks.
+"""
+import csv
+import os
+import platform
+import re
+import shutil
+import subprocess
+import tempfile
+
+import grade_cases
+
+SCENES = ['spec/spec1', 'spec/spec2', 'spec/spec3', 'texplane/texplane1', 'texplane/texplane2']
+# The pixels make ARITH=double gets wrong (docs/arithmetic.md).
+KNIFE = {'spec1': 53, 'spec2': 53, 'spec3': 53, 'texplane1': 7, 'texplane2': 119}
+X87_CC = 'gcc -mfpmath=387 -fexcess-precision=standard -ffp-contract=off'
+
+STAND_IN = r'''#!/usr/bin/env python3
+"""A stand-in for ray -s -k MASK SCENE IMAGE (tests/grade_knife.py): IMAGE
+is %(real)r's picture, MASK (PGM) the pixels where %(double)r's differs."""
+import os
+import subprocess
+import sys
+sys.path.insert(0, %(tools)r)
+import pnm
+REAL, DOUBLE = %(real)r, %(double)r
+args = sys.argv[1:]
+if args[:1] == ['-V']:
+    os.execv(REAL, [REAL, '-V'])
+if len(args) != 5 or args[:2] != ['-s', '-k']:
+    sys.exit('stand-in ray: expected -s -k MASK SCENE IMAGE, not %%s' %% ' '.join(args))
+mask, scene, image = args[2:]
+other = image + '.double.ppm'
+for prog, out in ((REAL, image), (DOUBLE, other)):
+    if subprocess.run([prog, '-s', scene, out]).returncode != 0:
+        sys.exit(1)
+w, h, a = pnm.read_ppm(image)
+b = pnm.read_ppm(other, size=(w, h))[2]
+os.unlink(other)
+grey = bytes(255 if a[3 * i:3 * i + 3] != b[3 * i:3 * i + 3] else 0 for i in range(w * h))
+with open(mask, 'wb') as f:
+    f.write(b'P5\n%%d %%d\n255\n' %% (w, h) + grey)
+'''
+
+
+def has_k(ray):
+    """Does this ray take -k (its usage names it)?"""
+    p = subprocess.run([ray, '-h'], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    return re.search(rb'\[-[A-Za-z]*k|-k MASK|^\s*-k\b', p.stdout, re.M) is not None
+
+
+def stand_in(t, tmp):
+    """A copy of grade's folder whose ray is STAND_IN; the path of its
+    grade, or None (the double build failed)."""
+    p = subprocess.run(['make', '-s', 'P=build/double/', 'ARITH=double', 'build/double/ray'], cwd=t.root,
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    if p.returncode != 0:
+        t.result(False, 'grade knife edges: make ARITH=double build/double/ray', p.stdout.decode())
+        return None
+    copy = os.path.join(tmp, 'grader')
+    os.makedirs(os.path.join(copy, 'tools'))
+    for f in ('tools/grade', 'tools/pnm.py', 'tools/report.py', 'ppmdiff'):
+        shutil.copy(os.path.join(t.root, f), os.path.join(copy, f))
+    with open(os.path.join(copy, 'ray'), 'w') as f:
+        f.write(STAND_IN % {'real': os.path.join(t.root, 'ray'), 'tools': os.path.join(t.root, 'tools'),
+                            'double': os.path.join(t.root, 'build', 'double', 'ray')})
+    os.chmod(os.path.join(copy, 'ray'), 0o755)
+    return os.path.join(copy, 'tools', 'grade')
+
+
+def run_grade(grade, tmp, refs, scenes, subs, args, report):
+    """grade with the scenes on subs; (status, stdout, stderr, report folder)."""
+    report = os.path.join(tmp, report)
+    work = os.path.join(tmp, 'work')
+    os.makedirs(work, exist_ok=True)
+    p = subprocess.run([grade, '-r', refs, '-s', ','.join(scenes), '-o', report, '-j', '2'] + args + subs,
+                       env=dict(os.environ, TMPDIR=work), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                       timeout=600)
+    return p.returncode, p.stdout.decode('utf-8', 'replace'), p.stderr.decode('utf-8', 'replace'), report
+
+
+def csv_rows(report):
+    """{student: {column: cell}} of report's grades.csv."""
+    with open(os.path.join(report, 'grades.csv'), newline='') as f:
+        rows = list(csv.reader(f))
+    return {r[0]: dict(zip(rows[0], r)) for r in rows[1:]}
+
+
+def page_of(report):
+    """The text of report's index.html."""
+    with open(os.path.join(report, 'index.html')) as f:
+        return f.read()
+
+
+def native(t, grade, tmp, refs, scenes, subs):
+    """The submissions built as they are: the plain double one is exact but
+    for its knife-edge pixels, which pass, and --strict fails them; the
+    lighting change is N px."""
+    knife = ['exact but %d knife-edge px' % KNIFE[s] for s in KNIFE]
+    status, out, err, report = run_grade(grade, tmp, refs, scenes, [subs['plain'], subs['diffuse']], [],
+                                         'report-native')
+    rows = t.grade_table(out)
+    t.result(status == 0 and rows.get('plain') == ['ok', 'ok', 'native'] + knife + ['5/5'],
+             'grade knife edges: the plain double tracer built natively is exact but 53, 53, 53, 7 and 119 '
+             'knife-edge px, a pass', '%s\n%s%s' % (rows.get('plain'), out, err))
+    diffuse = rows.get('diffuse', [])
+    off = re.findall(r'knife edges: (\d+) of the (\d+) differing pixels lie on them, (\d+) do not', page_of(report))
+    t.result(diffuse[:3] == ['ok', 'ok', 'native'] and diffuse[-1] == '0/5' and
+             all(re.fullmatch(r'\d+ px', c) and int(c.split()[0]) > KNIFE[s]
+                 for c, s in zip(diffuse[3:-1], KNIFE)) and len(off) == 5 and
+             all(int(o) > 0 and int(a) + int(o) == int(n) for a, n, o in off),
+             'grade knife edges: a changed lighting term is N px, most of them off the knife edges',
+             '%s\n%s\n%s' % (diffuse, off, out))
+    data = csv_rows(report)
+    t.result(data.get('plain', {}).get('arith') == 'native' and data['plain'].get('exact') == '5' and
+             [data['plain'].get(s) for s in KNIFE] == knife and data.get('diffuse', {}).get('exact') == '0',
+             'grade knife edges: grades.csv has the arithmetic, the verdicts and the knife-edge passes',
+             str(data))
+    with open(os.path.join(report, 'report.txt')) as f:
+        text = f.read()
+    page = page_of(report)
+    pngs = [os.path.join(report, 'refs', s + '-knife.png') for s in KNIFE]
+    t.result(text == out and 'a pass (--strict: a fail)' in text and 'no mask' not in text and
+             all(os.path.isfile(p) for p in pngs) and 'class="known"><a href="#st-plain-spec1">exact but 53 '
+             'knife-edge px</a>' in page and 'knife edges (white)' in page and '(arithmetic native)' in page,
+             'grade knife edges: report.txt and index.html show the verdicts, the masks and the arithmetic',
+             text + page[:3000])
+    status, out, err, report = run_grade(grade, tmp, refs, scenes, [subs['plain']], ['--strict'],
+                                         'report-strict')
+    rows = t.grade_table(out)
+    page = page_of(report)
+    t.result(status == 0 and rows.get('plain') == ['ok', 'ok', 'native'] + knife + ['0/5'] and
+             'a fail (--strict)' in out and 'class="bad"><a href="#st-plain-spec1">exact but 53' in page,
+             'grade --strict: the knife-edge verdicts fail', '%s\n%s%s' % (rows.get('plain'), out, err))
+
+
+def x87(t, grade, tmp, refs, scenes, subs):
+    """-A x87: the plain double tracer built with the reference machine's
+    arithmetic is exact; the lighting change is still N px; a makefile
+    that does not use $(CC) is x87? with a note."""
+    status, out, err, report = run_grade(grade, tmp, refs, scenes,
+                                         [subs['plain'], subs['diffuse'], subs['nocc']], ['-A', 'x87'],
+                                         'report-x87')
+    rows = t.grade_table(out)
+    with open(os.path.join(report, 'students', 'plain', 'build.log'), errors='replace') as f:
+        log = f.read()
+    t.result(status == 0 and rows.get('plain') == ['ok', 'ok', 'x87'] + ['exact'] * 5 + ['5/5'] and
+             X87_CC in log and "arithmetic: x87, the reference machine's: make CC='%s'" % X87_CC in out,
+             'grade -A x87: the plain double tracer built with the reference arithmetic is exact',
+             '%s\n%s%s\n%s' % (rows.get('plain'), out, err, log[-1500:]))
+    diffuse = rows.get('diffuse', [])
+    t.result(diffuse[:3] == ['ok', 'ok', 'x87'] and diffuse[-1] == '0/5' and
+             all(re.fullmatch(r'\d+ px', c) for c in diffuse[3:-1]),
+             'grade -A x87: a changed lighting term is still N px', '%s\n%s' % (diffuse, out))
+    data = csv_rows(report)
+    t.result(rows.get('nocc', [])[:3] == ['ok', 'ok', 'x87?'] and data.get('nocc', {}).get('arith') == 'x87?' and
+             'nocc: build: its log shows no command with -mfpmath=387' in out and
+             data.get('plain', {}).get('arith') == 'x87',
+             'grade -A x87: a build that does not show the flags is x87?, with a note', out)
+
+
+def refusals(t, grade, tmp, refs, scenes, subs):
+    """-A takes native or x87; x87 is refused before grading starts where
+    gcc cannot build for the x87 (every machine but x86)."""
+    status, out, err, report = run_grade(grade, tmp, refs, scenes, [subs['nocc']], ['-A', 'sse'], 'report-bad')
+    t.result(status == 1 and err == 'grade: -A sse: expected native or x87\n' and not os.path.exists(report),
+             'grade -A sse: refused', err)
+    if platform.machine() in ('x86_64', 'i386', 'i686'):
+        return
+    status, out, err, report = run_grade(grade, tmp, refs, scenes, [subs['nocc']], ['-A', 'x87'], 'report-arm')
+    t.result(status == 1 and err.startswith('grade: -A x87: the compiler cannot build for the x87 here (%s'
+                                            % platform.machine()) and not os.path.exists(report),
+             'grade -A x87 on %s: refused before grading starts' % platform.machine(), err)
+
+
+def run(t):
+    """All the knife-edge cases; t: result, skip, grade_table, grade, root,
+    refs, tarball."""
+    scenes = [os.path.join(t.refs, 'files', s + '.txt') for s in SCENES]
+    if not all(os.path.isfile(s) and os.path.isfile(s[:-4] + '.ppm') for s in scenes):
+        t.skip('grade knife edges: the instructor\'s spec and texplane scenes are not in %s' % t.refs)
+        return
+    with tempfile.TemporaryDirectory() as tmp:
+        os.chmod(tmp, 0o711)
+        grade = t.grade
+        if not has_k(os.path.join(t.root, 'ray')):
+            grade = stand_in(t, tmp)
+            if grade is None:
+                return
+            t.skip("grade knife edges with ray -k's own masks: ./ray has no -k yet; the masks are a "
+                   "stand-in's (the pixels where the double build differs)")
+        subs_dir = os.path.join(tmp, 'subs')
+        os.mkdir(subs_dir)
+        subs = {n: os.path.join(subs_dir, n + '.tar.gz') for n in ('plain', 'diffuse', 'nocc')}
+        grade_cases.plain_double(subs['plain'], t.tarball)
+        grade_cases.diffuse_squared(subs['diffuse'], t.tarball)
+        grade_cases.killer(subs['nocc'])
+        native(t, grade, tmp, t.refs, scenes, subs)
+        if platform.machine() in ('x86_64', 'i386', 'i686'):
+            x87(t, grade, tmp, t.refs, scenes, subs)
+        else:
+            t.skip('grade -A x87: not an x86 machine (%s)' % platform.machine())
+        refusals(t, grade, tmp, t.refs, scenes, subs)
+        left = os.listdir(os.path.join(tmp, 'work'))
+        t.result(not left, 'grade knife edges: the work folders are gone', str(left))
