@@ -16,7 +16,8 @@ a stand-in (STAND_IN, in a copy of grade's folder: grade finds ray beside
 it), whose mask is the pixels where the double build (make ARITH=double)
 makes another picture than ./ray: the masks then mark exactly the pixels
 the plain submission gets wrong, and the test checks grade's verdicts, not
-the masks.
+the masks.  A stand-in beside the double build's ray (whose pictures are
+not the references) checks that grade then uses no mask.
 """
 import csv
 import os
@@ -27,6 +28,7 @@ import subprocess
 import tempfile
 
 import grade_cases
+from harness import ARITH
 
 SCENES = ['spec/spec1', 'spec/spec2', 'spec/spec3', 'texplane/texplane1', 'texplane/texplane2']
 # The pixels make ARITH=double gets wrong (docs/arithmetic.md).
@@ -67,20 +69,21 @@ def has_k(ray):
     return re.search(rb'\[-[A-Za-z]*k|-k MASK|^\s*-k\b', p.stdout, re.M) is not None
 
 
-def stand_in(t, tmp):
-    """A copy of grade's folder whose ray is STAND_IN; the path of its
-    grade, or None (the double build failed)."""
+def stand_in(t, tmp, real, folder):
+    """A copy of grade's folder (tmp/folder) whose ray is STAND_IN, its
+    pictures those of the ray real; the path of its grade, or None (the
+    double build failed)."""
     p = subprocess.run(['make', '-s', 'P=build/double/', 'ARITH=double', 'build/double/ray'], cwd=t.root,
                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     if p.returncode != 0:
         t.result(False, 'grade knife edges: make ARITH=double build/double/ray', p.stdout.decode())
         return None
-    copy = os.path.join(tmp, 'grader')
+    copy = os.path.join(tmp, folder)
     os.makedirs(os.path.join(copy, 'tools'))
     for f in ('tools/grade', 'tools/pnm.py', 'tools/report.py', 'ppmdiff'):
         shutil.copy(os.path.join(t.root, f), os.path.join(copy, f))
     with open(os.path.join(copy, 'ray'), 'w') as f:
-        f.write(STAND_IN % {'real': os.path.join(t.root, 'ray'), 'tools': os.path.join(t.root, 'tools'),
+        f.write(STAND_IN % {'real': real, 'tools': os.path.join(t.root, 'tools'),
                             'double': os.path.join(t.root, 'build', 'double', 'ray')})
     os.chmod(os.path.join(copy, 'ray'), 0o755)
     return os.path.join(copy, 'tools', 'grade')
@@ -152,6 +155,23 @@ def native(t, grade, tmp, refs, scenes, subs):
              'grade --strict: the knife-edge verdicts fail', '%s\n%s%s' % (rows.get('plain'), out, err))
 
 
+def unmasked(t, tmp, refs, scenes, subs):
+    """An instructor's ray whose pictures are not the references (the
+    double build's, as ray is on a machine without the x87) gives no
+    masks: every difference counts."""
+    grade = stand_in(t, tmp, os.path.join(t.root, 'build', 'double', 'ray'), 'grader-double')
+    if grade is None:
+        return
+    status, out, err, report = run_grade(grade, tmp, refs, scenes, [subs['plain']], [], 'report-unmasked')
+    cells = t.grade_table(out).get('plain', [])
+    t.result(status == 0 and cells[:3] == ['ok', 'ok', 'native'] and cells[-1] == '0/5' and
+             all(re.fullmatch(r'\d+ px', c) for c in cells[3:-1]) and
+             'knife edges: no mask for %s (the instructor\'s ray does not make the reference picture)' %
+             ' '.join(KNIFE) in out,
+             "grade knife edges: an instructor's ray that does not make the references gives no masks; "
+             'every difference counts', out + err)
+
+
 def x87(t, grade, tmp, refs, scenes, subs):
     """-A x87: the plain double tracer built with the reference machine's
     arithmetic is exact; the lighting change is still N px; a makefile
@@ -202,7 +222,7 @@ def run(t):
         os.chmod(tmp, 0o711)
         grade = t.grade
         if not has_k(os.path.join(t.root, 'ray')):
-            grade = stand_in(t, tmp)
+            grade = stand_in(t, tmp, os.path.join(t.root, 'ray'), 'grader')
             if grade is None:
                 return
             t.skip("grade knife edges with ray -k's own masks: ./ray has no -k yet; the masks are a "
@@ -213,7 +233,12 @@ def run(t):
         grade_cases.plain_double(subs['plain'], t.tarball)
         grade_cases.diffuse_squared(subs['diffuse'], t.tarball)
         grade_cases.killer(subs['nocc'])
-        native(t, grade, tmp, t.refs, scenes, subs)
+        unmasked(t, tmp, t.refs, scenes, subs)
+        if ARITH == 'x87':
+            native(t, grade, tmp, t.refs, scenes, subs)
+        else:
+            t.skip('grade knife edges: ray computes in %s here, not making the references: '
+                   'the knife-edge verdicts are not tried' % ARITH)
         if platform.machine() in ('x86_64', 'i386', 'i686'):
             x87(t, grade, tmp, t.refs, scenes, subs)
         else:
