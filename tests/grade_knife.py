@@ -11,18 +11,16 @@ plain one differs from the references in 53, 53, 53, 7 and 119 pixels, all
 on knife edges: "exact but N knife-edge px", a pass, a fail with --strict;
 built with -A x87 it is exact; the lighting change is "N px" either way.
 
-The masks are ray -k's.  Until the project's ray has -k, grade runs beside
-a stand-in (STAND_IN, in a copy of grade's folder: grade finds ray beside
-it), whose mask is the pixels where the double build (make ARITH=double)
-makes another picture than ./ray: the masks then mark exactly the pixels
-the plain submission gets wrong, and the test checks grade's verdicts, not
-the masks.  A stand-in beside the double build's ray (whose pictures are
-not the references) checks that grade then uses no mask.
+The masks are the project's ray -k's, compared by ppmdiff -k.  A copy of
+grade's folder whose ray is ray -A double (grade finds ray beside it: its
+pictures are not the references, as ray's are not on a machine without the
+x87) checks that grade then uses no mask.
 """
 import csv
 import os
 import platform
 import re
+import shlex
 import shutil
 import subprocess
 import tempfile
@@ -35,56 +33,20 @@ SCENES = ['spec/spec1', 'spec/spec2', 'spec/spec3', 'texplane/texplane1', 'texpl
 KNIFE = {'spec1': 53, 'spec2': 53, 'spec3': 53, 'texplane1': 7, 'texplane2': 119}
 X87_CC = 'gcc -mfpmath=387 -fexcess-precision=standard -ffp-contract=off'
 
-STAND_IN = r'''#!/usr/bin/env python3
-"""A stand-in for ray -s -k MASK SCENE IMAGE (tests/grade_knife.py): IMAGE
-is %(real)r's picture, MASK (PGM) the pixels where %(double)r's differs."""
-import os
-import subprocess
-import sys
-sys.path.insert(0, %(tools)r)
-import pnm
-REAL, DOUBLE = %(real)r, %(double)r
-args = sys.argv[1:]
-if args[:1] == ['-V']:
-    os.execv(REAL, [REAL, '-V'])
-if len(args) != 5 or args[:2] != ['-s', '-k']:
-    sys.exit('stand-in ray: expected -s -k MASK SCENE IMAGE, not %%s' %% ' '.join(args))
-mask, scene, image = args[2:]
-other = image + '.double.ppm'
-for prog, out in ((REAL, image), (DOUBLE, other)):
-    if subprocess.run([prog, '-s', scene, out]).returncode != 0:
-        sys.exit(1)
-w, h, a = pnm.read_ppm(image)
-b = pnm.read_ppm(other, size=(w, h))[2]
-os.unlink(other)
-grey = bytes(255 if a[3 * i:3 * i + 3] != b[3 * i:3 * i + 3] else 0 for i in range(w * h))
-with open(mask, 'wb') as f:
-    f.write(b'P5\n%%d %%d\n255\n' %% (w, h) + grey)
-'''
-
-
-def has_k(ray):
-    """Does this ray take -k (its usage names it)?"""
-    p = subprocess.run([ray, '-h'], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    return re.search(rb'\[-[A-Za-z]*k|-k MASK|^\s*-k\b', p.stdout, re.M) is not None
-
-
-def stand_in(t, tmp, real, folder):
-    """A copy of grade's folder (tmp/folder) whose ray is STAND_IN, its
-    pictures those of the ray real; the path of its grade, or None (the
-    double build failed)."""
-    p = subprocess.run(['make', '-s', 'P=build/double/', 'ARITH=double', 'build/double/ray'], cwd=t.root,
-                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    if p.returncode != 0:
-        t.result(False, 'grade knife edges: make ARITH=double build/double/ray', p.stdout.decode())
+def double_grader(t, tmp):
+    """A copy of grade's folder whose ray is ./ray -A double; the path of
+    its grade, or None when this ray has no double arithmetic."""
+    ray = os.path.join(t.root, 'ray')
+    p = subprocess.run([ray, '-V'], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    if not re.search(rb'^arithmetics:.* double\b', p.stdout, re.M):
+        t.skip('grade knife edges without masks: this ray has no -A double')
         return None
-    copy = os.path.join(tmp, folder)
+    copy = os.path.join(tmp, 'grader-double')
     os.makedirs(os.path.join(copy, 'tools'))
     for f in ('tools/grade', 'tools/pnm.py', 'tools/report.py', 'ppmdiff'):
         shutil.copy(os.path.join(t.root, f), os.path.join(copy, f))
     with open(os.path.join(copy, 'ray'), 'w') as f:
-        f.write(STAND_IN % {'real': real, 'tools': os.path.join(t.root, 'tools'),
-                            'double': os.path.join(t.root, 'build', 'double', 'ray')})
+        f.write('#!/bin/sh\nexec %s -A double "$@"\n' % shlex.quote(ray))
     os.chmod(os.path.join(copy, 'ray'), 0o755)
     return os.path.join(copy, 'tools', 'grade')
 
@@ -125,11 +87,11 @@ def native(t, grade, tmp, refs, scenes, subs):
              'grade knife edges: the plain double tracer built natively is exact but 53, 53, 53, 7 and 119 '
              'knife-edge px, a pass', '%s\n%s%s' % (rows.get('plain'), out, err))
     diffuse = rows.get('diffuse', [])
-    off = re.findall(r'knife edges: (\d+) of the (\d+) differing pixels lie on them, (\d+) do not', page_of(report))
+    page = page_of(report)
+    off = [int(n) for n in re.findall(r'^off the knife edges: (?:all )?(\d+)', page, re.M)]
     t.result(diffuse[:3] == ['ok', 'ok', 'native'] and diffuse[-1] == '0/5' and
              all(re.fullmatch(r'\d+ px', c) and int(c.split()[0]) > KNIFE[s]
-                 for c, s in zip(diffuse[3:-1], KNIFE)) and len(off) == 5 and
-             all(int(o) > 0 and int(a) + int(o) == int(n) for a, n, o in off),
+                 for c, s in zip(diffuse[3:-1], KNIFE)) and len(off) == 5 and all(off),
              'grade knife edges: a changed lighting term is N px, most of them off the knife edges',
              '%s\n%s\n%s' % (diffuse, off, out))
     data = csv_rows(report)
@@ -143,7 +105,9 @@ def native(t, grade, tmp, refs, scenes, subs):
     pngs = [os.path.join(report, 'refs', s + '-knife.png') for s in KNIFE]
     t.result(text == out and 'a pass (--strict: a fail)' in text and 'no mask' not in text and
              all(os.path.isfile(p) for p in pngs) and 'class="known"><a href="#st-plain-spec1">exact but 53 '
-             'knife-edge px</a>' in page and 'knife edges (white)' in page and '(arithmetic native)' in page,
+             'knife-edge px</a>' in page and page.count('on the knife edges: all ') == 5 and
+             'knife edges (white)' in page and 'differences (red), knife edges (blue)' in page and
+             '(arithmetic native)' in page,
              'grade knife edges: report.txt and index.html show the verdicts, the masks and the arithmetic',
              text + page[:3000])
     status, out, err, report = run_grade(grade, tmp, refs, scenes, [subs['plain']], ['--strict'],
@@ -156,10 +120,10 @@ def native(t, grade, tmp, refs, scenes, subs):
 
 
 def unmasked(t, tmp, refs, scenes, subs):
-    """An instructor's ray whose pictures are not the references (the
-    double build's, as ray is on a machine without the x87) gives no
-    masks: every difference counts."""
-    grade = stand_in(t, tmp, os.path.join(t.root, 'build', 'double', 'ray'), 'grader-double')
+    """An instructor's ray whose pictures are not the references (ray -A
+    double's, as ray's are on a machine without the x87) gives no masks:
+    every difference counts."""
+    grade = double_grader(t, tmp)
     if grade is None:
         return
     status, out, err, report = run_grade(grade, tmp, refs, scenes, [subs['plain']], [], 'report-unmasked')
@@ -221,12 +185,6 @@ def run(t):
     with tempfile.TemporaryDirectory() as tmp:
         os.chmod(tmp, 0o711)
         grade = t.grade
-        if not has_k(os.path.join(t.root, 'ray')):
-            grade = stand_in(t, tmp, os.path.join(t.root, 'ray'), 'grader')
-            if grade is None:
-                return
-            t.skip("grade knife edges with ray -k's own masks: ./ray has no -k yet; the masks are a "
-                   "stand-in's (the pixels where the double build differs)")
         subs_dir = os.path.join(tmp, 'subs')
         os.mkdir(subs_dir)
         subs = {n: os.path.join(subs_dir, n + '.tar.gz') for n in ('plain', 'diffuse', 'nocc')}

@@ -9,7 +9,7 @@ import sys
 import tempfile
 import types
 
-from harness import REFS, ROOT, WRAP, browser_check, result, skip
+from harness import ARITH, REFS, ROOT, WRAP, browser_check, result, skip
 from sec_png import png_decode
 from sec_refcheck import check_page
 
@@ -219,8 +219,11 @@ def test_grade():
             ok = ok and head.startswith(b'\x89PNG\r\n\x1a\n') and os.path.basename(png) in page
         result(ok, 'grade: the differing scenes have PNG pictures in index.html', ' '.join(pngs))
         order = [n for n in subs if rows.get(n, [''])[-1] != '2/2'] + [n for n in subs if rows.get(n, [''])[-1] == '2/2']
-        check_page('grade report', os.path.join(report, 'index.html'), order,
-                   [{'reference', 'submitted', 'differences (red)'}])
+        # Both scenes have ray -k's masks where ./ray makes their golden
+        # pictures (x87): the differences are then drawn with the knife edges.
+        labels = {'reference', 'submitted'} | ({'differences (red), knife edges (blue)', 'knife edges (white)'}
+                                               if ARITH == 'x87' else set())
+        check_page('grade report', os.path.join(report, 'index.html'), order, [labels])
         result(re.search(r'<pre>[^<]*main\.c:\d+:\d+: error: [^<]*</pre>', page) is not None,
                "grade report: a build's errors are shown in the page", page[:3000])
         browser_check('grade report', os.path.join(report, 'index.html'), tmp, png_decode)
