@@ -13,14 +13,14 @@ import zlib
 
 import pnm
 from gen_pictures import SIG, chunk, pack_row
-from harness import ARITH, PPMDIFF, RAY, REFS, NO_REFS, ROOT, WRAP, result, skip
+from harness import ARITH, EMU, PPMDIFF, RAY, REFS, NO_REFS, ROOT, WRAP, result, skip
 
 W, H = 7, 5
 
 
 def run(args, cwd=None):
     """Run ppmdiff with args; (status, stdout text, stderr text)."""
-    p = subprocess.run([PPMDIFF] + args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p = subprocess.run(EMU + WRAP + [PPMDIFF] + args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     return p.returncode, p.stdout.decode('utf-8', 'replace'), p.stderr.decode('utf-8', 'replace')
 
 
@@ -278,7 +278,7 @@ def test_mask_spec1(tmp):
     from sec_arith import arithmetics
     double = os.path.join(ROOT, 'build', 'double', 'ray')
     if ARITH == 'double':
-        ray = WRAP + [RAY]
+        ray = EMU + WRAP + [RAY]
     elif 'double' in arithmetics(RAY):
         ray = WRAP + [RAY, '-A', 'double']
     elif os.path.exists(double):

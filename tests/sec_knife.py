@@ -17,7 +17,7 @@ import subprocess
 import tempfile
 import zlib
 
-from harness import (ARITH, OTHER_BUILD, RAY, REFS, ROOT, NO_REFS, WRAP, ray, result,
+from harness import (ARITH, EMU, OTHER_BUILD, RAY, REFS, ROOT, NO_REFS, WRAP, ray, result,
                      scene_args, skip)
 
 EVERY = int(os.environ.get('KNIFE_EVERY', '1'))
@@ -80,15 +80,15 @@ def double_ray():
     """The command of the double arithmetic: ray -A double, or a double build's ray."""
     if ARITH != 'x87':
         return None
-    p = subprocess.run(WRAP + [RAY, '-V'], stdout=subprocess.PIPE)
+    p = subprocess.run(EMU + WRAP + [RAY, '-V'], stdout=subprocess.PIPE)
     if b'double' in p.stdout.split(b'arithmetics:')[-1] and b'arithmetics:' in p.stdout:
-        return WRAP + [RAY, '-A', 'double']
+        return EMU + WRAP + [RAY, '-A', 'double']
     build = os.path.join(ROOT, os.environ.get('RAY_DOUBLE_BUILD', 'build/double'))
     if not os.path.exists(os.path.join(build, 'ray')):
         subprocess.run(['make', '-s', 'P=%s/' % os.path.relpath(build, ROOT), 'ARITH=double',
                         os.path.relpath(os.path.join(build, 'ray'), ROOT)], cwd=ROOT,
                        stdout=subprocess.DEVNULL)
-    return WRAP + [os.path.join(build, 'ray')]
+    return EMU + WRAP + [os.path.join(build, 'ray')]
 
 
 def render(cmd, scene, cwd, args, tmp, tag):
@@ -107,7 +107,7 @@ def render(cmd, scene, cwd, args, tmp, tag):
 
 def recall(what, scene, cwd, args, tmp, double, plain=None, sizes=None):
     """The recall check of one scene; the mask's size goes to sizes."""
-    a = render(WRAP + [RAY], scene, cwd, args, tmp, 'x87')
+    a = render(EMU + WRAP + [RAY], scene, cwd, args, tmp, 'x87')
     b = render(double, scene, cwd, args, tmp, 'double')
     if isinstance(a, str) or isinstance(b, str):
         result(False, 'knife %s renders' % what, a if isinstance(a, str) else b)
@@ -200,7 +200,7 @@ def readme_example(tmp):
     want = [l[4:] for l in block.splitlines() if l.strip() != '...']
     mask, mine = os.path.join(tmp, 'mask.pgm'), os.path.join(tmp, 'mine.ppm')
     rc, _, err = ray(['-s', '-A', 'double', '-k', mask, 'spec1.txt', mine], cwd=spec)
-    p = subprocess.run(WRAP + [os.path.join(os.path.dirname(RAY), 'ppmdiff'), '-k', mask,
+    p = subprocess.run(EMU + WRAP + [os.path.join(os.path.dirname(RAY), 'ppmdiff'), '-k', mask,
                                'spec1.ppm', mine], cwd=spec, stdout=subprocess.PIPE)
     got = p.stdout.decode().splitlines()
     result(rc == 0 and p.returncode == 0 and len(want) >= 4 and all(l in got for l in want),
