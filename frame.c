@@ -89,7 +89,7 @@ frame_inside(const frame_t *f, const vec_t *h, vec_t *r)
  * the dot product.
  */
 double
-frame_coord_error(const knife_t *k, const frame_t *f, const vec_t *h,
+frame_knife_error(const knife_t *k, const frame_t *f, const vec_t *h,
     const vec_t *d)
 {
 	return k->eh + 2 * DBL_EPSILON * (knife_mag(h) +
@@ -101,7 +101,7 @@ static void
 frame_knife(knife_t *k, const frame_t *f, const vec_t *h, const vec_t *d,
     double c, int i)
 {
-	double e = frame_coord_error(k, f, h, d);
+	double e = frame_knife_error(k, f, h, d);
 
 	knife_edge(k, "a rectangle's edge", c, e);
 	knife_edge(k, "a rectangle's edge", c - f->dims[i], e +

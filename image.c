@@ -127,9 +127,7 @@ image_trace_pixel(model_t *m, int x, int y, const render_opts_t *opts,
 	}
 	knife_pixel(m->st.knife);
 	pixel_colour(m, x, y, opts, &g, &pix);
-	if (opts->samples > 1)
-		m->st.knife->epix /= opts->samples;
-	knife_quantise(m->st.knife, &pix, opts->quant);
+	knife_pixel_done(m->st.knife, opts->samples, &pix, opts->quant);
 	rc = pixtrace_end(m, x, y, opts, &pix);
 	knife_end(m);
 	return rc;
@@ -147,9 +145,7 @@ knife_pixel_end(model_t *m, int x, int y, const render_opts_t *opts,
 	knife_t *k = m->st.knife;
 	camera_t *cam = m->cam;
 
-	if (opts->samples > 1)
-		k->epix /= opts->samples;
-	knife_quantise(k, pix, opts->quant);
+	knife_pixel_done(k, opts->samples, pix, opts->quant);
 	if (cam->mask)
 		cam->mask[(size_t)(cam->pixel_dim[1] - 1 - y) *
 		    (size_t)cam->pixel_dim[0] + (size_t)x] = k->marked ? 255 : 0;

@@ -123,6 +123,7 @@ find_occluder(model_t *m, light_t *lt, vec_t *start, vec_t *ldir,
  */
 struct knife_light {
 	double eh, en, el, edist, ecos;
+	double erem;		/* the shadow ray's distance to the light */
 };
 
 /* Fill *kl for the light at dist from obj's hit point (k: its state). */
@@ -137,6 +138,35 @@ knife_light_make(const knife_t *k, const object_t *obj, double dist,
 	kl->el = e->h / dist + 4 * DBL_EPSILON;
 	kl->edist = e->h + 2 * DBL_EPSILON * dist;
 	kl->ecos = kl->el + kl->en + 4 * DBL_EPSILON;
+	kl->erem = kl->edist;
+}
+
+/*
+ * The knife state of a shadow ray from start, the hit point of the lit
+ * object or (from, not NULL) of the transparent occluder it passed.
+ */
+static void
+knife_shadow_ray(knife_t *k, const struct knife_light *kl, const vec_t *start,
+    const object_t *from)
+{
+	knife_ray(k, start, from ? k->obj[from->index].h : kl->eh, kl->el);
+}
+
+/* The knife edge of a shadow ray's end: its occluder occ at the light. */
+static void
+knife_shadow_end(knife_t *k, const struct knife_light *kl, const object_t *occ,
+    double close, double remaining)
+{
+	knife_edge(k, "a shadow ray's end at the light", close - remaining,
+	    kl->erem + k->obj[occ->index].t);
+}
+
+/* The shadow ray goes on from occ's hit point, remaining from the light. */
+static void
+knife_shadow_moved(knife_t *k, struct knife_light *kl, const object_t *occ,
+    double remaining)
+{
+	kl->erem = k->obj[occ->index].h + 2 * DBL_EPSILON * remaining;
 }
 
 /*
@@ -153,19 +183,17 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 {
 	vec_t *start = hit, to_light;
 	object_t *skip = obj, *occ;
-	double close, remaining = *dist, erem = kl ? kl->edist : 0;
+	double close, remaining = *dist;
 	drgb_t tint;
 	int depth;
 
 	for (depth = 0; depth <= MAX_DEPTH; depth++) {
 		if (kl)
-			knife_ray(m->st.knife, start, depth ? m->st.knife->obj[
-			    skip->index].h : kl->eh, kl->el);
+			knife_shadow_ray(m->st.knife, kl, start, depth ? skip :
+			    NULL);
 		occ = find_occluder(m, lt, start, ldir, skip, remaining, &close);
 		if (kl && occ)
-			knife_edge(m->st.knife, "a shadow ray's end at the "
-			    "light", close - remaining, erem +
-			    m->st.knife->obj[occ->index].t);
+			knife_shadow_end(m->st.knife, kl, occ, close, remaining);
 		if (occ == NULL || close >= remaining) {
 			if (m->st.log)
 				pixtrace_shadow(m, start, ldir, remaining, occ,
@@ -189,14 +217,13 @@ shadow(model_t *m, light_t *lt, object_t *obj, vec_t *hit, vec_t *ldir,
 		vec_diff(start, &lt->location, &to_light);
 		remaining = vec_len(&to_light);
 		if (kl)
-			erem = m->st.knife->obj[occ->index].h +
-			    2 * DBL_EPSILON * remaining;
+			knife_shadow_moved(m->st.knife, kl, occ, remaining);
 		/* The reference program does this, and its images show it. */
 		if (obj->kind->id == KIND_PLANE &&
 		    occ->kind->id == KIND_SPHERE) {
 			*dist = remaining;
 			if (kl)
-				kl->edist = erem;
+				kl->edist = kl->erem;
 			if (m->st.log)
 				pixtrace_note(m, "a plane shadowed by a sphere: "
 				    "the distance is the sphere's to the light,",
@@ -356,6 +383,9 @@ light_dir(model_t *m, const light_t *lt, const vec_t *hit, const vec_t *n,
 	light_geometry(lt, hit, n, ldir, dist, cosine);
 }
 
+static void knife_diffuse(knife_t *k, const drgb_t *diff,
+    const drgb_t *emiss, double cosine, double dist,
+    const struct knife_light *kl);
 static void knife_glint(model_t *m, const object_t *obj, const vec_t *hit,
     const vec_t *base, const vec_t *ldir, const vec_t *h, const vec_t *n,
     double spec, const drgb_t *emiss, const struct knife_light *kl);
@@ -430,9 +460,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 	vec_scale((ext_t)cosine / dist, &term, &term);
 	vec_sum(pix, &term, pix);
 	if (kl)
-		m->st.knife->epix += m->st.knife->w * (knife_mag(&diff) *
-		    knife_mag(&emiss) * (kl->ecos + fabs(cosine) * (kl->edist /
-		    dist + 8 * DBL_EPSILON)) / dist);
+		knife_diffuse(m->st.knife, &diff, &emiss, cosine, dist, kl);
 	if (!shiny || glint_is_zero(m, obj, hit, base, &emiss)) {
 		if (m->st.log)
 			pixtrace_lit(m, &diff, &emiss, dist, &term, NULL, 0,
@@ -451,6 +479,18 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 		knife_glint(m, obj, hit, base, &ldir, &h, n, spec, &emiss, kl);
 	if (m->st.log)
 		pixtrace_lit(m, &diff, &emiss, dist, &term, &glint, spec, pix);
+}
+
+/*
+ * The error of a diffuse term diff emiss cosine / dist, from the bounds of
+ * its cosine and its distance, weighted by what it counts in the pixel.
+ */
+static void
+knife_diffuse(knife_t *k, const drgb_t *diff, const drgb_t *emiss,
+    double cosine, double dist, const struct knife_light *kl)
+{
+	k->epix += k->w * (knife_mag(diff) * knife_mag(emiss) * (kl->ecos +
+	    fabs(cosine) * (kl->edist / dist + 8 * DBL_EPSILON)) / dist);
 }
 
 /*

@@ -26,7 +26,7 @@ typedef struct projector_type {
  * shadow ray is kept in the caller (illuminate) and put back after.
  */
 static void
-projector_ray(knife_t *k, const vec_t *dir)
+projector_knife_ray(knife_t *k, const vec_t *dir)
 {
 	double l = sqrt(vec_dot(dir, dir));
 
@@ -45,7 +45,7 @@ projector_visible(light_t *lt, vec_t *hit, drgb_t *emiss)
 
 	vec_diff(&lt->location, hit, &dir);
 	if (knife_on)
-		projector_ray(knife_here(), &dir);
+		projector_knife_ray(knife_here(), &dir);
 	vec_unit(&dir, &dir);
 	t = plane_distance(&pj->frame.plane, &lt->location, &dir);
 	if (t < 0)
@@ -64,7 +64,7 @@ projector_visible(light_t *lt, vec_t *hit, drgb_t *emiss)
 		vec_t d;
 
 		vec_diff(&pj->frame.plane.point, &at, &d);
-		k->er = frame_coord_error(k, &pj->frame, &at, &d);
+		k->er = frame_knife_error(k, &pj->frame, &at, &d);
 	}
 	texture_texel(pj->tex, pj->mode, &pj->frame, pj->cam, &r, &texel);
 	vec_mult(emiss, &texel, emiss);

@@ -95,7 +95,7 @@ int frame_init(frame_t *f, attrs_t *a, scan_t *s);
 void frame_local(const frame_t *f, const vec_t *v, vec_t *r);
 void frame_coords(const frame_t *f, const vec_t *h, vec_t *r);
 int frame_inside(const frame_t *f, const vec_t *h, vec_t *r);
-double frame_coord_error(const knife_t *k, const frame_t *f, const vec_t *h,
+double frame_knife_error(const knife_t *k, const frame_t *f, const vec_t *h,
     const vec_t *d);
 void frame_dump(FILE *out, const frame_t *f, int matrix);
 
@@ -285,6 +285,8 @@ void knife_enter(knife_t *k, const object_t *obj, double total_dist,
 void knife_scaled(knife_t *k, const drgb_t *unscaled, double total_dist);
 void knife_child(knife_t *k, const object_t *obj, const knife_save_t *ks,
     double weight, double ed);
+void knife_reflect(knife_t *k, const object_t *obj, const knife_save_t *ks);
+void knife_pixel_done(knife_t *k, int samples, const drgb_t *pix, quant_t q);
 void knife_leave(knife_t *k, const knife_save_t *ks);
 
 /* progress.c */

@@ -172,11 +172,8 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 			    &refdir, total_dist);
 			pixtrace_normal(m, depth + 1, obj, n);
 		}
-		/* A reflection keeps |error of dir|; the normal's error adds. */
 		if (k)
-			knife_child(k, obj, &ks, knife_mag(&obj->mat->specular),
-			    ks.ed + 4 * k->obj[obj->index].n +
-			    8 * DBL_EPSILON);
+			knife_reflect(k, obj, &ks);
 		trace(m, &obj->hitloc, &refdir, &spec, total_dist, obj,
 		    depth + 1);
 		vec_mult(&obj->mat->specular, &spec, &spec);

@@ -92,7 +92,7 @@ gap(const revsurf_t *rs, const struct revray *q, double t)
  * in size: 4/3 is the cone's doubled slope, which the normal alone reads).
  */
 static double
-gap_error(const knife_t *k, const struct revray *q, double t)
+gap_knife_error(const knife_t *k, const struct revray *q, double t)
 {
 	double E = DBL_EPSILON, at = fabs(t);
 	double eqp = 2 * k->eb + 8 * E * (knife_mag(&q->qp) + fabs(q->qa));
@@ -110,7 +110,7 @@ gap_knife(const struct revray *q, double t, double g)
 	knife_t *k = knife_here();
 
 	knife_edge(k, "a revsurf's surface (the sign of its gap)", g,
-	    gap_error(k, q, t));
+	    gap_knife_error(k, q, t));
 }
 
 /*

@@ -17,6 +17,21 @@ typedef struct spotlight_type {
 	double costheta;
 } spotlight_t;
 
+/*
+ * The knife edge of the cone test of the direction d (not yet a unit
+ * vector) from the hit point, whose error is k->eh, to the light.
+ */
+static void
+spotlight_knife(knife_t *k, const spotlight_t *sp, const vec_t *d)
+{
+	double l = sqrt(vec_dot(d, d));
+	vec_t u;
+
+	vec_unit(d, &u);
+	knife_edge(k, "a spotlight's cone", vec_dot(&u, &sp->direction) -
+	    sp->costheta, l > 0 ? k->eh / l + 8 * DBL_EPSILON : HUGE_VAL);
+}
+
 /* Is hit inside the cone?  unit(H - location) . direction > cos(theta), strictly. */
 static int
 spotlight_visible(light_t *lt, vec_t *hit, drgb_t *emiss)
@@ -26,17 +41,9 @@ spotlight_visible(light_t *lt, vec_t *hit, drgb_t *emiss)
 
 	(void)emiss;
 	vec_diff(&lt->location, hit, &d);
-	if (knife_on) {
-		knife_t *k = knife_here();
-		double l = sqrt(vec_dot(&d, &d));
-
-		vec_unit(&d, &d);
-		knife_edge(k, "a spotlight's cone", vec_dot(&d,
-		    &sp->direction) - sp->costheta, l > 0 ? k->eh / l +
-		    8 * DBL_EPSILON : HUGE_VAL);
-	} else {
-		vec_unit(&d, &d);
-	}
+	if (knife_on)
+		spotlight_knife(knife_here(), sp, &d);
+	vec_unit(&d, &d);
 	return vec_dot(&d, &sp->direction) > sp->costheta;
 }
 

@@ -30,7 +30,7 @@ texplane_texel(object_t *obj, drgb_t *texel)
 
 		vec_diff(&tp->frame.plane.point, &obj->hitloc, &d);
 		k->eh = k->obj[obj->index].h;
-		k->er = frame_coord_error(k, &tp->frame, &obj->hitloc, &d);
+		k->er = frame_knife_error(k, &tp->frame, &obj->hitloc, &d);
 	}
 	texture_texel(tp->tex, tp->mode, &tp->frame, tp->cam, &r, texel);
 }

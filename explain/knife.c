@@ -305,6 +305,32 @@ knife_child(knife_t *k, const object_t *obj, const knife_save_t *ks,
 	knife_ray(k, &obj->hitloc, k->obj[obj->index].h, ed);
 }
 
+/*
+ * The state for the mirror ray that leaves obj's hit point: a reflection
+ * keeps the size of its direction's error, and the normal's error adds
+ * (four times: d - 2 (d.n) n); its colour counts the specular's largest
+ * channel times the hit's.
+ */
+void
+knife_reflect(knife_t *k, const object_t *obj, const knife_save_t *ks)
+{
+	knife_child(k, obj, ks, knife_mag(&obj->mat->specular), ks->ed +
+	    4 * k->obj[obj->index].n + 8 * E);
+}
+
+/*
+ * The end of a pixel of the given samples whose colour is pix: the error
+ * of the colour is that of the samples' sum, divided as the sum is; then
+ * the test of its quantisation by the rule q.
+ */
+void
+knife_pixel_done(knife_t *k, int samples, const drgb_t *pix, quant_t q)
+{
+	if (samples > 1)
+		k->epix /= samples;
+	knife_quantise(k, pix, q);
+}
+
 /* Put back the state of the ray that hit. */
 void
 knife_leave(knife_t *k, const knife_save_t *ks)

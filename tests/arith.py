@@ -30,9 +30,12 @@ import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Arithmetic that decides no pixel: the hierarchy's tests are conservative
-# by a margin that covers either rounding (accel/), and the clocks of the
-# warmers and the progress line print times (threads/).
-NOT_PIXELS = ('accel/', 'threads/')
+# by a margin that covers either rounding (accel/), the clocks of the
+# warmers and the progress line print times (threads/), and the knife
+# edges' error bounds decide only the mask, within their own safety factor
+# (explain/knife.c, and the functions of other files named *knife*, which
+# hold every knife-edge computation there).
+NOT_PIXELS = ('accel/', 'threads/', 'explain/knife.c')
 X87_FLAGS = ['-mfpmath=387', '-fexcess-precision=standard']
 OPS = r'(\+|-|\*|/|<=|>=|<|>|==|!=)'
 
@@ -146,7 +149,8 @@ def site_differences(cc='gcc'):
             if a is None or b is None:
                 out.append((src, [], ea + eb))
                 continue
-            diff = [(k[0], k[1], a[k], b[k]) for k in sorted(set(a) | set(b)) if a[k] != b[k]]
+            diff = [(k[0], k[1], a[k], b[k]) for k in sorted(set(a) | set(b))
+                    if a[k] != b[k] and 'knife' not in k[0]]
             out.append((src, diff, ''))
     return out
 

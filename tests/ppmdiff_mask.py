@@ -280,7 +280,7 @@ def test_mask_spec1(tmp):
     if ARITH == 'double':
         ray = EMU + WRAP + [RAY]
     elif 'double' in arithmetics(RAY):
-        ray = WRAP + [RAY, '-A', 'double']
+        ray = EMU + WRAP + [RAY, "-A", "double"]
     elif os.path.exists(double):
         ray = [double]
     else:
@@ -316,7 +316,7 @@ def test_mask_spec1(tmp):
            'ppmdiff -k on spec1 in double, a mask without one of them: that one off, exit 1', out + err)
     # The mask ray -k writes of spec1 (this build's render, either arithmetic) holds them all too.
     kmask, kpic = os.path.join(tmp, 'spec1-k.pgm'), os.path.join(tmp, 'spec1-k.ppm')
-    p = subprocess.run(WRAP + [RAY, '-s', '-k', kmask, 'spec1.txt', kpic], cwd=spec, stderr=subprocess.PIPE)
+    p = subprocess.run(EMU + WRAP + [RAY, "-s", "-k", kmask, 'spec1.txt', kpic], cwd=spec, stderr=subprocess.PIPE)
     rc, out, err = run(['-k', kmask, ref, ours]) if p.returncode == 0 else (p.returncode, '', p.stderr.decode())
     result(rc == 0 and 'on the knife edges: all 53,' in out and 'off the knife edges: none\n' in out,
            "ppmdiff -k with ray -k's own mask of spec1: all 53 on the knife edges, exit 0", out + err)
