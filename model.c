@@ -12,6 +12,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include "ray.h"
 #include "rayhdrs.h"
@@ -408,6 +411,22 @@ model_new(void)
 }
 
 /*
+ * Give the system back the memory the builds of the hierarchy and the
+ * light buffers freed.  glibc serves blocks below its mmap threshold, which
+ * freeing a large block raises to 32 MiB, from its heap, and keeps the
+ * pages of those freed between blocks still in use: a million objects'
+ * scratch leaves some 40 MB resident through the render, when the helper
+ * threads' copies of the objects are made.  Elsewhere, nothing.
+ */
+static void
+give_back(void)
+{
+#ifdef __GLIBC__
+	malloc_trim(0);
+#endif
+}
+
+/*
  * List the loaded objects (m->objv, in file order) and build what tracing
  * needs: the cost of a scan, whether anything is transparent, what the
  * objects keep for the camera's rays, the hierarchy and its marks, the
@@ -453,6 +472,7 @@ model_index(model_t *m)
 	if (bvh_build(m) < 0)
 		return -1;
 	bvh_buffers(m);
+	give_back();
 	return 0;
 }
 

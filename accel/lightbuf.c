@@ -73,18 +73,44 @@ struct lightbuf_type {
 };
 
 /*
- * An object while the buffer is made: its rectangle on each face, in
- * floats rounded outwards (a rectangle may only grow: a cell may list an
- * object it need not).  Small, for a million of them are made and read
- * again for each buffer.
+ * An object while the buffer is made: the faces it is on, and where its
+ * rectangles on them begin in the maker's pool of rectangles, one for each
+ * of those faces in the faces' order (most objects are on one or two of
+ * the six).  Small, for a million of them are made and read again for
+ * each buffer.
  */
 struct lb_obj {
 	float near;
+	int32_t first;		/* its first rectangle in the pool */
+	unsigned char on;	/* bit f: it is on face f */
+	unsigned char coarse;	/* bit f: listed in face f's coarse grid */
 	signed char always;
-	signed char on[6];
-	signed char level[6];	/* the grid it is listed in */
-	float rect[6][4];	/* u lo, u hi, v lo, v hi */
 };
+
+/*
+ * A rectangle of an object on a face, u lo, u hi, v lo, v hi, in floats
+ * rounded outwards (a rectangle may only grow: a cell may list an object
+ * it need not).
+ */
+typedef float lb_rect_t[4];
+
+/* Is o on face f? */
+static int
+on_face(const struct lb_obj *o, int f)
+{
+	return (o->on >> f) & 1;
+}
+
+/* The rectangle of o on face f, which it is on, in the pool rects. */
+static const float *
+face_of(const struct lb_obj *o, const lb_rect_t *rects, int f)
+{
+	int k, before = 0;
+
+	for (k = 0; k < f; k++)
+		before += on_face(o, k);
+	return rects[o->first + before];
+}
 
 /* The float nearest below v, and 0 below 0. */
 static float
@@ -198,11 +224,12 @@ lightbuf_key(const float *ball, const vec_t *at, double dist, double r)
  * seen from at, widened by how far a computed ray strays from the exact
  * one (the rounding of its direction and hit point, which the slack of
  * box_slack covers with room); its ball in the hierarchy is ball, or
- * NULL.  Fills o; 0 when the object has no box.
+ * NULL.  Fills o, and its rectangles at pool[*used] on, *used moving on
+ * (room for six); 0 when the object has no box.
  */
 static int
 object_extent(const object_t *obj, const float *ball, double reach,
-    const vec_t *at, struct lb_obj *o)
+    const vec_t *at, struct lb_obj *o, lb_rect_t *pool, int32_t *used)
 {
 	box_t box;
 	vec_t c, q;
@@ -225,13 +252,16 @@ object_extent(const object_t *obj, const float *ball, double reach,
 		o->always = 1;	/* the light is in it, or near */
 		return 1;
 	}
+	o->first = *used;
 	for (f = 0; f < 6; f++) {
 		double rect[4];
 
-		o->on[f] = (signed char)face_rect(f, &q, r, rect);
-		if (o->on[f])
-			for (i = 0; i < 4; i++)
-				o->rect[f][i] = box_float_out(rect[i], i % 2);
+		if (!face_rect(f, &q, r, rect))
+			continue;
+		o->on |= (unsigned char)(1 << f);
+		for (i = 0; i < 4; i++)
+			pool[*used][i] = box_float_out(rect[i], i % 2);
+		++*used;
 	}
 	return 1;
 }
@@ -282,7 +312,8 @@ rect_count(const struct lb_grid *fc, const float rect[4])
  * object is on the face.
  */
 static int
-face_grid(struct lb_grid *fc, int f, const struct lb_obj *o, int nobj)
+face_grid(struct lb_grid *fc, int f, const struct lb_obj *o,
+    const lb_rect_t *rects, int nobj)
 {
 	int i, k, count = 0;
 	double cells, w, h;
@@ -290,12 +321,15 @@ face_grid(struct lb_grid *fc, int f, const struct lb_obj *o, int nobj)
 	fc->lo[0] = fc->lo[1] = HUGE_VAL;
 	fc->hi[0] = fc->hi[1] = -HUGE_VAL;
 	for (i = 0; i < nobj; i++) {
-		if (o[i].always || !o[i].on[f])
+		const float *rect;
+
+		if (o[i].always || !on_face(&o[i], f))
 			continue;
 		count++;
+		rect = face_of(&o[i], rects, f);
 		for (k = 0; k < 2; k++) {
-			fc->lo[k] = fmin(fc->lo[k], o[i].rect[f][2 * k]);
-			fc->hi[k] = fmax(fc->hi[k], o[i].rect[f][2 * k + 1]);
+			fc->lo[k] = fmin(fc->lo[k], rect[2 * k]);
+			fc->hi[k] = fmax(fc->hi[k], rect[2 * k + 1]);
 		}
 	}
 	if (count == 0)
@@ -320,10 +354,11 @@ face_grid(struct lb_grid *fc, int f, const struct lb_obj *o, int nobj)
  * after the count.
  */
 static int
-fill_cells(struct lightbuf_type *lb, const struct lb_obj *o, int nobj,
-    int32_t *count, int32_t *put, long long most)
+fill_cells(struct lightbuf_type *lb, const struct lb_obj *o,
+    const lb_rect_t *rects, int nobj, int32_t *count, int32_t *put,
+    long long most)
 {
-	int f, k, u, v, c[4];
+	int f, k, u, v, c[4], at;
 	long long total = 0;
 
 	for (k = 0; k < nobj; k++) {
@@ -331,15 +366,17 @@ fill_cells(struct lightbuf_type *lb, const struct lb_obj *o, int nobj,
 
 		if (ob->always)
 			continue;
-		for (f = 0; f < 6; f++) {
+		for (f = 0, at = ob->first; f < 6; f++) {
 			const struct lb_grid *fc;
+			const float *rect;
 
-			if (!ob->on[f])
+			if (!on_face(ob, f))
 				continue;
-			fc = &lb->grid[f][ob->level[f]];
+			rect = rects[at++];
+			fc = &lb->grid[f][(ob->coarse >> f) & 1];
 			if (fc->first < 0)
 				continue;
-			rect_cells(fc, ob->rect[f], c);
+			rect_cells(fc, rect, c);
 			if (put == NULL) {
 				total += (long long)(c[1] - c[0] + 1) *
 				    (c[3] - c[2] + 1);
@@ -418,17 +455,22 @@ coarse_grid(struct lb_grid *coarse, const struct lb_grid *fine)
  * LB_WIDE cells, or on the list of every direction.
  */
 static void
-choose_levels(struct lb_grid *g, int f, struct lb_obj *o, int nobj)
+choose_levels(struct lb_grid *g, int f, struct lb_obj *o,
+    const lb_rect_t *rects, int nobj)
 {
 	int i, lev;
 
 	for (i = 0; i < nobj; i++) {
-		if (o[i].always || !o[i].on[f])
+		const float *rect;
+
+		if (o[i].always || !on_face(&o[i], f))
 			continue;
+		rect = face_of(&o[i], rects, f);
 		for (lev = 0; lev < LB_LEVELS; lev++)
-			if (rect_count(&g[lev], o[i].rect[f]) <= LB_WIDE)
+			if (rect_count(&g[lev], rect) <= LB_WIDE)
 				break;
-		o[i].level[f] = (signed char)lev;
+		if (lev == 1)
+			o[i].coarse |= (unsigned char)(1 << f);
 		if (lev == LB_LEVELS)
 			o[i].always = 1;
 	}
@@ -441,8 +483,8 @@ choose_levels(struct lb_grid *g, int f, struct lb_obj *o, int nobj)
  * left bytes (no buffer, then: this is known before the lists are filled).
  */
 static int
-make_lists(struct lightbuf_type *lb, struct lb_obj *o, const uint32_t *key,
-    int nobj, size_t left)
+make_lists(struct lightbuf_type *lb, struct lb_obj *o, const lb_rect_t *rects,
+    const uint32_t *key, int nobj, size_t left)
 {
 	int32_t *put;
 	size_t c, fixed;
@@ -454,10 +496,10 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const uint32_t *key,
 		int lev;
 
 		g[0].first = g[1].first = -1;
-		if (!face_grid(&g[0], f, o, nobj))
+		if (!face_grid(&g[0], f, o, rects, nobj))
 			continue;
 		coarse_grid(&g[1], &g[0]);
-		choose_levels(g, f, o, nobj);
+		choose_levels(g, f, o, rects, nobj);
 		for (lev = 0; lev < LB_LEVELS; lev++) {
 			g[lev].first = (int)lb->ncells;
 			lb->ncells += (size_t)g[lev].n[0] * g[lev].n[1];
@@ -483,7 +525,7 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const uint32_t *key,
 	most = (long long)((left - fixed) / sizeof(int32_t));
 	if (most > (long long)LB_ENTRIES * nobj + 1024)
 		most = (long long)LB_ENTRIES * nobj + 1024;
-	if (fill_cells(lb, o, nobj, lb->start, NULL, most) < 0)
+	if (fill_cells(lb, o, rects, nobj, lb->start, NULL, most) < 0)
 		return -1;
 	for (c = 0; c < lb->ncells; c++)
 		lb->start[c + 1] += lb->start[c];
@@ -497,7 +539,7 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const uint32_t *key,
 		return -1;
 	}
 	memcpy(put, lb->start, lb->ncells * sizeof(int32_t));
-	fill_cells(lb, o, nobj, NULL, put, 0);
+	fill_cells(lb, o, rects, nobj, NULL, put, 0);
 	free(put);
 	for (c = 0; c < lb->ncells; c++)
 		if (sort_list(lb->entries + lb->start[c], (size_t)(lb->start[c +
@@ -521,8 +563,9 @@ lightbuf_free(struct lightbuf_type *lb)
 /*
  * A maker of light buffers: the objects, their balls and the reach their
  * boxes were made for, and what making a buffer needs for a while, per
- * object (its extent from the point, and the objects sorted by it).  The
- * buffers of a scene share one, so that its scratch is allocated once:
+ * object (its extent from the point, and the objects sorted by it): 16
+ * bytes and 4 of key, and 16 for each face it is on, some 40 bytes in all
+ * where a fixed six rectangles took 120.  The buffers of a scene share one, so that its scratch is allocated once:
  * each new page is a trip through the hypervisor on a virtual machine.
  */
 struct lightbuf_maker {
@@ -532,6 +575,8 @@ struct lightbuf_maker {
 	double reach;
 	struct lb_obj *o;
 	uint32_t *key;		/* the bits of each o[i].near */
+	lb_rect_t *rects;	/* the objects' rectangles (struct lb_obj) */
+	size_t nrects;		/* the room there */
 };
 
 /*
@@ -570,6 +615,7 @@ lightbuf_maker_free(struct lightbuf_maker *mk)
 		return;
 	free(mk->o);
 	free(mk->key);
+	free(mk->rects);
 	free(mk);
 }
 
@@ -584,6 +630,29 @@ float_bits(float f)
 }
 
 /*
+ * More room for the maker's rectangles: twice as much, or at least one a
+ * bounded object and six more; -1 when out of memory or past what the
+ * pool's int32_t places can tell (the objects are then on six faces each).
+ */
+static int
+rects_grow(struct lightbuf_maker *mk)
+{
+	size_t n = mk->nrects ? 2 * mk->nrects : (size_t)mk->nobj + 6;
+	lb_rect_t *bigger;
+
+	if (n > (size_t)INT32_MAX)
+		n = (size_t)INT32_MAX;
+	if (n <= mk->nrects || n > SIZE_MAX / sizeof(lb_rect_t))
+		return -1;
+	bigger = realloc(mk->rects, n * sizeof(lb_rect_t));
+	if (bigger == NULL)
+		return -1;
+	mk->rects = bigger;
+	mk->nrects = n;
+	return 0;
+}
+
+/*
  * The buffer of a point "at" (a light or the viewpoint) over the maker's
  * objects, if it holds at most left bytes; else NULL (also when out of
  * memory or when its lists would be too long).
@@ -593,17 +662,24 @@ lightbuf_make(struct lightbuf_maker *mk, const vec_t *at, size_t left)
 {
 	struct lightbuf_type *lb = calloc(1, sizeof(*lb));
 	struct lb_obj *o = mk->o;
+	int32_t used = 0;
 	int i;
 
 	if (lb == NULL)
 		return NULL;
 	lb->at = *at;
 	for (i = 0; i < mk->nobj; i++) {
+		if ((size_t)used + 6 > mk->nrects && rects_grow(mk) < 0) {
+			lightbuf_free(lb);
+			return NULL;
+		}
 		object_extent(&mk->objv[i], mk->balls[i][3] > 0 ?
-		    mk->balls[i] : NULL, mk->reach, at, &o[i]);
+		    mk->balls[i] : NULL, mk->reach, at, &o[i], mk->rects,
+		    &used);
 		mk->key[i] = float_bits(o[i].near);
 	}
-	if (make_lists(lb, o, mk->key, mk->nobj, left) < 0) {
+	if (make_lists(lb, o, (const lb_rect_t *)mk->rects, mk->key, mk->nobj,
+	    left) < 0) {
 		lightbuf_free(lb);
 		return NULL;
 	}
