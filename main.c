@@ -562,8 +562,9 @@ main(int argc, char **argv)
 		    online_processors());
 	folder_of(a.scene, dir);
 	a.dirs[0] = dir;
+	/* The knife edges' bounds read the hierarchy's box, even under -l. */
 	m = model_load_file(a.scene, a.scene ? a.scene : "stdin", a.dirs,
-	    a.mib, err);
+	    a.mib, a.linear && !knife_on, err);
 	if (m == NULL) {
 		fail(err);
 		goto done;

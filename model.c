@@ -429,7 +429,8 @@ give_back(void)
 /*
  * List the loaded objects (m->objv, in file order) and build what tracing
  * needs: the cost of a scan, whether anything is transparent, what the
- * objects keep for the camera's rays, the hierarchy and its marks, the
+ * objects keep for the camera's rays, the marks, and, unless the model is
+ * traced with the linear scan alone (m->linear), the hierarchy and the
  * lights' buffers.  -1 when out of memory.
  */
 static int
@@ -469,6 +470,8 @@ model_index(model_t *m)
 		if (obj->kind->view)
 			obj->kind->view(obj, &m->cam->view_point);
 	}
+	if (m->linear)
+		return 0;
 	if (bvh_build(m) < 0)
 		return -1;
 	bvh_buffers(m);
@@ -505,6 +508,7 @@ model_parse(scan_t *s, int index, char *err)
 		snprintf(err, ERR_LEN, "%s: out of memory", s->fname);
 		return NULL;
 	}
+	m->linear = index == 2;
 	while (scan_next(s)) {
 		if (read_entity(m, s) < 0)
 			goto fail;
@@ -551,7 +555,8 @@ model_load(const char *fname, const char *const *dirs, const char *text,
  * does, reading it in pieces: the text is never held whole.  A file of
  * more than mib MiB is refused, before any of it is read when its size is
  * known (a regular file), else once the pieces pass the limit.  index:
- * build what tracing needs (model_index), else only read the scene.
+ * build what tracing needs (model_index), else only read the scene; 2:
+ * for the linear scan alone (no hierarchy, no light buffers).
  */
 static model_t *
 load_file(const char *path, const char *fname, const char *const *dirs,
@@ -598,12 +603,16 @@ done:
 	return m;
 }
 
-/* Load the scene file at path as load_file says, ready to trace. */
+/*
+ * Load the scene file at path as load_file says, ready to trace; with
+ * linear, only with the course's linear scan (ray -l): the hierarchy and
+ * the light buffers, which it never reads, are not built.
+ */
 model_t *
 model_load_file(const char *path, const char *fname,
-    const char *const *dirs, long mib, char *err)
+    const char *const *dirs, long mib, int linear, char *err)
 {
-	return load_file(path, fname, dirs, mib, 1, err);
+	return load_file(path, fname, dirs, mib, linear ? 2 : 1, err);
 }
 
 /*

@@ -26,7 +26,7 @@ int scan_error(scan_t *s, int line, const char *fmt, ...)
 model_t *model_load(const char *fname, const char *const *dirs,
     const char *text, size_t len, char *err);
 model_t *model_load_file(const char *path, const char *fname,
-    const char *const *dirs, long mib, char *err);
+    const char *const *dirs, long mib, int linear, char *err);
 model_t *model_read_scene(const char *path, const char *const *dirs,
     long mib, char *err);
 int model_read_file(const char *path, char **text, size_t *len, char *err);

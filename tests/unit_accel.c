@@ -374,6 +374,36 @@ probe_ray(model_t *m, object_t *obj, const box_t *b, vec_t *base, vec_t *dir,
 }
 
 /*
+ * A load for ray -l (model_load_file with linear) builds neither the
+ * hierarchy nor the light buffers, which the linear scan never reads.
+ */
+static void
+test_linear_load(void)
+{
+	const char *dirs[] = {"scenes", NULL};
+	char err[ERR_LEN];
+	model_t *lin = model_load_file("scenes/showcase.txt", "showcase",
+	    dirs, SCENE_MIB, 1, err);
+	model_t *all = model_load_file("scenes/showcase.txt", "showcase",
+	    dirs, SCENE_MIB, 0, err);
+
+	check(lin != NULL && all != NULL, "showcase loads both ways", err, "");
+	if (lin == NULL || all == NULL) {
+		model_free(lin);
+		model_free(all);
+		return;
+	}
+	check(lin->linear && lin->bvh == NULL && lin->viewbuf == NULL,
+	    "a load for ray -l builds no hierarchy nor buffer", "built", "none");
+	check(!all->linear && all->bvh != NULL,
+	    "a load for the hierarchy builds it", "none", "built");
+	check(lin->nobj == all->nobj && lin->scan_cost == all->scan_cost,
+	    "the linear load has the same objects", "other", "same");
+	model_free(lin);
+	model_free(all);
+}
+
+/*
  * The hierarchy: its build (every bounded object in exactly one leaf,
  * every box inside the one above it, the planes on the side), the box test
  * at edges and with zero direction components, and the boxes conservative:
@@ -392,6 +422,7 @@ test_bvh(void)
 	struct probe p = {0, 0, 0, 0};
 	int i, k;
 
+	test_linear_load();
 	vec_set(&base, -1, 0.5, 0.5);
 	vec_set(&dir, 1, 0, 0);
 	check(bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: along x, two "
