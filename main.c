@@ -564,7 +564,7 @@ main(int argc, char **argv)
 	a.dirs[0] = dir;
 	/* The knife edges' bounds read the hierarchy's box, even under -l. */
 	m = model_load_file(a.scene, a.scene ? a.scene : "stdin", a.dirs,
-	    a.mib, a.linear && !knife_on, err);
+	    a.mib, a.linear && !knife_on, crew, err);
 	if (m == NULL) {
 		fail(err);
 		goto done;

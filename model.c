@@ -431,10 +431,11 @@ give_back(void)
  * needs: the cost of a scan, whether anything is transparent, what the
  * objects keep for the camera's rays, the marks, and, unless the model is
  * traced with the linear scan alone (m->linear), the hierarchy and the
- * lights' buffers.  -1 when out of memory.
+ * lights' buffers, with the threads of crew (NULL: this one alone).  -1
+ * when out of memory.
  */
 static int
-model_index(model_t *m)
+model_index(model_t *m, crew_t *crew)
 {
 	object_t *fit;
 	int i;
@@ -472,9 +473,9 @@ model_index(model_t *m)
 	}
 	if (m->linear)
 		return 0;
-	if (bvh_build(m) < 0)
+	if (bvh_build(m, crew) < 0)
 		return -1;
-	bvh_buffers(m);
+	bvh_buffers(m, crew);
 	give_back();
 	return 0;
 }
@@ -498,7 +499,7 @@ ray_work(model_t *m)
  * of the entity being read.
  */
 static model_t *
-model_parse(scan_t *s, int index, char *err)
+model_parse(scan_t *s, int index, crew_t *crew, char *err)
 {
 	model_t *m;
 	int last = 1;
@@ -521,7 +522,7 @@ model_parse(scan_t *s, int index, char *err)
 		goto fail;
 	}
 	m->ray_work = ray_work(m);
-	if (index && model_index(m) < 0) {
+	if (index && model_index(m, crew) < 0) {
 		scan_error(s, last, "out of memory");
 		goto fail;
 	}
@@ -547,7 +548,7 @@ model_load(const char *fname, const char *const *dirs, const char *text,
 
 	scan_init(&s, fname, text, len);
 	s.dirs = dirs;
-	return model_parse(&s, 1, err);
+	return model_parse(&s, 1, NULL, err);
 }
 
 /*
@@ -560,7 +561,7 @@ model_load(const char *fname, const char *const *dirs, const char *text,
  */
 static model_t *
 load_file(const char *path, const char *fname, const char *const *dirs,
-    long mib, int index, char *err)
+    long mib, int index, crew_t *crew, char *err)
 {
 	FILE *in = path ? fopen(path, "rb") : stdin;
 	const char *name = path ? path : "standard input";
@@ -595,7 +596,7 @@ load_file(const char *path, const char *fname, const char *const *dirs,
 	scan_init(&s, fname, NULL, 0);
 	s.dirs = dirs;
 	scan_stream(&s, in, name, chunk, limit);
-	m = model_parse(&s, index, err);
+	m = model_parse(&s, index, crew, err);
 done:
 	free(chunk);
 	if (path)
@@ -606,13 +607,14 @@ done:
 /*
  * Load the scene file at path as load_file says, ready to trace; with
  * linear, only with the course's linear scan (ray -l): the hierarchy and
- * the light buffers, which it never reads, are not built.
+ * the light buffers, which it never reads, are not built.  The threads of
+ * crew (NULL: this one alone) build them.
  */
 model_t *
 model_load_file(const char *path, const char *fname,
-    const char *const *dirs, long mib, int linear, char *err)
+    const char *const *dirs, long mib, int linear, crew_t *crew, char *err)
 {
-	return load_file(path, fname, dirs, mib, linear ? 2 : 1, err);
+	return load_file(path, fname, dirs, mib, linear ? 2 : 1, crew, err);
 }
 
 /*
@@ -624,7 +626,7 @@ model_t *
 model_read_scene(const char *path, const char *const *dirs, long mib,
     char *err)
 {
-	return load_file(path, path, dirs, mib, 0, err);
+	return load_file(path, path, dirs, mib, 0, NULL, err);
 }
 
 /* Print the model to out in the course's log layout. */

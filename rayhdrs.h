@@ -26,7 +26,7 @@ int scan_error(scan_t *s, int line, const char *fmt, ...)
 model_t *model_load(const char *fname, const char *const *dirs,
     const char *text, size_t len, char *err);
 model_t *model_load_file(const char *path, const char *fname,
-    const char *const *dirs, long mib, int linear, char *err);
+    const char *const *dirs, long mib, int linear, crew_t *crew, char *err);
 model_t *model_read_scene(const char *path, const char *const *dirs,
     long mib, char *err);
 int model_read_file(const char *path, char **text, size_t *len, char *err);
@@ -187,10 +187,11 @@ double box_slack(double reach, const box_t *b);
 float box_float_out(double v, int up);
 
 /* accel/bvh.c */
-int bvh_build(model_t *m);
-void bvh_buffers(model_t *m);
+int bvh_build(model_t *m, crew_t *crew);
+int bvh_same(const struct bvh_type *a, const struct bvh_type *b);
+void bvh_buffers(model_t *m, crew_t *crew);
 struct lightbuf_type *bvh_light_buffer(const model_t *m, const vec_t *at,
-    size_t left);
+    size_t left, crew_t *crew);
 int bvh_covers(const struct bvh_type *bvh, const vec_t *base);
 void bvh_free(struct bvh_type *bvh);
 size_t bvh_bytes(const struct bvh_type *bvh);
@@ -213,7 +214,7 @@ struct lightbuf_maker *lightbuf_maker_new(const object_t *objv, int nobj,
     const float (*balls)[4], double reach);
 void lightbuf_maker_free(struct lightbuf_maker *mk);
 struct lightbuf_type *lightbuf_make(struct lightbuf_maker *mk,
-    const vec_t *at, size_t left);
+    const vec_t *at, size_t left, crew_t *crew);
 void lightbuf_free(struct lightbuf_type *lb);
 int lightbuf_lists(const struct lightbuf_type *lb, const vec_t *p,
     lb_lists_t *out);

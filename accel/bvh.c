@@ -12,6 +12,7 @@
  */
 #include <float.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -258,19 +259,19 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 }
 
 /*
- * Build the subtree of items[first .. first+count) at depth: its box in
- * *all, and in *child and *n the reference a parent keeps (see bvh_node).
- * given, when not NULL, holds the boxes of its objects and of their
- * centres (given->all[0], given->cb[0]), as its parent's split found them.
- * -1 when out of memory.
+ * Split the subtree of items[first .. first+count) at depth, as
+ * build_node says: its box in *all, and in *child and *n the reference of
+ * a leaf.  Returns how many items go to the first child (0: it is a leaf;
+ * -1 when out of memory); for a split, *pass is h, which gets the boxes of
+ * the two sides, or NULL when the children must find theirs.
  */
 static int
-build_node(struct build *b, int first, int count, int depth,
-    const struct halves *given, box_t *all, int32_t *child, int32_t *n)
+split_node(struct build *b, int first, int count, int depth,
+    const struct halves *given, box_t *all, int32_t *child, int32_t *n,
+    struct halves *h, const struct halves **pass)
 {
-	int me, left, axis, i, c;
-	box_t cb, sub;
-	struct halves h, one;
+	int left, axis, i;
+	box_t cb;
 
 	if (given) {
 		*all = given->all[0];
@@ -289,19 +290,39 @@ build_node(struct build *b, int first, int count, int depth,
 	} else {
 		axis = centre_axis(b, first, count, &cb);
 	}
-	left = split_sah(b, first, count, all, &cb, axis, &h);
+	left = split_sah(b, first, count, all, &cb, axis, h);
 	if (left > 0 && depth >= BVH_DEEP)
 		left = -1;
+	*pass = h;
 	if (left < 0) {
+		*pass = NULL;
 		left = split_median(b, first, count, axis);
 		if (left == 0)
 			return -1;
-		given = NULL;
-	} else {
-		given = &h;
 	}
-	if (left == 0)
-		return 0;	/* a leaf */
+	return left;
+}
+
+/*
+ * Build the subtree of items[first .. first+count) at depth: its box in
+ * *all, and in *child and *n the reference a parent keeps (see bvh_node).
+ * given, when not NULL, holds the boxes of its objects and of their
+ * centres (given->all[0], given->cb[0]), as its parent's split found them.
+ * The nodes are numbered depth first, the first child's subtree before the
+ * second's.  -1 when out of memory.
+ */
+static int
+build_node(struct build *b, int first, int count, int depth,
+    const struct halves *given, box_t *all, int32_t *child, int32_t *n)
+{
+	int me, left, c;
+	box_t sub;
+	struct halves h, one;
+
+	left = split_node(b, first, count, depth, given, all, child, n, &h,
+	    &given);
+	if (left <= 0)
+		return left;	/* a leaf, or out of memory */
 	me = b->nnodes++;
 	*child = me;
 	*n = 0;
@@ -317,6 +338,110 @@ build_node(struct build *b, int first, int count, int depth,
 		bvh_node_box(&b->nodes[me], c, &sub);
 	}
 	return 0;
+}
+
+/* Below this many items the root's two subtrees are built on one thread. */
+#define BVH_PARALLEL	65536
+
+/*
+ * The root's two subtrees, built by the threads of a crew (a crew job):
+ * the first into the build's own nodes, the second into nodes of its
+ * own, which build_root then puts after the first's.
+ */
+struct root_job {
+	struct build *b;	/* the root's build: the first subtree's nodes */
+	struct build second;	/* the second subtree's, numbered from 0 */
+	int first[2], count[2];
+	const struct halves *given;	/* the root's split's boxes, or NULL */
+	struct halves one[2];
+	box_t sub[2];
+	int32_t child[2], n[2];
+	int rc[2];
+	pthread_mutex_t lock;	/* guards next */
+	int next;		/* the subtree to build next */
+};
+
+/* Build the subtrees of the root that are left, one at a time. */
+static void
+root_job(void *arg, int k)
+{
+	struct root_job *j = arg;
+	int c;
+
+	(void)k;
+	for (;;) {
+		pthread_mutex_lock(&j->lock);
+		c = j->next++;
+		pthread_mutex_unlock(&j->lock);
+		if (c >= 2)
+			return;
+		j->rc[c] = build_node(c ? &j->second : j->b, j->first[c],
+		    j->count[c], 1, j->given ? &j->one[c] : NULL, &j->sub[c],
+		    &j->child[c], &j->n[c]);
+	}
+}
+
+/*
+ * Build the whole tree of b's count items, as build_node(b, 0, count, 0,
+ * NULL, ...) does, with the root's two subtrees built by the threads of
+ * crew at once, and the same nodes in the same places: the first
+ * subtree's right after the root, the second's after them, its
+ * references to its own nodes moved by as many.  -1 when out of memory.
+ */
+static int
+build_root(struct build *b, int count, crew_t *crew, box_t *all,
+    int32_t *child, int32_t *n)
+{
+	struct root_job j;
+	struct halves h;
+	int left, me, c, i, rc = 0;
+
+	if (crew == NULL || count < BVH_PARALLEL)
+		return build_node(b, 0, count, 0, NULL, all, child, n);
+	memset(&j, 0, sizeof(j));
+	left = split_node(b, 0, count, 0, NULL, all, child, n, &h, &j.given);
+	if (left <= 0)
+		return left;
+	me = b->nnodes++;
+	*child = me;
+	*n = 0;
+	j.b = b;
+	j.second = *b;
+	j.second.nnodes = 0;
+	j.second.nodes = malloc((size_t)(count - left) * sizeof(bvh_node_t) +
+	    1);
+	if (j.second.nodes == NULL || pthread_mutex_init(&j.lock, NULL) != 0) {
+		free(j.second.nodes);
+		return -1;
+	}
+	for (c = 0; c < 2; c++) {
+		j.first[c] = c ? left : 0;
+		j.count[c] = c ? count - left : left;
+		j.one[c].all[0] = h.all[c];
+		j.one[c].cb[0] = h.cb[c];
+	}
+	crew_run(crew, root_job, &j);
+	pthread_mutex_destroy(&j.lock);
+	if (j.rc[0] < 0 || j.rc[1] < 0)
+		rc = -1;
+	for (i = 0; rc == 0 && i < j.second.nnodes; i++) {
+		bvh_node_t *nd = &b->nodes[b->nnodes + i];
+
+		*nd = j.second.nodes[i];
+		for (c = 0; c < 2; c++)
+			if (nd->count[c] == 0)
+				nd->child[c] += b->nnodes;
+	}
+	if (rc == 0 && j.n[1] == 0)
+		j.child[1] += b->nnodes;
+	b->nnodes += j.second.nnodes;
+	free(j.second.nodes);
+	for (c = 0; rc == 0 && c < 2; c++) {
+		b->nodes[me].child[c] = j.child[c];
+		b->nodes[me].count[c] = j.n[c];
+		bvh_node_box(&b->nodes[me], c, &j.sub[c]);
+	}
+	return rc;
 }
 
 /*
@@ -372,9 +497,12 @@ set_balls(struct bvh_type *bvh, const box_t *boxes, const vec_t *centre)
 	}
 }
 
-/* Build m->bvh over m->objv; -1 when out of memory. */
+/*
+ * Build m->bvh over m->objv, with the threads of crew (NULL: this one
+ * alone); -1 when out of memory.
+ */
 int
-bvh_build(model_t *m)
+bvh_build(model_t *m, crew_t *crew)
 {
 	struct bvh_type *bvh = calloc(1, sizeof(*bvh));
 	struct build b;
@@ -414,7 +542,7 @@ bvh_build(model_t *m)
 	b.nodes = bvh->nodes;
 	rc = 0;
 	if (bvh->nitems > 0)
-		rc = build_node(&b, 0, bvh->nitems, 0, NULL, &bvh->root_box,
+		rc = build_root(&b, bvh->nitems, crew, &bvh->root_box,
 		    &bvh->root, &bvh->root_count);
 	bvh->nnodes = b.nnodes;
 	round_box(&bvh->root_box);	/* so that it holds its children's */
@@ -479,6 +607,24 @@ bvh_covers(const struct bvh_type *bvh, const vec_t *base)
 	return base->x >= r->lo.x && base->x <= r->hi.x &&
 	    base->y >= r->lo.y && base->y <= r->hi.y &&
 	    base->z >= r->lo.z && base->z <= r->hi.z;
+}
+
+/*
+ * Are the hierarchies a and b the same, node for node and item for item?
+ * (For the unit tests: the threads' build against one thread's.)
+ */
+int
+bvh_same(const struct bvh_type *a, const struct bvh_type *b)
+{
+	return a->nnodes == b->nnodes && a->nitems == b->nitems &&
+	    a->nside == b->nside && a->root == b->root &&
+	    a->root_count == b->root_count &&
+	    memcmp(&a->root_box, &b->root_box, sizeof(box_t)) == 0 &&
+	    memcmp(a->nodes, b->nodes, (size_t)a->nnodes *
+	    sizeof(bvh_node_t)) == 0 &&
+	    memcmp(a->items, b->items, (size_t)a->nitems * sizeof(int)) == 0 &&
+	    memcmp(a->balls, b->balls, (size_t)a->nitems *
+	    sizeof(*a->balls)) == 0;
 }
 
 /* Does the box a hold the box b? */
@@ -562,49 +708,45 @@ bvh_check(const model_t *m)
 }
 
 /*
- * A maker of light buffers over the objects of m (m->bvh made), from the
- * objects' balls in the hierarchy, copied into *balls in the objects'
- * order (radius -1: none; free it after the maker), and its reach; NULL
- * when out of memory.
+ * The objects' balls in the hierarchy of m (m->bvh made), in the objects'
+ * order (radius -1: none), for the makers of light buffers; free it after
+ * them.  NULL when out of memory.
  */
-static struct lightbuf_maker *
-buffer_maker(const model_t *m, float (**balls)[4])
+static float (*object_balls(const model_t *m))[4]
 {
-	struct lightbuf_maker *mk;
+	float (*balls)[4] = malloc(((size_t)m->nobj + 1) * sizeof(*balls));
 	int i, k;
 
-	*balls = malloc(((size_t)m->nobj + 1) * sizeof(**balls));
-	if (*balls == NULL)
+	if (balls == NULL)
 		return NULL;
 	for (i = 0; i < m->nobj; i++) {
 		k = m->bvh->slot[i];
 		if (k >= 0 && m->bvh->balls[k][3] > 0)
-			memcpy((*balls)[i], m->bvh->balls[k], sizeof(**balls));
+			memcpy(balls[i], m->bvh->balls[k], sizeof(*balls));
 		else
-			(*balls)[i][3] = -1;
+			balls[i][3] = -1;
 	}
-	mk = lightbuf_maker_new(m->objv, m->nobj,
-	    (const float (*)[4])*balls, m->bvh->reach);
-	if (mk == NULL) {
-		free(*balls);
-		*balls = NULL;
-	}
-	return mk;
+	return balls;
 }
 
 /*
  * The light buffer of the point at over the objects of m (m->bvh made),
- * if it holds at most left bytes; else NULL (also when out of memory).
+ * if it holds at most left bytes; else NULL (also when out of memory);
+ * made with the threads of crew (NULL: this one alone).
  */
 struct lightbuf_type *
-bvh_light_buffer(const model_t *m, const vec_t *at, size_t left)
+bvh_light_buffer(const model_t *m, const vec_t *at, size_t left,
+    crew_t *crew)
 {
-	float (*balls)[4];
-	struct lightbuf_maker *mk = buffer_maker(m, &balls);
+	float (*balls)[4] = object_balls(m);
+	struct lightbuf_maker *mk = NULL;
 	struct lightbuf_type *lb = NULL;
 
+	if (balls)
+		mk = lightbuf_maker_new(m->objv, m->nobj,
+		    (const float (*)[4])balls, m->bvh->reach);
 	if (mk)
-		lb = lightbuf_make(mk, at, left);
+		lb = lightbuf_make(mk, at, left, crew);
 	lightbuf_maker_free(mk);
 	free(balls);
 	return lb;
@@ -612,9 +754,10 @@ bvh_light_buffer(const model_t *m, const vec_t *at, size_t left)
 
 /* The buffer of the point at, if it fits in what is left, *left bytes. */
 static struct lightbuf_type *
-buffer_within(struct lightbuf_maker *mk, const vec_t *at, size_t *left)
+buffer_within(struct lightbuf_maker *mk, const vec_t *at, size_t *left,
+    crew_t *crew)
 {
-	struct lightbuf_type *lb = lightbuf_make(mk, at, *left);
+	struct lightbuf_type *lb = lightbuf_make(mk, at, *left, crew);
 
 	if (lb)
 		*left -= lightbuf_bytes(lb);
@@ -627,13 +770,16 @@ buffer_within(struct lightbuf_maker *mk, const vec_t *at, size_t *left)
  * (nothing in the scene is transparent), while the hierarchy and the
  * buffers hold at most LB_BUDGET bytes per object; only when there are
  * enough bounded objects.  A ray without a buffer walks the hierarchy, so
- * a buffer that cannot be made is simply not made.
+ * a buffer that cannot be made is simply not made.  The buffers are made
+ * in turn, each for the room the ones before it leave (one that does not
+ * fit is given up as soon as its size is known), each with the threads of
+ * crew (NULL: this one alone).
  */
 void
-bvh_buffers(model_t *m)
+bvh_buffers(model_t *m, crew_t *crew)
 {
 	size_t budget = (size_t)LB_BUDGET * (size_t)m->nobj, left;
-	struct lightbuf_maker *mk;
+	struct lightbuf_maker *mk = NULL;
 	float (*balls)[4];
 	link_t *l;
 	int i, n = 0;
@@ -644,14 +790,19 @@ bvh_buffers(model_t *m)
 	    bvh_bytes(m->bvh) >= budget)
 		return;
 	left = budget - bvh_bytes(m->bvh);
-	mk = buffer_maker(m, &balls);
-	if (mk == NULL)
+	balls = object_balls(m);
+	if (balls)
+		mk = lightbuf_maker_new(m->objv, m->nobj,
+		    (const float (*)[4])balls, m->bvh->reach);
+	if (mk == NULL) {
+		free(balls);
 		return;
-	m->viewbuf = buffer_within(mk, &m->cam->view_point, &left);
+	}
+	m->viewbuf = buffer_within(mk, &m->cam->view_point, &left, crew);
 	for (l = m->lights->head; l && !m->has_transparent; l = l->next) {
 		light_t *lt = l->item;
 
-		lt->buf = buffer_within(mk, &lt->location, &left);
+		lt->buf = buffer_within(mk, &lt->location, &left, crew);
 	}
 	lightbuf_maker_free(mk);
 	free(balls);

@@ -30,6 +30,7 @@
  */
 #include <float.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -560,13 +561,26 @@ lightbuf_free(struct lightbuf_type *lb)
 	free(lb);
 }
 
+/* The most parts of the objects whose extents threads make at once. */
+#define LB_SHARES	8
+
+/* Rectangles of objects (struct lb_obj): room for n, used of them. */
+struct lb_pool {
+	lb_rect_t *rects;
+	size_t n;
+	int32_t used;
+};
+
 /*
  * A maker of light buffers: the objects, their balls and the reach their
  * boxes were made for, and what making a buffer needs for a while, per
  * object (its extent from the point, and the objects sorted by it): 16
  * bytes and 4 of key, and 16 for each face it is on, some 40 bytes in all
- * where a fixed six rectangles took 120.  The buffers of a scene share one, so that its scratch is allocated once:
- * each new page is a trip through the hypervisor on a virtual machine.
+ * where a fixed six rectangles took 120.  The buffers of a scene share
+ * one, so that its scratch is allocated once: each new page is a trip
+ * through the hypervisor on a virtual machine.  The threads that make the
+ * extents of a part of the objects each put their rectangles in a pool of
+ * the part's; the first pool then takes them all, in the objects' order.
  */
 struct lightbuf_maker {
 	const object_t *objv;
@@ -575,8 +589,7 @@ struct lightbuf_maker {
 	double reach;
 	struct lb_obj *o;
 	uint32_t *key;		/* the bits of each o[i].near */
-	lb_rect_t *rects;	/* the objects' rectangles (struct lb_obj) */
-	size_t nrects;		/* the room there */
+	struct lb_pool pool[LB_SHARES];	/* per part: its rectangles */
 };
 
 /*
@@ -611,11 +624,14 @@ lightbuf_maker_new(const object_t *objv, int nobj, const float (*balls)[4],
 void
 lightbuf_maker_free(struct lightbuf_maker *mk)
 {
+	int k;
+
 	if (mk == NULL)
 		return;
 	free(mk->o);
 	free(mk->key);
-	free(mk->rects);
+	for (k = 0; k < LB_SHARES; k++)
+		free(mk->pool[k].rects);
 	free(mk);
 }
 
@@ -630,55 +646,164 @@ float_bits(float f)
 }
 
 /*
- * More room for the maker's rectangles: twice as much, or at least one a
- * bounded object and six more; -1 when out of memory or past what the
+ * Room for at least least rectangles in the pool p: twice as much as it
+ * has, or least, whichever is more; -1 when out of memory or past what the
  * pool's int32_t places can tell (the objects are then on six faces each).
  */
 static int
-rects_grow(struct lightbuf_maker *mk)
+pool_grow(struct lb_pool *p, size_t least)
 {
-	size_t n = mk->nrects ? 2 * mk->nrects : (size_t)mk->nobj + 6;
+	size_t n = 2 * p->n > least ? 2 * p->n : least;
 	lb_rect_t *bigger;
 
 	if (n > (size_t)INT32_MAX)
 		n = (size_t)INT32_MAX;
-	if (n <= mk->nrects || n > SIZE_MAX / sizeof(lb_rect_t))
+	if (n < least || n > SIZE_MAX / sizeof(lb_rect_t))
 		return -1;
-	bigger = realloc(mk->rects, n * sizeof(lb_rect_t));
+	bigger = realloc(p->rects, n * sizeof(lb_rect_t));
 	if (bigger == NULL)
 		return -1;
-	mk->rects = bigger;
-	mk->nrects = n;
+	p->rects = bigger;
+	p->n = n;
 	return 0;
+}
+
+/* The first object of part k of n parts of the maker's objects. */
+static int
+share_first(const struct lightbuf_maker *mk, int k, int n)
+{
+	return (int)((long long)mk->nobj * k / n);
+}
+
+/*
+ * The extents from at of the objects of part k of n, their rectangles in
+ * the part's pool, numbered from 0; -1 when out of memory.
+ */
+static int
+share_extents(struct lightbuf_maker *mk, const vec_t *at, int k, int n)
+{
+	struct lb_pool *p = &mk->pool[k];
+	int i, last = share_first(mk, k + 1, n);
+
+	p->used = 0;
+	for (i = share_first(mk, k, n); i < last; i++) {
+		if ((size_t)p->used + 6 > p->n && pool_grow(p, (size_t)(last -
+		    i) + (size_t)p->used + 6) < 0)
+			return -1;
+		object_extent(&mk->objv[i], mk->balls[i][3] > 0 ?
+		    mk->balls[i] : NULL, mk->reach, at, &mk->o[i], p->rects,
+		    &p->used);
+		mk->key[i] = float_bits(mk->o[i].near);
+	}
+	return 0;
+}
+
+/* The extents of the parts of the objects, made by the threads of a crew. */
+struct extents_job {
+	struct lightbuf_maker *mk;
+	const vec_t *at;
+	int n;			/* the parts */
+	int failed;		/* one of them ran out of memory */
+	pthread_mutex_t lock;	/* guards next and failed */
+	int next;		/* the part to make next */
+};
+
+/* Make the extents of the parts that are left, one at a time (a crew job). */
+static void
+extents_job(void *arg, int k)
+{
+	struct extents_job *j = arg;
+	int part, rc;
+
+	(void)k;
+	for (;;) {
+		pthread_mutex_lock(&j->lock);
+		part = j->next++;
+		pthread_mutex_unlock(&j->lock);
+		if (part >= j->n)
+			return;
+		rc = share_extents(j->mk, j->at, part, j->n);
+		pthread_mutex_lock(&j->lock);
+		j->failed |= rc < 0;
+		pthread_mutex_unlock(&j->lock);
+	}
+}
+
+/*
+ * Put the rectangles of the parts 1 .. n-1 after the first's, in its pool,
+ * and their objects' places with them; -1 when out of memory.
+ */
+static int
+join_pools(struct lightbuf_maker *mk, int n)
+{
+	struct lb_pool *p0 = &mk->pool[0];
+	size_t total = 0;
+	int k, i;
+
+	for (k = 0; k < n; k++)
+		total += (size_t)mk->pool[k].used;
+	if (total > (size_t)INT32_MAX - 6 ||
+	    (total > p0->n && pool_grow(p0, total) < 0))
+		return -1;
+	for (k = 1; k < n; k++) {
+		struct lb_pool *p = &mk->pool[k];
+
+		if (p->used > 0)
+			memcpy(p0->rects + p0->used, p->rects,
+			    (size_t)p->used * sizeof(lb_rect_t));
+		for (i = share_first(mk, k, n); i < share_first(mk, k + 1, n);
+		    i++)
+			mk->o[i].first += p0->used;
+		p0->used += p->used;
+	}
+	return 0;
+}
+
+/*
+ * The extents from at of all the maker's objects, their rectangles in the
+ * first pool, made by the threads of crew (NULL: this one alone) in parts
+ * at once when there are many objects; -1 when out of memory.
+ */
+static int
+all_extents(struct lightbuf_maker *mk, const vec_t *at, crew_t *crew)
+{
+	struct extents_job j;
+	int n = crew_size(crew);
+
+	if (n > LB_SHARES)
+		n = LB_SHARES;
+	if (n < 2 || mk->nobj < 4096)
+		return share_extents(mk, at, 0, 1);
+	memset(&j, 0, sizeof(j));
+	j.mk = mk;
+	j.at = at;
+	j.n = n;
+	if (pthread_mutex_init(&j.lock, NULL) != 0)
+		return share_extents(mk, at, 0, 1);
+	crew_run(crew, extents_job, &j);
+	pthread_mutex_destroy(&j.lock);
+	if (j.failed)
+		return -1;
+	return join_pools(mk, n);
 }
 
 /*
  * The buffer of a point "at" (a light or the viewpoint) over the maker's
  * objects, if it holds at most left bytes; else NULL (also when out of
- * memory or when its lists would be too long).
+ * memory or when its lists would be too long).  The threads of crew (NULL:
+ * this one alone) make the objects' extents from at.
  */
 struct lightbuf_type *
-lightbuf_make(struct lightbuf_maker *mk, const vec_t *at, size_t left)
+lightbuf_make(struct lightbuf_maker *mk, const vec_t *at, size_t left,
+    crew_t *crew)
 {
 	struct lightbuf_type *lb = calloc(1, sizeof(*lb));
-	struct lb_obj *o = mk->o;
-	int32_t used = 0;
-	int i;
 
 	if (lb == NULL)
 		return NULL;
 	lb->at = *at;
-	for (i = 0; i < mk->nobj; i++) {
-		if ((size_t)used + 6 > mk->nrects && rects_grow(mk) < 0) {
-			lightbuf_free(lb);
-			return NULL;
-		}
-		object_extent(&mk->objv[i], mk->balls[i][3] > 0 ?
-		    mk->balls[i] : NULL, mk->reach, at, &o[i], mk->rects,
-		    &used);
-		mk->key[i] = float_bits(o[i].near);
-	}
-	if (make_lists(lb, o, (const lb_rect_t *)mk->rects, mk->key, mk->nobj,
+	if (all_extents(mk, at, crew) < 0 || make_lists(lb, mk->o,
+	    (const lb_rect_t *)mk->pool[0].rects, mk->key, mk->nobj,
 	    left) < 0) {
 		lightbuf_free(lb);
 		return NULL;

@@ -383,9 +383,9 @@ test_linear_load(void)
 	const char *dirs[] = {"scenes", NULL};
 	char err[ERR_LEN];
 	model_t *lin = model_load_file("scenes/showcase.txt", "showcase",
-	    dirs, SCENE_MIB, 1, err);
+	    dirs, SCENE_MIB, 1, NULL, err);
 	model_t *all = model_load_file("scenes/showcase.txt", "showcase",
-	    dirs, SCENE_MIB, 0, err);
+	    dirs, SCENE_MIB, 0, NULL, err);
 
 	check(lin != NULL && all != NULL, "showcase loads both ways", err, "");
 	if (lin == NULL || all == NULL) {
@@ -661,11 +661,11 @@ check_buffers(const char *text, const char *what)
 	size_t bytes;
 	char name[100];
 
-	view = bvh_light_buffer(m, &m->cam->view_point, SIZE_MAX);
+	view = bvh_light_buffer(m, &m->cam->view_point, SIZE_MAX, NULL);
 	made = view != NULL;
 	for (l = m->lights->head; l && nl < 4; l = l->next, nl++) {
 		lt[nl] = l->item;
-		lb[nl] = bvh_light_buffer(m, &lt[nl]->location, SIZE_MAX);
+		lb[nl] = bvh_light_buffer(m, &lt[nl]->location, SIZE_MAX, NULL);
 		made += lb[nl] != NULL;
 	}
 	snprintf(name, sizeof(name), "lightbuf, %s: the buffers are made",
@@ -730,6 +730,88 @@ check_buffers(const char *text, const char *what)
  * 200 spheres, with lights in a sphere, on the diagonal of one (it spans
  * two faces of the cube), among the objects and far away.
  */
+/*
+ * The lists of the buffers a and b for points p about the scene: the
+ * same objects in the same order, for every direction tried.
+ */
+static int
+same_lists(const struct lightbuf_type *a, const struct lightbuf_type *b,
+    unsigned long *seed)
+{
+	lb_lists_t la, lb;
+	vec_t p;
+	int i, k;
+
+	if (lightbuf_bytes(a) != lightbuf_bytes(b))
+		return 0;
+	for (i = 0; i < 3000; i++) {
+		vec_set(&p, uniform(seed, -60, 60), uniform(seed, -60, 60),
+		    uniform(seed, -60, 60));
+		if (lightbuf_lists(a, &p, &la) != lightbuf_lists(b, &p, &lb))
+			return 0;
+		for (k = 0; k <= LB_LEVELS; k++)
+			if (la.n[k] != lb.n[k] || (la.n[k] > 0 &&
+			    memcmp(la.list[k], lb.list[k], (size_t)la.n[k] *
+			    sizeof(int32_t)) != 0))
+				return 0;
+	}
+	return 1;
+}
+
+/*
+ * The threads build the hierarchy and the light buffers of a scene of
+ * many spheres (more than the parallel builds' thresholds) exactly as one
+ * thread does: the same nodes in the same places, the same lists.
+ */
+static void
+test_threaded_builds(void)
+{
+	enum { N = 70000 };
+	size_t cap = (size_t)N * 90 + 1000, len;
+	char *text = malloc(cap);
+	unsigned long seed = 5;
+	struct bvh_type *one;
+	struct lightbuf_type *a[2], *b[2];
+	const vec_t *at[2];
+	crew_t *crew;
+	model_t *m;
+	int i;
+
+	if (text == NULL)
+		return;
+	len = (size_t)snprintf(text, cap, "%s material d { diffuse 1 1 1 } "
+	    "light l { location 3 9 4 emissivity 1 1 1 } ", CAM);
+	for (i = 0; i < N; i++)
+		len += (size_t)snprintf(text + len, cap - len, "sphere s%d { "
+		    "material d center %.4f %.4f %.4f radius %.4f } ", i,
+		    uniform(&seed, -6, 14), uniform(&seed, -6, 12),
+		    uniform(&seed, -40, -2), uniform(&seed, 0.005, 0.08));
+	m = load(text);
+	free(text);
+	crew = crew_start(2, 0);
+	check(crew != NULL, "a crew of two threads starts", "none", "two");
+	one = m->bvh;
+	m->bvh = NULL;
+	check(bvh_build(m, crew) == 0 && bvh_same(one, m->bvh) &&
+	    bvh_check(m) == 0, "the threads' hierarchy is one thread's",
+	    "other", "same");
+	bvh_free(one);
+	at[0] = &m->cam->view_point;
+	at[1] = &((light_t *)m->lights->head->item)->location;
+	for (i = 0; i < 2; i++) {
+		a[i] = bvh_light_buffer(m, at[i], SIZE_MAX, NULL);
+		b[i] = bvh_light_buffer(m, at[i], SIZE_MAX, crew);
+		check(a[i] && b[i] && same_lists(a[i], b[i], &seed),
+		    i ? "the threads' light buffer of a light is one thread's" :
+		    "the threads' buffer of the viewpoint is one thread's",
+		    "other", "same");
+		lightbuf_free(a[i]);
+		lightbuf_free(b[i]);
+	}
+	crew_stop(crew);
+	model_free(m);
+}
+
 void
 test_lightbuf(void)
 {
@@ -757,6 +839,7 @@ test_lightbuf(void)
 	    "} light among { location 4 2.5 -5 emissivity 1 1 1 } light far { "
 	    "location 100 80 60 emissivity 1 1 1 }");
 	check_buffers(text, "four lights");
+	test_threaded_builds();
 }
 
 /*

@@ -152,7 +152,7 @@ parse_rate(const char *path)
 	t1 = clock();
 	model_free(m);
 	if (m != NULL)
-		m = model_load_file(path, path, dirs, SCENE_MIB, 0, err);
+		m = model_load_file(path, path, dirs, SCENE_MIB, 0, NULL, err);
 	t2 = clock();
 	if (m == NULL) {
 		fprintf(stderr, "unit: %s\n", err);

@@ -5,8 +5,9 @@
  * started it: a good part of the time of one of the instructor's
  * pictures.  So the program starts "warmers" first, which spin while the
  * scene loads (for at most CREW_WARM_MS) and keep the other processors
- * awake; when the render begins they stop, and the helpers it starts find
- * the processors awake.  (Helpers started first that spin until the render
+ * awake; when the first job begins (the hierarchy's build of a large
+ * scene, or the render) they stop, and the helpers it starts find the
+ * processors awake.  Each job starts helpers of its own.  (Helpers started first that spin until the render
  * do not do as well: they share the first processor until a tick moves
  * them.)
  */
