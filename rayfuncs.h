@@ -103,21 +103,4 @@ max3(const drgb_t *c)
 	return m;
 }
 
-/* An index and its key, to sort indices by key (bvh.c, lightbuf.c). */
-typedef struct keyed {
-	double key;
-	int item;
-} keyed_t;
-
-/* Order keyed items by key, then by item (a total order: qsort is not stable). */
-static inline int
-keyed_cmp(const void *a, const void *b)
-{
-	const keyed_t *p = a, *q = b;
-
-	if (p->key != q->key)
-		return p->key < q->key ? -1 : 1;
-	return p->item - q->item;
-}
-
 #endif /* RAYFUNCS_H */

@@ -70,6 +70,9 @@ round_box(box_t *b)
 	vec_set(&b->hi, n.hi[0][0], n.hi[1][0], n.hi[2][0]);
 }
 
+/* A median split of at most this many items works on the stack. */
+#define MEDIAN_SMALL	32
+
 /* An item of a median split: its centre's coordinate, its object, its place. */
 struct median_item {
 	double key;
@@ -94,11 +97,16 @@ median_cmp(const void *a, const void *b)
 static int
 split_median(struct build *b, int first, int count, int axis)
 {
-	struct median_item *k = malloc((size_t)count * sizeof(*k));
-	box_t *boxes = malloc((size_t)count * sizeof(*boxes));
-	vec_t *centre = malloc((size_t)count * sizeof(*centre));
-	int i;
+	struct median_item ks[MEDIAN_SMALL], *k = ks;
+	box_t bs[MEDIAN_SMALL], *boxes = bs;
+	vec_t cs[MEDIAN_SMALL], *centre = cs;
+	int i, j, small = count <= MEDIAN_SMALL;
 
+	if (!small) {
+		k = malloc((size_t)count * sizeof(*k));
+		boxes = malloc((size_t)count * sizeof(*boxes));
+		centre = malloc((size_t)count * sizeof(*centre));
+	}
 	if (k == NULL || boxes == NULL || centre == NULL) {
 		free(k);
 		free(boxes);
@@ -112,15 +120,28 @@ split_median(struct build *b, int first, int count, int axis)
 		boxes[i] = b->boxes[first + i];
 		centre[i] = b->centre[first + i];
 	}
-	qsort(k, (size_t)count, sizeof(*k), median_cmp);
+	if (small) {
+		/* By insertion: median_cmp is a total order, any sort agrees. */
+		for (i = 1; i < count; i++) {
+			struct median_item x = k[i];
+
+			for (j = i; j > 0 && median_cmp(&k[j - 1], &x) > 0; j--)
+				k[j] = k[j - 1];
+			k[j] = x;
+		}
+	} else {
+		qsort(k, (size_t)count, sizeof(*k), median_cmp);
+	}
 	for (i = 0; i < count; i++) {
 		b->items[first + i] = k[i].obj;
 		b->boxes[first + i] = boxes[k[i].pos - first];
 		b->centre[first + i] = centre[k[i].pos - first];
 	}
-	free(k);
-	free(boxes);
-	free(centre);
+	if (!small) {
+		free(k);
+		free(boxes);
+		free(centre);
+	}
 	return count / 2;
 }
 

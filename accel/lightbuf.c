@@ -348,22 +348,25 @@ face_grid(struct lb_grid *fc, int f, const struct lb_obj *o,
 
 /*
  * Count the entries of each cell in count[cell + 1] (put == NULL), or put
- * them at put[cell], which moves on.  The objects come in file order, each
- * listed on all its faces at once, and are read in turn (sort_lists then
- * puts each list in the order of the keys).  While counting, -1 as soon as
- * there are more than most entries: the buffer is given up then, not
- * after the count.
+ * them at put[cell], which moves on.  The objects come in file order, or
+ * in the order of order[] when it is not NULL, each listed on all its
+ * faces at once: in the order of the keys, the lists come out sorted.
+ * While counting, -1 as soon as there are more than most entries: the
+ * buffer is given up then, not after the count.
  */
 static int
 fill_cells(struct lightbuf_type *lb, const struct lb_obj *o,
-    const lb_rect_t *rects, int nobj, int32_t *count, int32_t *put,
-    long long most)
+    const lb_rect_t *rects, const int32_t *order, int nobj, int32_t *count,
+    int32_t *put, long long most)
 {
-	int f, k, u, v, c[4], at;
+	int f, i, k, u, v, c[4], at;
 	long long total = 0;
 
-	for (k = 0; k < nobj; k++) {
-		const struct lb_obj *ob = &o[k];
+	for (i = 0; i < nobj; i++) {
+		const struct lb_obj *ob;
+
+		k = order ? order[i] : i;
+		ob = &o[k];
 
 		if (ob->always)
 			continue;
@@ -399,39 +402,45 @@ fill_cells(struct lightbuf_type *lb, const struct lb_obj *o,
 }
 
 /*
- * Sort the list e of n objects, in file order, by their keys (the bits of
- * their distances, key[]), equal keys in file order: nearest first, as
- * the walks of the lists need.  Short lists by insertion, long ones by
- * qsort on (key, object), a total order.  -1 when out of memory.
+ * The objects 0 .. nobj-1 in the order of their keys (the bits of their
+ * distances, key[]), equal keys in file order: nearest first, as the walks
+ * of the lists need.  A radix sort, a byte of the key at a time from the
+ * lowest, each pass stable.  NULL when out of memory.
  */
-static int
-sort_list(int32_t *e, size_t n, const uint32_t *key)
+static int32_t *
+key_order(const uint32_t *key, int nobj)
 {
-	keyed_t *k;
-	size_t i, j;
+	int32_t *a = malloc((size_t)nobj * sizeof(int32_t) + 1);
+	int32_t *b = malloc((size_t)nobj * sizeof(int32_t) + 1), *t;
+	size_t count[256], sum, n;
+	int pass, i, c;
 
-	if (n <= 32) {
-		for (i = 1; i < n; i++) {
-			int32_t x = e[i];
+	if (a == NULL || b == NULL) {
+		free(a);
+		free(b);
+		return NULL;
+	}
+	for (i = 0; i < nobj; i++)
+		a[i] = i;
+	for (pass = 0; pass < 4; pass++) {
+		int shift = 8 * pass;
 
-			for (j = i; j > 0 && key[e[j - 1]] > key[x]; j--)
-				e[j] = e[j - 1];
-			e[j] = x;
+		memset(count, 0, sizeof(count));
+		for (i = 0; i < nobj; i++)
+			count[(key[a[i]] >> shift) & 255]++;
+		for (c = 0, sum = 0; c < 256; c++) {
+			n = count[c];
+			count[c] = sum;
+			sum += n;
 		}
-		return 0;
+		for (i = 0; i < nobj; i++)
+			b[count[(key[a[i]] >> shift) & 255]++] = a[i];
+		t = a;
+		a = b;
+		b = t;
 	}
-	k = malloc(n * sizeof(*k));
-	if (k == NULL)
-		return -1;
-	for (i = 0; i < n; i++) {
-		k[i].item = e[i];
-		k[i].key = key[e[i]];
-	}
-	qsort(k, n, sizeof(*k), keyed_cmp);
-	for (i = 0; i < n; i++)
-		e[i] = k[i].item;
-	free(k);
-	return 0;
+	free(b);
+	return a;
 }
 
 /*
@@ -478,8 +487,8 @@ choose_levels(struct lb_grid *g, int f, struct lb_obj *o,
 }
 
 /*
- * Make the grids, count and fill their lists (each sorted by key[]), and
- * the list of every direction; -1 when out of memory, when
+ * Make the grids, count and fill their lists (each sorted by key[]: they
+ * are filled in its order), and the list of every direction; -1 when out of memory, when
  * the lists would be too long, or when the buffer would hold more than
  * left bytes (no buffer, then: this is known before the lists are filled).
  */
@@ -487,7 +496,7 @@ static int
 make_lists(struct lightbuf_type *lb, struct lb_obj *o, const lb_rect_t *rects,
     const uint32_t *key, int nobj, size_t left)
 {
-	int32_t *put;
+	int32_t *put, *order;
 	size_t c, fixed;
 	long long most;
 	int f, i;
@@ -508,44 +517,48 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const lb_rect_t *rects,
 	}
 	lb->start = calloc(lb->ncells + 1, sizeof(int32_t));
 	lb->always = malloc((size_t)nobj * sizeof(int32_t) + 1);
-	if (lb->start == NULL || lb->always == NULL)
+	order = key_order(key, nobj);
+	if (lb->start == NULL || lb->always == NULL || order == NULL) {
+		free(order);
 		return -1;
+	}
 	for (i = 0; i < nobj; i++)
-		if (o[i].always)
-			lb->always[lb->nalways++] = i;
-	if (sort_list(lb->always, (size_t)lb->nalways, key) < 0)
-		return -1;
+		if (o[order[i]].always)
+			lb->always[lb->nalways++] = order[i];
 	/*
 	 * The most entries the lists may have: LB_ENTRIES per object, and
 	 * what fits in left beside the cells and the list of every direction.
 	 */
 	fixed = sizeof(*lb) + (lb->ncells + 1 + (size_t)lb->nalways) *
 	    sizeof(int32_t);
-	if (fixed > left)
+	if (fixed > left) {
+		free(order);
 		return -1;
+	}
 	most = (long long)((left - fixed) / sizeof(int32_t));
 	if (most > (long long)LB_ENTRIES * nobj + 1024)
 		most = (long long)LB_ENTRIES * nobj + 1024;
-	if (fill_cells(lb, o, rects, nobj, lb->start, NULL, most) < 0)
+	if (fill_cells(lb, o, rects, NULL, nobj, lb->start, NULL, most) < 0) {
+		free(order);
 		return -1;
+	}
 	for (c = 0; c < lb->ncells; c++)
 		lb->start[c + 1] += lb->start[c];
-	if (lightbuf_bytes(lb) > left)
-		return -1;
-	lb->entries = malloc((size_t)lb->start[lb->ncells] * sizeof(int32_t) +
-	    1);
-	put = malloc(lb->ncells * sizeof(int32_t) + 1);
+	put = NULL;
+	if (lightbuf_bytes(lb) <= left) {
+		lb->entries = malloc((size_t)lb->start[lb->ncells] *
+		    sizeof(int32_t) + 1);
+		put = malloc(lb->ncells * sizeof(int32_t) + 1);
+	}
 	if (lb->entries == NULL || put == NULL) {
 		free(put);
+		free(order);
 		return -1;
 	}
 	memcpy(put, lb->start, lb->ncells * sizeof(int32_t));
-	fill_cells(lb, o, rects, nobj, NULL, put, 0);
+	fill_cells(lb, o, rects, order, nobj, NULL, put, 0);
 	free(put);
-	for (c = 0; c < lb->ncells; c++)
-		if (sort_list(lb->entries + lb->start[c], (size_t)(lb->start[c +
-		    1] - lb->start[c]), key) < 0)
-			return -1;
+	free(order);
 	return 0;
 }
 
