@@ -290,17 +290,14 @@ typedef struct object_type {
 	int live;		/* rays being traced that leave from its hit point */
 } object_t;
 
-/* The geometry of a sphere. */
+/*
+ * The geometry of a sphere: 32 bytes, a million of them 32 MB.  (What
+ * sphere_hits computes from the viewpoint alone is not kept for the camera
+ * rays, as the planes keep theirs: 40 bytes more a sphere, and no faster.)
+ */
 typedef struct sphere_type {
 	vec_t center;
 	double radius;
-	/*
-	 * The camera's viewpoint, the base of every camera ray, and what
-	 * sphere_hits computes from it alone: vp = base - center, and c.
-	 */
-	const vec_t *view;
-	vec_t view_vp;
-	double view_c;
 } sphere_t;
 
 /* The geometry of a plane; plane-like kinds keep it first in their data. */

@@ -65,13 +65,8 @@ sphere_hits(vec_t *base, vec_t *dir, object_t *obj)
 	vec_t vp, h;
 	double a, b, c, disc, t;
 
-	if (base == sp->view) {
-		vp = sp->view_vp;	/* a camera ray: see sphere_view */
-		c = sp->view_c;
-	} else {
-		vec_diff(&sp->center, base, &vp);
-		c = vec_dot(&vp, &vp) - (ext_t)sp->radius * sp->radius;
-	}
+	vec_diff(&sp->center, base, &vp);
+	c = vec_dot(&vp, &vp) - (ext_t)sp->radius * sp->radius;
 	a = vec_dot(dir, dir);
 	b = 2 * (ext_t)vec_dot(&vp, dir);
 	disc = (ext_t)b * b - 4 * (ext_t)a * c;
@@ -91,22 +86,6 @@ sphere_hits(vec_t *base, vec_t *dir, object_t *obj)
 	if (h.z > 0)
 		return -1;
 	return t;
-}
-
-/*
- * Keep what sphere_hits computes from the base alone, for the rays from
- * view, the camera's viewpoint, which does not move: the same expressions,
- * so the same doubles.
- */
-static void
-sphere_view(object_t *obj, const vec_t *view)
-{
-	sphere_t *sp = obj->priv;
-
-	sp->view = view;
-	vec_diff(&sp->center, view, &sp->view_vp);
-	sp->view_c = vec_dot(&sp->view_vp, &sp->view_vp) -
-	    (ext_t)sp->radius * sp->radius;
 }
 
 /* Print the sphere in the log's layout. */
@@ -148,7 +127,6 @@ static const object_kind_t sphere_kind = {
 	.cost = 1,
 	.bounds = sphere_bounds,
 	.misses = sphere_misses,
-	.view = sphere_view,
 	.pooled = 1,
 };
 
@@ -161,7 +139,6 @@ sphere_make(model_t *m, const char *name, attrs_t *a, scan_t *s)
 	if (sp) {
 		sp->center = a->v[A_CENTER];
 		sp->radius = a->v[A_RADIUS].x;
-		sp->view = NULL;
 	}
 	return object_add(m, name, &sphere_kind, a, sp, s);
 }

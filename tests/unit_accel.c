@@ -269,8 +269,8 @@ test_plane_culls(void)
 }
 
 /*
- * What the spheres and the planar kinds keep for the camera's rays
- * (sphere_view, plane_view): a ray from the viewpoint itself must give
+ * What the planar kinds keep for the camera's rays (plane_view), and the
+ * spheres, which keep nothing: a ray from the viewpoint itself must give
  * the same distance and hit point, bit for bit, as one from a copy of it.
  */
 void
