@@ -121,7 +121,7 @@ split_median(struct build *b, int first, int count, int axis)
 		centre[i] = b->centre[first + i];
 	}
 	if (small) {
-		/* By insertion: median_cmp is a total order, any sort agrees. */
+		/* By insertion: median_cmp is a total order, as qsort's. */
 		for (i = 1; i < count; i++) {
 			struct median_item x = k[i];
 
@@ -370,7 +370,7 @@ build_node(struct build *b, int first, int count, int depth,
  * own, which build_root then puts after the first's.
  */
 struct root_job {
-	struct build *b;	/* the root's build: the first subtree's nodes */
+	struct build *b;	/* the root's: the first subtree's nodes */
 	struct build second;	/* the second subtree's, numbered from 0 */
 	int first[2], count[2];
 	const struct halves *given;	/* the root's split's boxes, or NULL */
@@ -728,14 +728,18 @@ bvh_check(const model_t *m)
 	return rc;
 }
 
+/* A ball as the hierarchy keeps it: its centre, and its radius (or -1). */
+typedef float ball_t[4];
+
 /*
  * The objects' balls in the hierarchy of m (m->bvh made), in the objects'
  * order (radius -1: none), for the makers of light buffers; free it after
  * them.  NULL when out of memory.
  */
-static float (*object_balls(const model_t *m))[4]
+static ball_t *
+object_balls(const model_t *m)
 {
-	float (*balls)[4] = malloc(((size_t)m->nobj + 1) * sizeof(*balls));
+	ball_t *balls = malloc(((size_t)m->nobj + 1) * sizeof(*balls));
 	int i, k;
 
 	if (balls == NULL)

@@ -488,9 +488,10 @@ choose_levels(struct lb_grid *g, int f, struct lb_obj *o,
 
 /*
  * Make the grids, count and fill their lists (each sorted by key[]: they
- * are filled in its order), and the list of every direction; -1 when out of memory, when
- * the lists would be too long, or when the buffer would hold more than
- * left bytes (no buffer, then: this is known before the lists are filled).
+ * are filled in its order), and the list of every direction; -1 when out
+ * of memory, when the lists would be too long, or when the buffer would
+ * hold more than left bytes (no buffer, then: this is known before the
+ * lists are filled).
  */
 static int
 make_lists(struct lightbuf_type *lb, struct lb_obj *o, const lb_rect_t *rects,

@@ -250,7 +250,8 @@ stores_nothing(const struct bvh_type *bvh, const object_t *obj,
 	if (k >= 0 && ball_misses(bvh->balls[k], r))
 		return 1;
 	/* The knife edges need the decisions of every plane (cull.c's margin is the rounding's). */
-	return obj->kind->planar && !knife_on && plane_misses(obj->priv, base, dir);
+	return obj->kind->planar && !knife_on &&
+	    plane_misses(obj->priv, base, dir);
 }
 
 /* stores_nothing, for the unit tests. */
@@ -336,7 +337,8 @@ scan_object(model_t *m, int i, const float *ball, const struct bray *r,
 	if (ball_outside(ball, r, limit) || m->st.mark[i] == m->st.scan ||
 	    obj == skip)
 		return;
-	if (obj->kind->planar && !knife_on && obj->kind->rejects(base, dir, obj, limit))
+	if (obj->kind->planar && !knife_on &&
+	    obj->kind->rejects(base, dir, obj, limit))
 		return;
 	try_object(m, best, obj, base, dir);
 }

@@ -394,7 +394,8 @@ test_linear_load(void)
 		return;
 	}
 	check(lin->linear && lin->bvh == NULL && lin->viewbuf == NULL,
-	    "a load for ray -l builds no hierarchy nor buffer", "built", "none");
+	    "a load for ray -l builds no hierarchy nor buffer", "built",
+	    "none");
 	check(!all->linear && all->bvh != NULL,
 	    "a load for the hierarchy builds it", "none", "built");
 	check(lin->nobj == all->nobj && lin->scan_cost == all->scan_cost,

@@ -7,9 +7,9 @@
  * scene loads (for at most CREW_WARM_MS) and keep the other processors
  * awake; when the first job begins (the hierarchy's build of a large
  * scene, or the render) they stop, and the helpers it starts find the
- * processors awake.  Each job starts helpers of its own.  (Helpers started first that spin until the render
- * do not do as well: they share the first processor until a tick moves
- * them.)
+ * processors awake.  Each job starts helpers of its own.  (Helpers
+ * started first that spin until the render do not do as well: they share
+ * the first processor until a tick moves them.)
  */
 #define _POSIX_C_SOURCE 200809L	/* clock_gettime, sched_yield */
 #include <pthread.h>
