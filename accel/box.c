@@ -65,15 +65,23 @@ box_join(box_t *a, const box_t *b)
 	box_add(a, &b->hi);
 }
 
-/* The largest magnitude of a coordinate of b. */
+/*
+ * The largest magnitude of a coordinate of b, NaNs left out (0 when all
+ * are).  As fmax would make it, which is a call of libm's at every use
+ * (no -ffast-math): here m is never a NaN, and v > m is false for one.
+ */
 static double
 box_magnitude(const box_t *b)
 {
+	const double v[6] = {fabs(b->lo.x), fabs(b->hi.x), fabs(b->lo.y),
+	    fabs(b->hi.y), fabs(b->lo.z), fabs(b->hi.z)};
 	double m = 0;
+	int i;
 
-	m = fmax(m, fmax(fabs(b->lo.x), fabs(b->hi.x)));
-	m = fmax(m, fmax(fabs(b->lo.y), fabs(b->hi.y)));
-	return fmax(m, fmax(fabs(b->lo.z), fabs(b->hi.z)));
+	for (i = 0; i < 6; i++)
+		if (v[i] > m)
+			m = v[i];
+	return m;
 }
 
 /*

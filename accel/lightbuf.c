@@ -192,8 +192,11 @@ face_rect(int f, const vec_t *q, double r, double rect[4])
 			*lo = -HUGE_VAL;
 			*hi = HUGE_VAL;
 		}
-		*lo = fmax(*lo, -1 - LB_MARGIN);
-		*hi = fmin(*hi, 1 + LB_MARGIN);
+		/* fmax and fmin without their calls: a NaN gives the bound too. */
+		if (!(*lo > -1 - LB_MARGIN))
+			*lo = -1 - LB_MARGIN;
+		if (!(*hi < 1 + LB_MARGIN))
+			*hi = 1 + LB_MARGIN;
 		if (!(*lo <= *hi))
 			return 0;
 	}
