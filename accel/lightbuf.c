@@ -224,32 +224,52 @@ lightbuf_key(const float *ball, const vec_t *at, double dist, double r)
 }
 
 /*
- * The ball that holds every hit point of obj for a base within reach, as
- * seen from at, widened by how far a computed ray strays from the exact
- * one (the rounding of its direction and hit point, which the slack of
- * box_slack covers with room); its ball in the hierarchy is ball, or
- * NULL.  Fills o, and its rectangles at pool[*used] on, *used moving on
- * (room for six); 0 when the object has no box.
+ * The ball that holds every hit point of an object for a base within
+ * reach, widened by how far a computed ray strays from the exact one (the
+ * rounding of its direction and hit point, which the slack of box_slack
+ * covers with room): its centre and radius, the same from every point.
  */
-static int
-object_extent(const object_t *obj, const float *ball, double reach,
-    const vec_t *at, struct lb_obj *o, lb_rect_t *pool, int32_t *used)
+struct lb_ball {
+	vec_t c;
+	double r;		/* < 0: the object has no box */
+};
+
+/* The ball of obj for a base within reach (struct lb_ball). */
+static void
+object_ball(const object_t *obj, double reach, struct lb_ball *b)
 {
 	box_t box;
-	vec_t c, q;
-	double r, dist;
+	vec_t q;
+
+	if (obj->kind->bounds == NULL) {
+		b->r = -1;
+		return;
+	}
+	obj->kind->bounds((object_t *)obj, reach, &box);
+	vec_sum(&box.lo, &box.hi, &b->c);
+	vec_scale(0.5, &b->c, &b->c);
+	vec_diff(&box.lo, &box.hi, &q);
+	b->r = box.ball > 0 ? box.ball : 0.5 * vec_len(&q);
+	b->r = b->r * (1 + 1e-9) + 4 * box_slack(reach, &box);
+}
+
+/*
+ * The object of ball bl (object_ball) as seen from at; its ball in the
+ * hierarchy is ball, or NULL.  Fills o, and its rectangles at pool[*used]
+ * on, *used moving on (room for six); 0 when the object has no box.
+ */
+static int
+object_extent(const struct lb_ball *bl, const float *ball, const vec_t *at,
+    struct lb_obj *o, lb_rect_t *pool, int32_t *used)
+{
+	vec_t q;
+	double r = bl->r, dist;
 	int f, i;
 
 	memset(o, 0, sizeof(*o));
-	if (obj->kind->bounds == NULL)
+	if (r < 0)
 		return 0;
-	obj->kind->bounds((object_t *)obj, reach, &box);
-	vec_sum(&box.lo, &box.hi, &c);
-	vec_scale(0.5, &c, &c);
-	vec_diff(&box.lo, &box.hi, &q);
-	r = box.ball > 0 ? box.ball : 0.5 * vec_len(&q);
-	r = r * (1 + 1e-9) + 4 * box_slack(reach, &box);
-	vec_diff(at, &c, &q);
+	vec_diff(at, &bl->c, &q);
 	dist = vec_len(&q);
 	o->near = lightbuf_key(ball, at, dist, r);
 	if (!(dist > 2 * r)) {
@@ -591,9 +611,10 @@ struct lb_pool {
 /*
  * A maker of light buffers: the objects, their balls and the reach their
  * boxes were made for, and what making a buffer needs for a while, per
- * object (its extent from the point, and the objects sorted by it): 16
- * bytes and 4 of key, and 16 for each face it is on, some 40 bytes in all
- * where a fixed six rectangles took 120.  The buffers of a scene share
+ * object (its ball, the same from every point, its extent from the point,
+ * and the objects sorted by it): 32 bytes of ball, 16 and 4 of key, and 16
+ * for each face it is on, some 70 bytes in all where a fixed six
+ * rectangles took 120 and the ball was made again for every point.  The buffers of a scene share
  * one, so that its scratch is allocated once: each new page is a trip
  * through the hypervisor on a virtual machine.  The threads that make the
  * extents of a part of the objects each put their rectangles in a pool of
@@ -607,6 +628,8 @@ struct lightbuf_maker {
 	struct lb_obj *o;
 	uint32_t *key;		/* the bits of each o[i].near */
 	struct lb_pool pool[LB_SHARES];	/* per part: its rectangles */
+	struct lb_ball *ball;	/* per object, made with the first buffer */
+	int balls_made;
 };
 
 /*
@@ -631,7 +654,8 @@ lightbuf_maker_new(const object_t *objv, int nobj, const float (*balls)[4],
 	mk->reach = reach;
 	mk->o = malloc(n * sizeof(*mk->o));
 	mk->key = malloc(n * sizeof(*mk->key));
-	if (mk->o && mk->key)
+	mk->ball = malloc(n * sizeof(*mk->ball));
+	if (mk->o && mk->key && mk->ball)
 		return mk;
 	lightbuf_maker_free(mk);
 	return NULL;
@@ -647,6 +671,7 @@ lightbuf_maker_free(struct lightbuf_maker *mk)
 		return;
 	free(mk->o);
 	free(mk->key);
+	free(mk->ball);
 	for (k = 0; k < LB_SHARES; k++)
 		free(mk->pool[k].rects);
 	free(mk);
@@ -707,9 +732,10 @@ share_extents(struct lightbuf_maker *mk, const vec_t *at, int k, int n)
 		if ((size_t)p->used + 6 > p->n && pool_grow(p, (size_t)(last -
 		    i) + (size_t)p->used + 6) < 0)
 			return -1;
-		object_extent(&mk->objv[i], mk->balls[i][3] > 0 ?
-		    mk->balls[i] : NULL, mk->reach, at, &mk->o[i], p->rects,
-		    &p->used);
+		if (!mk->balls_made)
+			object_ball(&mk->objv[i], mk->reach, &mk->ball[i]);
+		object_extent(&mk->ball[i], mk->balls[i][3] > 0 ?
+		    mk->balls[i] : NULL, at, &mk->o[i], p->rects, &p->used);
 		mk->key[i] = float_bits(mk->o[i].near);
 	}
 	return 0;
@@ -819,9 +845,13 @@ lightbuf_make(struct lightbuf_maker *mk, const vec_t *at, size_t left,
 	if (lb == NULL)
 		return NULL;
 	lb->at = *at;
-	if (all_extents(mk, at, crew) < 0 || make_lists(lb, mk->o,
-	    (const lb_rect_t *)mk->pool[0].rects, mk->key, mk->nobj,
-	    left) < 0) {
+	if (all_extents(mk, at, crew) < 0) {
+		lightbuf_free(lb);
+		return NULL;
+	}
+	mk->balls_made = 1;	/* every object's, for the next buffers */
+	if (make_lists(lb, mk->o, (const lb_rect_t *)mk->pool[0].rects,
+	    mk->key, mk->nobj, left) < 0) {
 		lightbuf_free(lb);
 		return NULL;
 	}
