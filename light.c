@@ -86,7 +86,7 @@ object_tint(object_t *obj, drgb_t *tint)
 {
 	double m;
 
-	object_getdiff(obj, tint);
+	obj->getdiff(obj, tint);
 	m = max3(tint);
 	if (m <= 0)
 		vec_set(tint, 0, 0, 0);
@@ -425,7 +425,7 @@ illuminate(model_t *m, light_t *lt, vec_t *base, object_t *obj, drgb_t *pix)
 			    "is", dist);
 		return;
 	}
-	object_getdiff(obj, &diff);
+	obj->getdiff(obj, &diff);
 	vec_mult(&diff, &emiss, &term);
 	vec_scale((ext_t)cosine / dist, &term, &term);
 	vec_sum(pix, &term, pix);

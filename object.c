@@ -25,31 +25,6 @@ default_getdiff(object_t *obj, drgb_t *value)
 	*value = obj->mat->diffuse;
 }
 
-/*
- * The ambient reflectivity of obj at its hit point: its kind's getter (a
- * texture's, a checkerboard's), else its material's.  The getters live in
- * the kind's table, not in each object: a million objects would carry two
- * pointers each, in every thread's copy.
- */
-void
-object_getamb(object_t *obj, drgb_t *value)
-{
-	if (obj->kind->getamb)
-		obj->kind->getamb(obj, value);
-	else
-		default_getamb(obj, value);
-}
-
-/* The diffuse reflectivity of obj at its hit point, as object_getamb. */
-void
-object_getdiff(object_t *obj, drgb_t *value)
-{
-	if (obj->kind->getdiff)
-		obj->kind->getdiff(obj, value);
-	else
-		default_getdiff(obj, value);
-}
-
 /* The blocks that the objects' names (and pooled data) are kept in. */
 #define NAME_POOL_BLOCK	65536
 
@@ -190,9 +165,17 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	obj->index = m->nobj - 1;
 	obj->name = copy;
 	obj->kind = kind;
+	obj->type = kind->type;
 	obj->hits = kind->hits;
+	obj->dumper = kind->dumper;
+	obj->getamb = kind->getamb ? kind->getamb : default_getamb;
+	obj->getdiff = kind->getdiff ? kind->getdiff : default_getdiff;
 	obj->mat = a->material;
 	obj->priv = priv;
+	obj->cost = kind->cost;
+	obj->planar = kind->planar;
+	obj->misses = kind->misses;
+	obj->rejects = kind->rejects;
 	obj->normal_due = NULL;
 	return 0;
 }
@@ -218,6 +201,6 @@ object_normal(object_t *obj)
 void
 object_dump_head(FILE *out, object_t *obj)
 {
-	dump_head(out, obj->kind->type, obj->name);
+	dump_head(out, obj->type, obj->name);
 	dump_head(out, "material", obj->mat->name);
 }

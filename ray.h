@@ -258,14 +258,12 @@ struct object_kind;
 
 /*
  * An object of the scene: a sphere, a plane, ...  It points to its kind,
- * whose table holds the kind's hooks and constants: the course's type, dump
- * function and material getters (object_getamb, object_getdiff), and the
- * culls and cost that tests of it read.  It keeps the course's other
- * fields (name, hits, mat, priv, hitloc, normal), hits copied from the
- * kind so that a test costs no load of the kind.  What a test of the
- * object touches comes first, so that it shares a cache line or two.
- * Each helper thread has its own copy of every object (image.c): 104
- * bytes, a million of them 104 MB a thread.
+ * whose table holds the kind's hooks and constants; it keeps the course's
+ * fields (name, type, hits, the dump function, the material getters, mat,
+ * priv, hitloc, normal) and copies of the few that every test of it reads
+ * (hits, misses, rejects, planar, cost), so that a test costs no load of
+ * the kind.  What a test of the object touches comes first, so that it
+ * shares a cache line or two.
  */
 typedef struct object_type {
 	/* Distance along the unit ray dir from base to the hit, or -1. */
@@ -279,6 +277,28 @@ typedef struct object_type {
 	 */
 	void (*normal_due)(struct object_type *obj);
 	material_t *mat;
+	int index;		/* its place in the file, from 0 */
+	int planar;		/* priv begins with a plane_t that hits go through */
+	int cost;		/* the work of one hits call, in sphere tests */
+	int live;		/* rays being traced that leave from its hit point */
+	void (*getamb)(struct object_type *obj, drgb_t *value);
+	void (*getdiff)(struct object_type *obj, drgb_t *value);
+	/*
+	 * Does the ray from base along dir surely miss, so that hits would
+	 * return -1 and store nothing?  A quick test in plain double
+	 * arithmetic (cull.c), asked first outside ray -l; NULL: none.
+	 */
+	int (*misses)(const vec_t *base, const vec_t *dir,
+	    const struct object_type *obj);
+	/*
+	 * Does hits surely return -1 or a distance greater than limit, though
+	 * it may store a hit point?  Asked instead of misses (which it
+	 * includes) of an object that is not live (cull.c); NULL: none.
+	 */
+	int (*rejects)(const vec_t *base, const vec_t *dir,
+	    const struct object_type *obj, double limit);
+	void (*dumper)(FILE *out, struct object_type *obj);
+	const char *type;	/* "sphere", "plane", ... as the log prints it */
 	const struct object_kind *kind;
 	/*
 	 * Its name, in the model's pool of names (object.c): a million
@@ -286,8 +306,6 @@ typedef struct object_type {
 	 * thread's copy.
 	 */
 	const char *name;
-	int index;		/* its place in the file, from 0 */
-	int live;		/* rays being traced that leave from its hit point */
 } object_t;
 
 /*
@@ -337,17 +355,9 @@ typedef struct object_kind {
 	 */
 	void (*bounds)(object_t *obj, double reach, box_t *box);
 	int planar;		/* priv begins with a plane_t (plane.c) */
-	/*
-	 * Does the ray from base along dir surely miss, so that hits would
-	 * return -1 and store nothing?  A quick test in plain double
-	 * arithmetic (cull.c), asked first outside ray -l; NULL: none.
-	 */
+	/* Does the ray surely miss, hits storing nothing?  NULL: no such test. */
 	int (*misses)(const vec_t *base, const vec_t *dir, const object_t *obj);
-	/*
-	 * Does hits surely return -1 or a distance greater than limit, though
-	 * it may store a hit point?  Asked instead of misses (which it
-	 * includes) of an object that is not live (cull.c); NULL: none.
-	 */
+	/* Does hits surely return no distance up to limit?  NULL: no test. */
 	int (*rejects)(const vec_t *base, const vec_t *dir, const object_t *obj,
 	    double limit);
 	/* Keep what hits computes from the viewpoint alone; NULL: nothing. */

@@ -73,8 +73,6 @@ int object_add(model_t *m, const char *name,
     const object_kind_t *kind, attrs_t *a, void *priv, scan_t *s);
 void object_dump_head(FILE *out, object_t *obj);
 vec_t *object_normal(object_t *obj);
-void object_getamb(object_t *obj, drgb_t *value);
-void object_getdiff(object_t *obj, drgb_t *value);
 
 /* sphere.c */
 extern const entity_t sphere_entity;

@@ -23,9 +23,9 @@ skippable(const model_t *m, const object_t *obj, const vec_t *base,
 {
 	if (m->linear || knife_on)
 		return 0;	/* the knife edges need every test's decisions */
-	if (!obj->live && obj->kind->rejects)
-		return obj->kind->rejects(base, dir, obj, limit);
-	return obj->kind->misses && obj->kind->misses(base, dir, obj);
+	if (!obj->live && obj->rejects)
+		return obj->rejects(base, dir, obj, limit);
+	return obj->misses && obj->misses(base, dir, obj);
 }
 
 /*
@@ -64,7 +64,7 @@ find_nearer_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
 
 		if (obj == last_hit)
 			continue;
-		m->st.work_left -= obj->kind->cost;
+		m->st.work_left -= obj->cost;
 		if (skippable(m, obj, base, dir, closest ? mindist : far))
 			continue;
 		t = obj->hits(base, dir, obj);
@@ -128,7 +128,7 @@ trace_hit(model_t *m, vec_t *base, vec_t *dir, drgb_t *pix, double total_dist,
 	obj->live++;
 	if (k)
 		knife_enter(k, obj, total_dist + (ext_t)dist, &ks);
-	object_getamb(obj, &thisray);
+	obj->getamb(obj, &thisray);
 	if (m->st.log)
 		pixtrace_hit(m, depth, obj, dist, &thisray);
 	lights_ahead(m, obj);

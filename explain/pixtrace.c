@@ -127,7 +127,7 @@ pixtrace_normal(model_t *m, int depth, const object_t *obj, const vec_t *n)
 		return;
 	line(t, depth + 1);
 	fprintf(t->out, "it leaves %s '%s' from an unusable (NaN) normal%s: "
-	    "the direction is NaN\n", obj->kind->type, obj->name,
+	    "the direction is NaN\n", obj->type, obj->name,
 	    obj->kind->id == KIND_REVSURF ? ", stored when the object's "
 	    "last test rejected a ray on height" : "");
 }
@@ -170,7 +170,7 @@ pixtrace_hit(model_t *m, int depth, object_t *obj, double dist,
 
 	t->depth = depth;
 	line(t, depth + 1);
-	fprintf(t->out, "hits %s '%s' at ", obj->kind->type, obj->name);
+	fprintf(t->out, "hits %s '%s' at ", obj->type, obj->name);
 	num(t, dist);
 	fputs(": point ", t->out);
 	vec(t, &obj->hitloc);
@@ -229,7 +229,7 @@ pixtrace_shadow(model_t *m, const vec_t *start, const vec_t *ldir,
 	line(t, t->depth + 3);
 	if (occ != NULL) {
 		fprintf(t->out, "%s %s '%s' at ", step == SHADOW_LIT ?
-		    "beyond the light:" : "meets", occ->kind->type, occ->name);
+		    "beyond the light:" : "meets", occ->type, occ->name);
 		num(t, close);
 	}
 	switch (step) {

@@ -484,12 +484,12 @@ test_tplane(void)
 	    "point 0 0 0 dimension 1 2 altmaterial b }");
 	obj = nth_object(m, 0);
 	vec_set(&obj->hitloc, 0.5, 0, -1);	/* ix 10000, iz 4999: odd */
-	object_getamb(obj, &c);
+	obj->getamb(obj, &c);
 	check_vec("tiled_plane C form, odd tile", &c, "%g", "0 1 0");
 	vec_set(&obj->hitloc, 1.5, 0, -1);	/* ix 10001, iz 4999: even */
-	object_getamb(obj, &c);
+	obj->getamb(obj, &c);
 	check_vec("tiled_plane C form, even tile", &c, "%g", "1 0 0");
-	object_getdiff(obj, &c);
+	obj->getdiff(obj, &c);
 	check_vec("tiled_plane C form, diffuse switches too", &c, "%g", "5 0 0");
 	model_free(m);
 	/* The xdir form on the wall z = -2: r = rot H = (x, y, -2). */
@@ -498,12 +498,12 @@ test_tplane(void)
 	    "dimensions 1 1 altmaterial b }");
 	obj = nth_object(m, 0);
 	obj->hits(&base, &down, obj);		/* (0.5, 2): relx 10000, rely 10002 */
-	object_getamb(obj, &c);
+	obj->getamb(obj, &c);
 	check_vec("tiled_plane xdir form, even -> altmaterial", &c, "%g",
 	    "0 1 0");
 	vec_set(&base, 1.5, 2, 5);		/* relx 10001: odd */
 	obj->hits(&base, &down, obj);
-	object_getamb(obj, &c);
+	obj->getamb(obj, &c);
 	check_vec("tiled_plane xdir form, odd -> material", &c, "%g", "1 0 0");
 	model_free(m);
 }
@@ -670,20 +670,20 @@ test_texture(void)
 	obj = nth_object(m, 0);
 	vec_set(&base, 0.2, 2, 5);		/* i 0: the green column */
 	obj->hits(&base, &down, obj);
-	object_getamb(obj, &c);
+	obj->getamb(obj, &c);
 	check_vec("texplane mode 0, left column", &c, "%.6f",
 	    "0.000000 0.781250 0.000000");
-	object_getdiff(obj, &c);
+	obj->getdiff(obj, &c);
 	check_vec("texplane mode 0, diffuse", &c, "%.6f",
 	    "0.000000 1.562500 0.000000");
 	vec_set(&base, 4, 0.2, 5);		/* j 0: the red bottom row */
 	obj->hits(&base, &down, obj);
-	object_getamb(obj, &c);
+	obj->getamb(obj, &c);
 	check_vec("texplane mode 0, bottom row", &c, "%.6f",
 	    "0.996094 0.000000 0.000000");
 	vec_set(&base, 8, 4, 5);		/* the far corner: clamped to (15, 7) */
 	obj->hits(&base, &down, obj);
-	object_getamb(obj, &c);
+	obj->getamb(obj, &c);
 	check_vec("texplane mode 0, clamped corner", &c, "%.6f",
 	    "0.996094 0.996094 0.996094");
 	model_free(m);
@@ -697,7 +697,7 @@ test_texture(void)
 	obj = nth_object(m, 0);
 	vec_set(&base, 6.5, 2, 5);
 	obj->hits(&base, &down, obj);
-	object_getamb(obj, &c);
+	obj->getamb(obj, &c);
 	check_vec("texplane mode 1 wraps around", &c, "%.6f",
 	    "0.000000 0.781250 0.000000");
 	model_free(m);
