@@ -12,6 +12,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include "ray.h"
 #include "rayhdrs.h"
@@ -408,13 +411,31 @@ model_new(void)
 }
 
 /*
+ * Give the system back the memory the builds of the hierarchy and the
+ * light buffers freed.  glibc serves blocks below its mmap threshold, which
+ * freeing a large block raises to 32 MiB, from its heap, and keeps the
+ * pages of those freed between blocks still in use: a million objects'
+ * scratch leaves some 40 MB resident through the render, when the helper
+ * threads' copies of the objects are made.  Elsewhere, nothing.
+ */
+static void
+give_back(void)
+{
+#ifdef __GLIBC__
+	malloc_trim(0);
+#endif
+}
+
+/*
  * List the loaded objects (m->objv, in file order) and build what tracing
  * needs: the cost of a scan, whether anything is transparent, what the
- * objects keep for the camera's rays, the hierarchy and its marks, the
- * lights' buffers.  -1 when out of memory.
+ * objects keep for the camera's rays, the marks, and, unless the model is
+ * traced with the linear scan alone (m->linear), the hierarchy and the
+ * lights' buffers, with the threads of crew (NULL: this one alone).  -1
+ * when out of memory.
  */
 static int
-model_index(model_t *m)
+model_index(model_t *m, crew_t *crew)
 {
 	object_t *fit;
 	int i;
@@ -450,9 +471,12 @@ model_index(model_t *m)
 		if (obj->kind->view)
 			obj->kind->view(obj, &m->cam->view_point);
 	}
-	if (bvh_build(m) < 0)
+	if (m->linear)
+		return 0;
+	if (bvh_build(m, crew) < 0)
 		return -1;
-	bvh_buffers(m);
+	bvh_buffers(m, crew);
+	give_back();
 	return 0;
 }
 
@@ -475,7 +499,7 @@ ray_work(model_t *m)
  * of the entity being read.
  */
 static model_t *
-model_parse(scan_t *s, int index, char *err)
+model_parse(scan_t *s, int index, crew_t *crew, char *err)
 {
 	model_t *m;
 	int last = 1;
@@ -485,6 +509,7 @@ model_parse(scan_t *s, int index, char *err)
 		snprintf(err, ERR_LEN, "%s: out of memory", s->fname);
 		return NULL;
 	}
+	m->linear = index == 2;
 	while (scan_next(s)) {
 		if (read_entity(m, s) < 0)
 			goto fail;
@@ -497,7 +522,7 @@ model_parse(scan_t *s, int index, char *err)
 		goto fail;
 	}
 	m->ray_work = ray_work(m);
-	if (index && model_index(m) < 0) {
+	if (index && model_index(m, crew) < 0) {
 		scan_error(s, last, "out of memory");
 		goto fail;
 	}
@@ -523,7 +548,7 @@ model_load(const char *fname, const char *const *dirs, const char *text,
 
 	scan_init(&s, fname, text, len);
 	s.dirs = dirs;
-	return model_parse(&s, 1, err);
+	return model_parse(&s, 1, NULL, err);
 }
 
 /*
@@ -531,11 +556,12 @@ model_load(const char *fname, const char *const *dirs, const char *text,
  * does, reading it in pieces: the text is never held whole.  A file of
  * more than mib MiB is refused, before any of it is read when its size is
  * known (a regular file), else once the pieces pass the limit.  index:
- * build what tracing needs (model_index), else only read the scene.
+ * build what tracing needs (model_index), else only read the scene; 2:
+ * for the linear scan alone (no hierarchy, no light buffers).
  */
 static model_t *
 load_file(const char *path, const char *fname, const char *const *dirs,
-    long mib, int index, char *err)
+    long mib, int index, crew_t *crew, char *err)
 {
 	FILE *in = path ? fopen(path, "rb") : stdin;
 	const char *name = path ? path : "standard input";
@@ -570,7 +596,7 @@ load_file(const char *path, const char *fname, const char *const *dirs,
 	scan_init(&s, fname, NULL, 0);
 	s.dirs = dirs;
 	scan_stream(&s, in, name, chunk, limit);
-	m = model_parse(&s, index, err);
+	m = model_parse(&s, index, crew, err);
 done:
 	free(chunk);
 	if (path)
@@ -578,12 +604,17 @@ done:
 	return m;
 }
 
-/* Load the scene file at path as load_file says, ready to trace. */
+/*
+ * Load the scene file at path as load_file says, ready to trace; with
+ * linear, only with the course's linear scan (ray -l): the hierarchy and
+ * the light buffers, which it never reads, are not built.  The threads of
+ * crew (NULL: this one alone) build them.
+ */
 model_t *
 model_load_file(const char *path, const char *fname,
-    const char *const *dirs, long mib, char *err)
+    const char *const *dirs, long mib, int linear, crew_t *crew, char *err)
 {
-	return load_file(path, fname, dirs, mib, 1, err);
+	return load_file(path, fname, dirs, mib, linear ? 2 : 1, crew, err);
 }
 
 /*
@@ -595,7 +626,7 @@ model_t *
 model_read_scene(const char *path, const char *const *dirs, long mib,
     char *err)
 {
-	return load_file(path, path, dirs, mib, 0, err);
+	return load_file(path, path, dirs, mib, 0, NULL, err);
 }
 
 /* Print the model to out in the course's log layout. */

@@ -30,6 +30,7 @@
  */
 #include <float.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -73,18 +74,44 @@ struct lightbuf_type {
 };
 
 /*
- * An object while the buffer is made: its rectangle on each face, in
- * floats rounded outwards (a rectangle may only grow: a cell may list an
- * object it need not).  Small, for a million of them are made and read
- * again for each buffer.
+ * An object while the buffer is made: the faces it is on, and where its
+ * rectangles on them begin in the maker's pool of rectangles, one for each
+ * of those faces in the faces' order (most objects are on one or two of
+ * the six).  Small, for a million of them are made and read again for
+ * each buffer.
  */
 struct lb_obj {
 	float near;
+	int32_t first;		/* its first rectangle in the pool */
+	unsigned char on;	/* bit f: it is on face f */
+	unsigned char coarse;	/* bit f: listed in face f's coarse grid */
 	signed char always;
-	signed char on[6];
-	signed char level[6];	/* the grid it is listed in */
-	float rect[6][4];	/* u lo, u hi, v lo, v hi */
 };
+
+/*
+ * A rectangle of an object on a face, u lo, u hi, v lo, v hi, in floats
+ * rounded outwards (a rectangle may only grow: a cell may list an object
+ * it need not).
+ */
+typedef float lb_rect_t[4];
+
+/* Is o on face f? */
+static int
+on_face(const struct lb_obj *o, int f)
+{
+	return (o->on >> f) & 1;
+}
+
+/* The rectangle of o on face f, which it is on, in the pool rects. */
+static const float *
+face_of(const struct lb_obj *o, const lb_rect_t *rects, int f)
+{
+	int k, before = 0;
+
+	for (k = 0; k < f; k++)
+		before += on_face(o, k);
+	return rects[o->first + before];
+}
 
 /* The float nearest below v, and 0 below 0. */
 static float
@@ -165,8 +192,11 @@ face_rect(int f, const vec_t *q, double r, double rect[4])
 			*lo = -HUGE_VAL;
 			*hi = HUGE_VAL;
 		}
-		*lo = fmax(*lo, -1 - LB_MARGIN);
-		*hi = fmin(*hi, 1 + LB_MARGIN);
+		/* fmax and fmin without their calls: a NaN gives the bound too. */
+		if (!(*lo > -1 - LB_MARGIN))
+			*lo = -1 - LB_MARGIN;
+		if (!(*hi < 1 + LB_MARGIN))
+			*hi = 1 + LB_MARGIN;
 		if (!(*lo <= *hi))
 			return 0;
 	}
@@ -194,44 +224,68 @@ lightbuf_key(const float *ball, const vec_t *at, double dist, double r)
 }
 
 /*
- * The ball that holds every hit point of obj for a base within reach, as
- * seen from at, widened by how far a computed ray strays from the exact
- * one (the rounding of its direction and hit point, which the slack of
- * box_slack covers with room); its ball in the hierarchy is ball, or
- * NULL.  Fills o; 0 when the object has no box.
+ * The ball that holds every hit point of an object for a base within
+ * reach, widened by how far a computed ray strays from the exact one (the
+ * rounding of its direction and hit point, which the slack of box_slack
+ * covers with room): its centre and radius, the same from every point.
  */
-static int
-object_extent(const object_t *obj, const float *ball, double reach,
-    const vec_t *at, struct lb_obj *o)
+struct lb_ball {
+	vec_t c;
+	double r;		/* < 0: the object has no box */
+};
+
+/* The ball of obj for a base within reach (struct lb_ball). */
+static void
+object_ball(const object_t *obj, double reach, struct lb_ball *b)
 {
 	box_t box;
-	vec_t c, q;
-	double r, dist;
+	vec_t q;
+
+	if (obj->kind->bounds == NULL) {
+		b->r = -1;
+		return;
+	}
+	obj->kind->bounds((object_t *)obj, reach, &box);
+	vec_sum(&box.lo, &box.hi, &b->c);
+	vec_scale(0.5, &b->c, &b->c);
+	vec_diff(&box.lo, &box.hi, &q);
+	b->r = box.ball > 0 ? box.ball : 0.5 * vec_len(&q);
+	b->r = b->r * (1 + 1e-9) + 4 * box_slack(reach, &box);
+}
+
+/*
+ * The object of ball bl (object_ball) as seen from at; its ball in the
+ * hierarchy is ball, or NULL.  Fills o, and its rectangles at pool[*used]
+ * on, *used moving on (room for six); 0 when the object has no box.
+ */
+static int
+object_extent(const struct lb_ball *bl, const float *ball, const vec_t *at,
+    struct lb_obj *o, lb_rect_t *pool, int32_t *used)
+{
+	vec_t q;
+	double r = bl->r, dist;
 	int f, i;
 
 	memset(o, 0, sizeof(*o));
-	if (obj->kind->bounds == NULL)
+	if (r < 0)
 		return 0;
-	obj->kind->bounds((object_t *)obj, reach, &box);
-	vec_sum(&box.lo, &box.hi, &c);
-	vec_scale(0.5, &c, &c);
-	vec_diff(&box.lo, &box.hi, &q);
-	r = box.ball > 0 ? box.ball : 0.5 * vec_len(&q);
-	r = r * (1 + 1e-9) + 4 * box_slack(reach, &box);
-	vec_diff(at, &c, &q);
+	vec_diff(at, &bl->c, &q);
 	dist = vec_len(&q);
 	o->near = lightbuf_key(ball, at, dist, r);
 	if (!(dist > 2 * r)) {
 		o->always = 1;	/* the light is in it, or near */
 		return 1;
 	}
+	o->first = *used;
 	for (f = 0; f < 6; f++) {
 		double rect[4];
 
-		o->on[f] = (signed char)face_rect(f, &q, r, rect);
-		if (o->on[f])
-			for (i = 0; i < 4; i++)
-				o->rect[f][i] = box_float_out(rect[i], i % 2);
+		if (!face_rect(f, &q, r, rect))
+			continue;
+		o->on |= (unsigned char)(1 << f);
+		for (i = 0; i < 4; i++)
+			pool[*used][i] = box_float_out(rect[i], i % 2);
+		++*used;
 	}
 	return 1;
 }
@@ -282,7 +336,8 @@ rect_count(const struct lb_grid *fc, const float rect[4])
  * object is on the face.
  */
 static int
-face_grid(struct lb_grid *fc, int f, const struct lb_obj *o, int nobj)
+face_grid(struct lb_grid *fc, int f, const struct lb_obj *o,
+    const lb_rect_t *rects, int nobj)
 {
 	int i, k, count = 0;
 	double cells, w, h;
@@ -290,12 +345,15 @@ face_grid(struct lb_grid *fc, int f, const struct lb_obj *o, int nobj)
 	fc->lo[0] = fc->lo[1] = HUGE_VAL;
 	fc->hi[0] = fc->hi[1] = -HUGE_VAL;
 	for (i = 0; i < nobj; i++) {
-		if (o[i].always || !o[i].on[f])
+		const float *rect;
+
+		if (o[i].always || !on_face(&o[i], f))
 			continue;
 		count++;
+		rect = face_of(&o[i], rects, f);
 		for (k = 0; k < 2; k++) {
-			fc->lo[k] = fmin(fc->lo[k], o[i].rect[f][2 * k]);
-			fc->hi[k] = fmax(fc->hi[k], o[i].rect[f][2 * k + 1]);
+			fc->lo[k] = fmin(fc->lo[k], rect[2 * k]);
+			fc->hi[k] = fmax(fc->hi[k], rect[2 * k + 1]);
 		}
 	}
 	if (count == 0)
@@ -313,33 +371,39 @@ face_grid(struct lb_grid *fc, int f, const struct lb_obj *o, int nobj)
 
 /*
  * Count the entries of each cell in count[cell + 1] (put == NULL), or put
- * them at put[cell], which moves on.  The objects come in file order, each
- * listed on all its faces at once, and are read in turn (sort_lists then
- * puts each list in the order of the keys).  While counting, -1 as soon as
- * there are more than most entries: the buffer is given up then, not
- * after the count.
+ * them at put[cell], which moves on.  The objects come in file order, or
+ * in the order of order[] when it is not NULL, each listed on all its
+ * faces at once: in the order of the keys, the lists come out sorted.
+ * While counting, -1 as soon as there are more than most entries: the
+ * buffer is given up then, not after the count.
  */
 static int
-fill_cells(struct lightbuf_type *lb, const struct lb_obj *o, int nobj,
-    int32_t *count, int32_t *put, long long most)
+fill_cells(struct lightbuf_type *lb, const struct lb_obj *o,
+    const lb_rect_t *rects, const int32_t *order, int nobj, int32_t *count,
+    int32_t *put, long long most)
 {
-	int f, k, u, v, c[4];
+	int f, i, k, u, v, c[4], at;
 	long long total = 0;
 
-	for (k = 0; k < nobj; k++) {
-		const struct lb_obj *ob = &o[k];
+	for (i = 0; i < nobj; i++) {
+		const struct lb_obj *ob;
+
+		k = order ? order[i] : i;
+		ob = &o[k];
 
 		if (ob->always)
 			continue;
-		for (f = 0; f < 6; f++) {
+		for (f = 0, at = ob->first; f < 6; f++) {
 			const struct lb_grid *fc;
+			const float *rect;
 
-			if (!ob->on[f])
+			if (!on_face(ob, f))
 				continue;
-			fc = &lb->grid[f][ob->level[f]];
+			rect = rects[at++];
+			fc = &lb->grid[f][(ob->coarse >> f) & 1];
 			if (fc->first < 0)
 				continue;
-			rect_cells(fc, ob->rect[f], c);
+			rect_cells(fc, rect, c);
 			if (put == NULL) {
 				total += (long long)(c[1] - c[0] + 1) *
 				    (c[3] - c[2] + 1);
@@ -361,39 +425,45 @@ fill_cells(struct lightbuf_type *lb, const struct lb_obj *o, int nobj,
 }
 
 /*
- * Sort the list e of n objects, in file order, by their keys (the bits of
- * their distances, key[]), equal keys in file order: nearest first, as
- * the walks of the lists need.  Short lists by insertion, long ones by
- * qsort on (key, object), a total order.  -1 when out of memory.
+ * The objects 0 .. nobj-1 in the order of their keys (the bits of their
+ * distances, key[]), equal keys in file order: nearest first, as the walks
+ * of the lists need.  A radix sort, a byte of the key at a time from the
+ * lowest, each pass stable.  NULL when out of memory.
  */
-static int
-sort_list(int32_t *e, size_t n, const uint32_t *key)
+static int32_t *
+key_order(const uint32_t *key, int nobj)
 {
-	keyed_t *k;
-	size_t i, j;
+	int32_t *a = malloc((size_t)nobj * sizeof(int32_t) + 1);
+	int32_t *b = malloc((size_t)nobj * sizeof(int32_t) + 1), *t;
+	size_t count[256], sum, n;
+	int pass, i, c;
 
-	if (n <= 32) {
-		for (i = 1; i < n; i++) {
-			int32_t x = e[i];
+	if (a == NULL || b == NULL) {
+		free(a);
+		free(b);
+		return NULL;
+	}
+	for (i = 0; i < nobj; i++)
+		a[i] = i;
+	for (pass = 0; pass < 4; pass++) {
+		int shift = 8 * pass;
 
-			for (j = i; j > 0 && key[e[j - 1]] > key[x]; j--)
-				e[j] = e[j - 1];
-			e[j] = x;
+		memset(count, 0, sizeof(count));
+		for (i = 0; i < nobj; i++)
+			count[(key[a[i]] >> shift) & 255]++;
+		for (c = 0, sum = 0; c < 256; c++) {
+			n = count[c];
+			count[c] = sum;
+			sum += n;
 		}
-		return 0;
+		for (i = 0; i < nobj; i++)
+			b[count[(key[a[i]] >> shift) & 255]++] = a[i];
+		t = a;
+		a = b;
+		b = t;
 	}
-	k = malloc(n * sizeof(*k));
-	if (k == NULL)
-		return -1;
-	for (i = 0; i < n; i++) {
-		k[i].item = e[i];
-		k[i].key = key[e[i]];
-	}
-	qsort(k, n, sizeof(*k), keyed_cmp);
-	for (i = 0; i < n; i++)
-		e[i] = k[i].item;
-	free(k);
-	return 0;
+	free(b);
+	return a;
 }
 
 /*
@@ -418,33 +488,39 @@ coarse_grid(struct lb_grid *coarse, const struct lb_grid *fine)
  * LB_WIDE cells, or on the list of every direction.
  */
 static void
-choose_levels(struct lb_grid *g, int f, struct lb_obj *o, int nobj)
+choose_levels(struct lb_grid *g, int f, struct lb_obj *o,
+    const lb_rect_t *rects, int nobj)
 {
 	int i, lev;
 
 	for (i = 0; i < nobj; i++) {
-		if (o[i].always || !o[i].on[f])
+		const float *rect;
+
+		if (o[i].always || !on_face(&o[i], f))
 			continue;
+		rect = face_of(&o[i], rects, f);
 		for (lev = 0; lev < LB_LEVELS; lev++)
-			if (rect_count(&g[lev], o[i].rect[f]) <= LB_WIDE)
+			if (rect_count(&g[lev], rect) <= LB_WIDE)
 				break;
-		o[i].level[f] = (signed char)lev;
+		if (lev == 1)
+			o[i].coarse |= (unsigned char)(1 << f);
 		if (lev == LB_LEVELS)
 			o[i].always = 1;
 	}
 }
 
 /*
- * Make the grids, count and fill their lists (each sorted by key[]), and
- * the list of every direction; -1 when out of memory, when
- * the lists would be too long, or when the buffer would hold more than
- * left bytes (no buffer, then: this is known before the lists are filled).
+ * Make the grids, count and fill their lists (each sorted by key[]: they
+ * are filled in its order), and the list of every direction; -1 when out
+ * of memory, when the lists would be too long, or when the buffer would
+ * hold more than left bytes (no buffer, then: this is known before the
+ * lists are filled).
  */
 static int
-make_lists(struct lightbuf_type *lb, struct lb_obj *o, const uint32_t *key,
-    int nobj, size_t left)
+make_lists(struct lightbuf_type *lb, struct lb_obj *o, const lb_rect_t *rects,
+    const uint32_t *key, int nobj, size_t left)
 {
-	int32_t *put;
+	int32_t *put, *order;
 	size_t c, fixed;
 	long long most;
 	int f, i;
@@ -454,10 +530,10 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const uint32_t *key,
 		int lev;
 
 		g[0].first = g[1].first = -1;
-		if (!face_grid(&g[0], f, o, nobj))
+		if (!face_grid(&g[0], f, o, rects, nobj))
 			continue;
 		coarse_grid(&g[1], &g[0]);
-		choose_levels(g, f, o, nobj);
+		choose_levels(g, f, o, rects, nobj);
 		for (lev = 0; lev < LB_LEVELS; lev++) {
 			g[lev].first = (int)lb->ncells;
 			lb->ncells += (size_t)g[lev].n[0] * g[lev].n[1];
@@ -465,44 +541,48 @@ make_lists(struct lightbuf_type *lb, struct lb_obj *o, const uint32_t *key,
 	}
 	lb->start = calloc(lb->ncells + 1, sizeof(int32_t));
 	lb->always = malloc((size_t)nobj * sizeof(int32_t) + 1);
-	if (lb->start == NULL || lb->always == NULL)
+	order = key_order(key, nobj);
+	if (lb->start == NULL || lb->always == NULL || order == NULL) {
+		free(order);
 		return -1;
+	}
 	for (i = 0; i < nobj; i++)
-		if (o[i].always)
-			lb->always[lb->nalways++] = i;
-	if (sort_list(lb->always, (size_t)lb->nalways, key) < 0)
-		return -1;
+		if (o[order[i]].always)
+			lb->always[lb->nalways++] = order[i];
 	/*
 	 * The most entries the lists may have: LB_ENTRIES per object, and
 	 * what fits in left beside the cells and the list of every direction.
 	 */
 	fixed = sizeof(*lb) + (lb->ncells + 1 + (size_t)lb->nalways) *
 	    sizeof(int32_t);
-	if (fixed > left)
+	if (fixed > left) {
+		free(order);
 		return -1;
+	}
 	most = (long long)((left - fixed) / sizeof(int32_t));
 	if (most > (long long)LB_ENTRIES * nobj + 1024)
 		most = (long long)LB_ENTRIES * nobj + 1024;
-	if (fill_cells(lb, o, nobj, lb->start, NULL, most) < 0)
+	if (fill_cells(lb, o, rects, NULL, nobj, lb->start, NULL, most) < 0) {
+		free(order);
 		return -1;
+	}
 	for (c = 0; c < lb->ncells; c++)
 		lb->start[c + 1] += lb->start[c];
-	if (lightbuf_bytes(lb) > left)
-		return -1;
-	lb->entries = malloc((size_t)lb->start[lb->ncells] * sizeof(int32_t) +
-	    1);
-	put = malloc(lb->ncells * sizeof(int32_t) + 1);
+	put = NULL;
+	if (lightbuf_bytes(lb) <= left) {
+		lb->entries = malloc((size_t)lb->start[lb->ncells] *
+		    sizeof(int32_t) + 1);
+		put = malloc(lb->ncells * sizeof(int32_t) + 1);
+	}
 	if (lb->entries == NULL || put == NULL) {
 		free(put);
+		free(order);
 		return -1;
 	}
 	memcpy(put, lb->start, lb->ncells * sizeof(int32_t));
-	fill_cells(lb, o, nobj, NULL, put, 0);
+	fill_cells(lb, o, rects, order, nobj, NULL, put, 0);
 	free(put);
-	for (c = 0; c < lb->ncells; c++)
-		if (sort_list(lb->entries + lb->start[c], (size_t)(lb->start[c +
-		    1] - lb->start[c]), key) < 0)
-			return -1;
+	free(order);
 	return 0;
 }
 
@@ -518,12 +598,27 @@ lightbuf_free(struct lightbuf_type *lb)
 	free(lb);
 }
 
+/* The most parts of the objects whose extents threads make at once. */
+#define LB_SHARES	8
+
+/* Rectangles of objects (struct lb_obj): room for n, used of them. */
+struct lb_pool {
+	lb_rect_t *rects;
+	size_t n;
+	int32_t used;
+};
+
 /*
  * A maker of light buffers: the objects, their balls and the reach their
  * boxes were made for, and what making a buffer needs for a while, per
- * object (its extent from the point, and the objects sorted by it).  The
- * buffers of a scene share one, so that its scratch is allocated once:
- * each new page is a trip through the hypervisor on a virtual machine.
+ * object (its ball, the same from every point, its extent from the point,
+ * and the objects sorted by it): 32 bytes of ball, 16 and 4 of key, and 16
+ * for each face it is on, some 70 bytes in all where a fixed six
+ * rectangles took 120 and the ball was made again for every point.  The buffers of a scene share
+ * one, so that its scratch is allocated once: each new page is a trip
+ * through the hypervisor on a virtual machine.  The threads that make the
+ * extents of a part of the objects each put their rectangles in a pool of
+ * the part's; the first pool then takes them all, in the objects' order.
  */
 struct lightbuf_maker {
 	const object_t *objv;
@@ -532,6 +627,9 @@ struct lightbuf_maker {
 	double reach;
 	struct lb_obj *o;
 	uint32_t *key;		/* the bits of each o[i].near */
+	struct lb_pool pool[LB_SHARES];	/* per part: its rectangles */
+	struct lb_ball *ball;	/* per object, made with the first buffer */
+	int balls_made;
 };
 
 /*
@@ -556,7 +654,8 @@ lightbuf_maker_new(const object_t *objv, int nobj, const float (*balls)[4],
 	mk->reach = reach;
 	mk->o = malloc(n * sizeof(*mk->o));
 	mk->key = malloc(n * sizeof(*mk->key));
-	if (mk->o && mk->key)
+	mk->ball = malloc(n * sizeof(*mk->ball));
+	if (mk->o && mk->key && mk->ball)
 		return mk;
 	lightbuf_maker_free(mk);
 	return NULL;
@@ -566,10 +665,15 @@ lightbuf_maker_new(const object_t *objv, int nobj, const float (*balls)[4],
 void
 lightbuf_maker_free(struct lightbuf_maker *mk)
 {
+	int k;
+
 	if (mk == NULL)
 		return;
 	free(mk->o);
 	free(mk->key);
+	free(mk->ball);
+	for (k = 0; k < LB_SHARES; k++)
+		free(mk->pool[k].rects);
 	free(mk);
 }
 
@@ -584,26 +688,170 @@ float_bits(float f)
 }
 
 /*
+ * Room for at least least rectangles in the pool p: twice as much as it
+ * has, or least, whichever is more; -1 when out of memory or past what the
+ * pool's int32_t places can tell (the objects are then on six faces each).
+ */
+static int
+pool_grow(struct lb_pool *p, size_t least)
+{
+	size_t n = 2 * p->n > least ? 2 * p->n : least;
+	lb_rect_t *bigger;
+
+	if (n > (size_t)INT32_MAX)
+		n = (size_t)INT32_MAX;
+	if (n < least || n > SIZE_MAX / sizeof(lb_rect_t))
+		return -1;
+	bigger = realloc(p->rects, n * sizeof(lb_rect_t));
+	if (bigger == NULL)
+		return -1;
+	p->rects = bigger;
+	p->n = n;
+	return 0;
+}
+
+/* The first object of part k of n parts of the maker's objects. */
+static int
+share_first(const struct lightbuf_maker *mk, int k, int n)
+{
+	return (int)((long long)mk->nobj * k / n);
+}
+
+/*
+ * The extents from at of the objects of part k of n, their rectangles in
+ * the part's pool, numbered from 0; -1 when out of memory.
+ */
+static int
+share_extents(struct lightbuf_maker *mk, const vec_t *at, int k, int n)
+{
+	struct lb_pool *p = &mk->pool[k];
+	int i, last = share_first(mk, k + 1, n);
+
+	p->used = 0;
+	for (i = share_first(mk, k, n); i < last; i++) {
+		if ((size_t)p->used + 6 > p->n && pool_grow(p, (size_t)(last -
+		    i) + (size_t)p->used + 6) < 0)
+			return -1;
+		if (!mk->balls_made)
+			object_ball(&mk->objv[i], mk->reach, &mk->ball[i]);
+		object_extent(&mk->ball[i], mk->balls[i][3] > 0 ?
+		    mk->balls[i] : NULL, at, &mk->o[i], p->rects, &p->used);
+		mk->key[i] = float_bits(mk->o[i].near);
+	}
+	return 0;
+}
+
+/* The extents of the parts of the objects, made by the threads of a crew. */
+struct extents_job {
+	struct lightbuf_maker *mk;
+	const vec_t *at;
+	int n;			/* the parts */
+	int failed;		/* one of them ran out of memory */
+	pthread_mutex_t lock;	/* guards next and failed */
+	int next;		/* the part to make next */
+};
+
+/* Make the extents of the parts that are left, one at a time (a crew job). */
+static void
+extents_job(void *arg, int k)
+{
+	struct extents_job *j = arg;
+	int part, rc;
+
+	(void)k;
+	for (;;) {
+		pthread_mutex_lock(&j->lock);
+		part = j->next++;
+		pthread_mutex_unlock(&j->lock);
+		if (part >= j->n)
+			return;
+		rc = share_extents(j->mk, j->at, part, j->n);
+		pthread_mutex_lock(&j->lock);
+		j->failed |= rc < 0;
+		pthread_mutex_unlock(&j->lock);
+	}
+}
+
+/*
+ * Put the rectangles of the parts 1 .. n-1 after the first's, in its pool,
+ * and their objects' places with them; -1 when out of memory.
+ */
+static int
+join_pools(struct lightbuf_maker *mk, int n)
+{
+	struct lb_pool *p0 = &mk->pool[0];
+	size_t total = 0;
+	int k, i;
+
+	for (k = 0; k < n; k++)
+		total += (size_t)mk->pool[k].used;
+	if (total > (size_t)INT32_MAX - 6 ||
+	    (total > p0->n && pool_grow(p0, total) < 0))
+		return -1;
+	for (k = 1; k < n; k++) {
+		struct lb_pool *p = &mk->pool[k];
+
+		if (p->used > 0)
+			memcpy(p0->rects + p0->used, p->rects,
+			    (size_t)p->used * sizeof(lb_rect_t));
+		for (i = share_first(mk, k, n); i < share_first(mk, k + 1, n);
+		    i++)
+			mk->o[i].first += p0->used;
+		p0->used += p->used;
+	}
+	return 0;
+}
+
+/*
+ * The extents from at of all the maker's objects, their rectangles in the
+ * first pool, made by the threads of crew (NULL: this one alone) in parts
+ * at once when there are many objects; -1 when out of memory.
+ */
+static int
+all_extents(struct lightbuf_maker *mk, const vec_t *at, crew_t *crew)
+{
+	struct extents_job j;
+	int n = crew_size(crew);
+
+	if (n > LB_SHARES)
+		n = LB_SHARES;
+	if (n < 2 || mk->nobj < 4096)
+		return share_extents(mk, at, 0, 1);
+	memset(&j, 0, sizeof(j));
+	j.mk = mk;
+	j.at = at;
+	j.n = n;
+	if (pthread_mutex_init(&j.lock, NULL) != 0)
+		return share_extents(mk, at, 0, 1);
+	crew_run(crew, extents_job, &j);
+	pthread_mutex_destroy(&j.lock);
+	if (j.failed)
+		return -1;
+	return join_pools(mk, n);
+}
+
+/*
  * The buffer of a point "at" (a light or the viewpoint) over the maker's
  * objects, if it holds at most left bytes; else NULL (also when out of
- * memory or when its lists would be too long).
+ * memory or when its lists would be too long).  The threads of crew (NULL:
+ * this one alone) make the objects' extents from at.
  */
 struct lightbuf_type *
-lightbuf_make(struct lightbuf_maker *mk, const vec_t *at, size_t left)
+lightbuf_make(struct lightbuf_maker *mk, const vec_t *at, size_t left,
+    crew_t *crew)
 {
 	struct lightbuf_type *lb = calloc(1, sizeof(*lb));
-	struct lb_obj *o = mk->o;
-	int i;
 
 	if (lb == NULL)
 		return NULL;
 	lb->at = *at;
-	for (i = 0; i < mk->nobj; i++) {
-		object_extent(&mk->objv[i], mk->balls[i][3] > 0 ?
-		    mk->balls[i] : NULL, mk->reach, at, &o[i]);
-		mk->key[i] = float_bits(o[i].near);
+	if (all_extents(mk, at, crew) < 0) {
+		lightbuf_free(lb);
+		return NULL;
 	}
-	if (make_lists(lb, o, mk->key, mk->nobj, left) < 0) {
+	mk->balls_made = 1;	/* every object's, for the next buffers */
+	if (make_lists(lb, mk->o, (const lb_rect_t *)mk->pool[0].rects,
+	    mk->key, mk->nobj, left) < 0) {
 		lightbuf_free(lb);
 		return NULL;
 	}
