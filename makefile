@@ -89,14 +89,15 @@ LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
          spotlight.c projector.c sphere.c plane.c tplane.c frame.c \
          fplane.c texplane.c triangle.c revsurf.c texture.c ppmread.c \
          raytrace.c random.c image.c \
-         accel/box.c accel/bvh.c accel/walk.c accel/lightbuf.c accel/cull.c \
+         accel/box.c accel/bvh.c accel/walk.c accel/lightbuf.c accel/lbmake.c \
+         accel/cull.c \
          threads/crew.c threads/progress.c out/fileid.c out/png.c \
          out/pngread.c out/imagefile.c cmd/opts.c \
          explain/pixtrace.c explain/knife.c
 LIBOBJ = $(LIBSRC:%.c=$(B)%.o)
 TWIN_OBJ = $(if $(TWIN),$(B)twin.o)
 KNIFE_OBJ = $(B)knife.o
-HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h accel/bvh.h
+HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h accel/bvh.h accel/lightbuf.h
 
 SANITIZE = -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero \
            -fno-sanitize-recover=all
