@@ -275,7 +275,7 @@ tracer_free(model_t *t)
 {
 	if (t == NULL)
 		return;
-	free(t->objv);
+	object_own_free(t);
 	free(t->st.mark);
 	free(t);
 }
@@ -298,9 +298,9 @@ alloc_lines(size_t size)
 }
 
 /*
- * A tracer of its own for a thread: the model with a copy of the objects,
- * whose hit points the thread's rays change, and marks of its own, each
- * on cache lines of its own.
+ * A tracer of its own for a thread: the model with copies of the objects
+ * it tests, whose hit points the thread's rays change (object_adopt), and
+ * marks of its own, each on cache lines of its own.
  */
 static model_t *
 tracer_copy(const model_t *m)
@@ -311,15 +311,12 @@ tracer_copy(const model_t *m)
 		return NULL;
 	*t = *m;
 	memset(&t->st, 0, sizeof(t->st));
-	t->objv = alloc_lines((size_t)m->nobj * sizeof(object_t));
 	t->st.mark = alloc_lines(((size_t)m->nobj + 1) * sizeof(unsigned));
-	if (t->objv == NULL || t->st.mark == NULL) {
+	if (object_own_begin(t) < 0 || t->st.mark == NULL) {
 		tracer_free(t);
 		return NULL;
 	}
 	memset(t->st.mark, 0, ((size_t)m->nobj + 1) * sizeof(unsigned));
-	if (m->nobj > 0)	/* m->objv is NULL in a scene of no objects */
-		memcpy(t->objv, m->objv, (size_t)m->nobj * sizeof(object_t));
 	return t;
 }
 
@@ -393,8 +390,8 @@ make_image(model_t *m, const render_opts_t *opts, crew_t *crew)
 		return -1;
 	}
 	/*
-	 * This thread traces the model itself, the others copies: a million
-	 * objects cost their size once more per copy.
+	 * This thread traces the model itself, the others copies of what
+	 * they test.
 	 */
 	for (i = 0; i < n; i++) {
 		tracer[i] = i > 0 ? tracer_copy(m) : m;

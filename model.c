@@ -461,7 +461,7 @@ model_index(model_t *m, crew_t *crew)
 		m->objs->count = m->nobj;
 	}
 	for (i = 0; i < m->nobj; i++) {
-		m->scan_cost += m->objv[i].cost;
+		m->scan_cost += m->objv[i].kind->cost;
 		if (m->objv[i].mat->transparency != 0)
 			m->has_transparent = 1;
 	}
@@ -488,7 +488,7 @@ ray_work(model_t *m)
 	int i;
 
 	for (i = 0; i < m->nobj; i++)
-		work += m->objv[i].cost;
+		work += m->objv[i].kind->cost;
 	return work * (m->lights->count + 1);
 }
 

@@ -1,8 +1,10 @@
 /*
  * object.c - what every object kind shares: making it, the default
- * material getters, the head of its dump.
+ * material getters, the head of its dump, a helper thread's copy of it.
  */
+#include <assert.h>
 #include <limits.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -172,10 +174,6 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	obj->getdiff = kind->getdiff ? kind->getdiff : default_getdiff;
 	obj->mat = a->material;
 	obj->priv = priv;
-	obj->cost = kind->cost;
-	obj->planar = kind->planar;
-	obj->misses = kind->misses;
-	obj->rejects = kind->rejects;
 	obj->normal_due = NULL;
 	return 0;
 }
@@ -195,6 +193,63 @@ object_normal(object_t *obj)
 		obj->normal_due = NULL;
 	}
 	return &obj->normal;
+}
+
+/* The bytes of an object that tracing a ray changes: hitloc to live. */
+#define HIT_FIRST	offsetof(object_t, hitloc)
+#define HIT_END		(offsetof(object_t, live) + sizeof(int))
+
+/*
+ * Make the tracer t a helper thread's: a table of its copies of the
+ * objects, and room for a copy of each, which the pages of memory are
+ * given to only as the copies are made (a block this large is mapped
+ * anew).  -1 when out of memory.
+ */
+int
+object_own_begin(model_t *t)
+{
+	size_t n = t->nobj > 0 ? (size_t)t->nobj : 1;
+
+	t->own = calloc(n, sizeof(*t->own));
+	t->own_room = malloc(n * sizeof(object_t));
+	t->own_used = 0;
+	return t->own && t->own_room ? 0 : -1;
+}
+
+/*
+ * A helper thread's copy of object i, made when its tracer t first tests
+ * it: the threads share what they only read, the model's objects, and a
+ * thread that meets a few of a million objects copies those few.  The
+ * copy takes all but the hit state from the model's object, which the
+ * calling thread is tracing: that writes only the hit state, and this
+ * reads all but that.  The hit state starts zeroed: a pixel reads only
+ * what its own rays wrote (the modes test renders with one thread and
+ * two, which start different states).
+ */
+object_t *
+object_adopt(model_t *t, int i)
+{
+	static const object_t zero;
+	const char *from = (const char *)&t->objv[i];
+	char *to;
+
+	assert(t->own != NULL && t->own[i] == NULL && t->own_used < t->nobj);
+	to = (char *)&t->own_room[t->own_used++];
+	memcpy(to, from, HIT_FIRST);
+	memcpy(to + HIT_FIRST, (const char *)&zero + HIT_FIRST,
+	    HIT_END - HIT_FIRST);
+	memcpy(to + HIT_END, from + HIT_END, sizeof(object_t) - HIT_END);
+	return t->own[i] = (object_t *)to;
+}
+
+/* Free a helper's copies (object_own_begin); a model without is fine. */
+void
+object_own_free(model_t *t)
+{
+	free(t->own);
+	free(t->own_room);
+	t->own = NULL;
+	t->own_room = NULL;
 }
 
 /* Print the first lines of an object's dump: its type, name and material. */

@@ -260,10 +260,14 @@ struct object_kind;
  * An object of the scene: a sphere, a plane, ...  It points to its kind,
  * whose table holds the kind's hooks and constants; it keeps the course's
  * fields (name, type, hits, the dump function, the material getters, mat,
- * priv, hitloc, normal) and copies of the few that every test of it reads
- * (hits, misses, rejects, planar, cost), so that a test costs no load of
- * the kind.  What a test of the object touches comes first, so that it
- * shares a cache line or two.
+ * priv, hitloc, normal); the culls, the cost and whether it is planar,
+ * the same for every object of a kind, are read from the kind (a million
+ * objects keep 24 bytes less each, and the kinds' tables stay in the
+ * cache).  What a test of the object touches comes first, so that it
+ * shares a cache line or two.  What tracing a ray changes, its hit state,
+ * lies together, from hitloc to live: a helper thread's copy of the
+ * object takes the rest from the model's while the calling thread traces
+ * the model's (object_adopt).
  */
 typedef struct object_type {
 	/* Distance along the unit ray dir from base to the hit, or -1. */
@@ -276,27 +280,11 @@ typedef struct object_type {
 	 * hitloc when it is first read (object_normal), else NULL.
 	 */
 	void (*normal_due)(struct object_type *obj);
-	material_t *mat;
-	int index;		/* its place in the file, from 0 */
-	int planar;		/* priv begins with a plane_t that hits go through */
-	int cost;		/* the work of one hits call, in sphere tests */
 	int live;		/* rays being traced that leave from its hit point */
+	int index;		/* its place in the file, from 0 */
+	material_t *mat;
 	void (*getamb)(struct object_type *obj, drgb_t *value);
 	void (*getdiff)(struct object_type *obj, drgb_t *value);
-	/*
-	 * Does the ray from base along dir surely miss, so that hits would
-	 * return -1 and store nothing?  A quick test in plain double
-	 * arithmetic (cull.c), asked first outside ray -l; NULL: none.
-	 */
-	int (*misses)(const vec_t *base, const vec_t *dir,
-	    const struct object_type *obj);
-	/*
-	 * Does hits surely return -1 or a distance greater than limit, though
-	 * it may store a hit point?  Asked instead of misses (which it
-	 * includes) of an object that is not live (cull.c); NULL: none.
-	 */
-	int (*rejects)(const vec_t *base, const vec_t *dir,
-	    const struct object_type *obj, double limit);
 	void (*dumper)(FILE *out, struct object_type *obj);
 	const char *type;	/* "sphere", "plane", ... as the log prints it */
 	const struct object_kind *kind;
@@ -506,8 +494,8 @@ typedef struct trace_state {
 /*
  * A loaded scene and the state of one tracer of it (st).  The calling
  * thread traces it, each other thread its own copy (image.c): the scene as
- * it is, with its own objects (they hold that thread's hit points), and a
- * fresh state.
+ * it is, a fresh state, and copies of the objects it tests (own): they
+ * hold that thread's hit points.
  */
 typedef struct model_type {
 	camera_t *cam;
@@ -528,6 +516,14 @@ typedef struct model_type {
 	int linear;		/* trace with the course's linear scan */
 	struct bvh_type *bvh;	/* the hierarchy over the bounded objects */
 	struct lightbuf_type *viewbuf;	/* the viewpoint's buffer, or NULL */
+	/*
+	 * A helper thread's tracer: its copies of the objects it has tested,
+	 * by index (NULL: none yet), made as it meets them in own_room
+	 * (object_adopt); NULL in the model, which traces its own.
+	 */
+	object_t **own;
+	object_t *own_room;
+	int own_used;
 	trace_state_t st;	/* the tracer's state */
 } model_t;
 

@@ -73,6 +73,9 @@ int object_add(model_t *m, const char *name,
     const object_kind_t *kind, attrs_t *a, void *priv, scan_t *s);
 void object_dump_head(FILE *out, object_t *obj);
 vec_t *object_normal(object_t *obj);
+int object_own_begin(model_t *t);
+object_t *object_adopt(model_t *t, int i);
+void object_own_free(model_t *t);
 
 /* sphere.c */
 extern const entity_t sphere_entity;

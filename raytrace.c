@@ -11,21 +11,24 @@
 #include "vector.h"
 
 /*
- * May the test of obj be skipped, for a ray whose nearest hit so far lies
- * at limit?  Outside ray -l, when the quick test of cull.c says that it
- * would store nothing, or, for an object whose state is not read later
+ * May the test of object i be skipped, for a ray whose nearest hit so far
+ * lies at limit?  Outside ray -l, when the quick test of cull.c says that
+ * it would store nothing, or, for an object whose state is not read later
  * (not live: see bvh.c), that it would find no hit up to limit (which
- * includes the first).
+ * includes the first).  The tests read what the threads share.
  */
 static int
-skippable(const model_t *m, const object_t *obj, const vec_t *base,
-    const vec_t *dir, double limit)
+skippable(const model_t *m, int i, const vec_t *base, const vec_t *dir,
+    double limit)
 {
+	const object_t *obj = &m->objv[i];
+	const object_kind_t *k = obj->kind;
+
 	if (m->linear || knife_on)
 		return 0;	/* the knife edges need every test's decisions */
-	if (!obj->live && obj->rejects)
-		return obj->rejects(base, dir, obj, limit);
-	return obj->misses && obj->misses(base, dir, obj);
+	if (!tracer_live(m, i) && k->rejects)
+		return k->rejects(base, dir, obj, limit);
+	return k->misses && k->misses(base, dir, obj);
 }
 
 /*
@@ -59,14 +62,15 @@ find_nearer_object(model_t *m, vec_t *base, vec_t *dir, object_t *last_hit,
 	if (!m->linear && m->nobj > LINEAR_OBJECTS && bvh_covers(m->bvh, base))
 		return bvh_closest(m, base, dir, last_hit, dist);
 	for (i = 0; i < m->nobj; i++) {
-		object_t *obj = &m->objv[i];
+		object_t *obj;
 		double t;
 
-		if (obj == last_hit)
+		if (last_hit && last_hit->index == i)
 			continue;
-		m->st.work_left -= obj->cost;
-		if (skippable(m, obj, base, dir, closest ? mindist : far))
+		m->st.work_left -= m->objv[i].kind->cost;
+		if (skippable(m, i, base, dir, closest ? mindist : far))
 			continue;
+		obj = tracer_object(m, i);
 		t = obj->hits(base, dir, obj);
 		if (knife_on)
 			knife_nearer(m->st.knife, obj, t, closest, mindist);

@@ -250,7 +250,7 @@ stores_nothing(const struct bvh_type *bvh, const object_t *obj,
 	if (k >= 0 && ball_misses(bvh->balls[k], r))
 		return 1;
 	/* The knife edges need the decisions of every plane (cull.c's margin is the rounding's). */
-	return obj->planar && !knife_on && plane_misses(obj->priv, base, dir);
+	return obj->kind->planar && !knife_on && plane_misses(obj->priv, base, dir);
 }
 
 /* stores_nothing, for the unit tests. */
@@ -275,7 +275,7 @@ scan_begin(model_t *m, const struct bray *r, vec_t *base, vec_t *dir,
 {
 	int i;
 
-	m->st.work_left -= m->scan_cost - (skip ? skip->cost : 0);
+	m->st.work_left -= m->scan_cost - (skip ? skip->kind->cost : 0);
 	if (++m->st.scan == 0) {
 		memset(m->st.mark, 0, (size_t)m->nobj * sizeof(*m->st.mark));
 		m->st.scan = 1;
@@ -305,12 +305,12 @@ scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 	int i;
 
 	for (i = 0; i < bvh->nside; i++) {
-		object_t *obj = &m->objv[bvh->side[i]];
+		object_t *obj = tracer_object(m, bvh->side[i]);
 		double limit = best->obj && best->t < far ? best->t : far;
 
 		if (obj == skip || m->st.mark[obj->index] == m->st.scan ||
-		    (obj->rejects && !knife_on &&
-		    obj->rejects(base, dir, obj, limit)))
+		    (obj->kind->rejects && !knife_on &&
+		    obj->kind->rejects(base, dir, obj, limit)))
 			continue;
 		try_object(m, best, obj, base, dir);
 		if (any && best->obj && best->t < far)
@@ -329,16 +329,20 @@ scan_object(model_t *m, int i, const float *ball, const struct bray *r,
     vec_t *base, vec_t *dir, object_t *skip, struct nearest *best,
     double far)
 {
-	object_t *obj = &m->objv[i];
+	const object_t *shared = &m->objv[i];
 	double limit = best->obj && best->t < far ? best->t : far;
 
-	/* The ball first: it lies with the caller's list, not the object. */
+	/*
+	 * The ball first: it lies with the caller's list, not the object.  The
+	 * cull reads what the threads share; the test is of the tracer's own.
+	 */
 	if (ball_outside(ball, r, limit) || m->st.mark[i] == m->st.scan ||
-	    obj == skip)
+	    (skip && skip->index == i))
 		return;
-	if (obj->planar && !knife_on && obj->rejects(base, dir, obj, limit))
+	if (shared->kind->planar && !knife_on &&
+	    shared->kind->rejects(base, dir, shared, limit))
 		return;
-	try_object(m, best, obj, base, dir);
+	try_object(m, best, tracer_object(m, i), base, dir);
 }
 
 /* Test the objects of a leaf, for hits nearer than far. */

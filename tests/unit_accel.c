@@ -147,14 +147,14 @@ plane_cull_case(object_t *obj, vec_t *base, vec_t *dir, double limit,
 	double t;
 
 	c->clear += clear;
-	if (obj->misses(base, dir, obj)) {
+	if (obj->kind->misses(base, dir, obj)) {
 		c->claimed++;
 		obj->hitloc = mark;
 		if (obj->hits(base, dir, obj) != -1 ||
 		    memcmp(&obj->hitloc, &mark, sizeof(mark)) != 0)
 			c->wrong++;
 	}
-	if (!obj->rejects(base, dir, obj, limit))
+	if (!obj->kind->rejects(base, dir, obj, limit))
 		return;
 	c->claimed++;
 	c->clear_claimed += clear;
