@@ -97,7 +97,7 @@ LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
 LIBOBJ = $(LIBSRC:%.c=$(B)%.o)
 TWIN_OBJ = $(if $(TWIN),$(B)twin.o)
 KNIFE_OBJ = $(B)knife.o
-HEADERS = ray.h rayhdrs.h rayfuncs.h vector.h accel/bvh.h accel/lightbuf.h
+HEADERS = ray.h rayhdrs.h rayfuncs.h tracer.h vector.h accel/bvh.h accel/lightbuf.h
 
 SANITIZE = -fsanitize=address,undefined,float-cast-overflow,float-divide-by-zero \
            -fno-sanitize-recover=all

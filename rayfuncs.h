@@ -9,7 +9,6 @@
 #include <stdio.h>
 #include <string.h>
 #include "ray.h"
-#include "rayhdrs.h"
 
 /*
  * Are the words a and b the same?  The first letters tell most pairs
@@ -20,27 +19,6 @@ static inline int
 same_word(const char *a, const char *b)
 {
 	return a[0] == b[0] && strcmp(a, b) == 0;
-}
-
-/*
- * Object i as the tracer m tests it: the model's own, or a helper
- * thread's copy, made when first met (object_adopt).
- */
-static inline object_t *
-tracer_object(model_t *m, int i)
-{
-	if (m->own == NULL)
-		return &m->objv[i];
-	return m->own[i] ? m->own[i] : object_adopt(m, i);
-}
-
-/* Do rays being traced by m leave from object i's hit point? */
-static inline int
-tracer_live(const model_t *m, int i)
-{
-	if (m->own == NULL)
-		return m->objv[i].live;
-	return m->own[i] ? m->own[i]->live : 0;
 }
 
 /* pi, which C99's math.h does not name. */

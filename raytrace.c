@@ -8,6 +8,7 @@
 #include "ray.h"
 #include "rayhdrs.h"
 #include "rayfuncs.h"
+#include "tracer.h"
 #include "vector.h"
 
 /*

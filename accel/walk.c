@@ -30,6 +30,7 @@
 #include "ray.h"
 #include "rayhdrs.h"
 #include "rayfuncs.h"
+#include "tracer.h"
 #include "vector.h"
 #include "accel/bvh.h"
 
