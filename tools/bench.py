@@ -150,10 +150,12 @@ def bench_anchors():
                 peers[name].setdefault('c-ray-mt', []).append(run(
                     [CRAY_MT, '-t', '1', '-s', size, '-i', os.path.join(ANCHORS, 'c-ray', cfile),
                      '-o', '/dev/null'], pin=True))
-            if CRAY_FAST:
-                fscene = os.path.join(CRAY_FAST_SCENES, cfile)
-                if not os.path.exists(fscene):
-                    fscene += '.scn'
+            fscene = os.path.join(CRAY_FAST_SCENES, cfile)
+            if not os.path.exists(fscene):
+                fscene += '.scn'
+            # A scene without its c-ray-fast file (sphfract: c-ray-fast
+            # would read the fov that c-ray 1.1 ignores) has no such peer.
+            if CRAY_FAST and os.path.exists(fscene):
                 peers[name].setdefault('c-ray-fast', []).append(run(
                     [CRAY_FAST, '-t', '1', '-s', size, '-i', fscene, '-o', '/dev/null'], pin=True))
             if RAY_BEFORE:
