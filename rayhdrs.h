@@ -210,12 +210,14 @@ object_t *bvh_closest(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 object_t *bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base,
     vec_t *dir, object_t *skip, double maxdist, double *dist);
 
-/* accel/lightbuf.c */
+/* accel/lbmake.c */
 struct lightbuf_maker *lightbuf_maker_new(const object_t *objv, int nobj,
     const float (*balls)[4], double reach);
 void lightbuf_maker_free(struct lightbuf_maker *mk);
 struct lightbuf_type *lightbuf_make(struct lightbuf_maker *mk,
     const vec_t *at, size_t left, crew_t *crew);
+
+/* accel/lightbuf.c */
 void lightbuf_free(struct lightbuf_type *lb);
 int lightbuf_lists(const struct lightbuf_type *lb, const vec_t *p,
     lb_lists_t *out);

@@ -528,14 +528,15 @@ struct lb_pool {
 };
 
 /*
- * A maker of light buffers: the objects, their balls and the reach their
- * boxes were made for, and what making a buffer needs for a while, per
- * object (its ball, the same from every point, its extent from the point,
- * and the objects sorted by it): 32 bytes of ball, 16 and 4 of key, and 16
- * for each face it is on, some 70 bytes in all where a fixed six
- * rectangles took 120 and the ball was made again for every point.  The buffers of a scene share
- * one, so that its scratch is allocated once: each new page is a trip
- * through the hypervisor on a virtual machine.  The threads that make the
+ * A maker of light buffers: the objects, their balls in the hierarchy and
+ * the reach their boxes were made for, and what making a buffer needs for
+ * a while, per object (its extent from the point, and the objects sorted
+ * by it): 16 and 4 bytes of key, and 16 for each face it is on, some 40
+ * bytes in all.  Each object's own ball (object_ball) is made again for
+ * every point: kept, it would cost 32 bytes an object at the peak of the
+ * load, and making it is a small part of an extent.  The buffers of a
+ * scene share one maker, so that its scratch is allocated once: each new
+ * page is a trip through the hypervisor on a virtual machine.  The threads that make the
  * extents of a part of the objects each put their rectangles in a pool of
  * the part's; the first pool then takes them all, in the objects' order.
  */
@@ -547,8 +548,6 @@ struct lightbuf_maker {
 	struct lb_obj *o;
 	uint32_t *key;		/* the bits of each o[i].near */
 	struct lb_pool pool[LB_SHARES];	/* per part: its rectangles */
-	struct lb_ball *ball;	/* per object, made with the first buffer */
-	int balls_made;
 };
 
 /*
@@ -573,8 +572,7 @@ lightbuf_maker_new(const object_t *objv, int nobj, const float (*balls)[4],
 	mk->reach = reach;
 	mk->o = malloc(n * sizeof(*mk->o));
 	mk->key = malloc(n * sizeof(*mk->key));
-	mk->ball = malloc(n * sizeof(*mk->ball));
-	if (mk->o && mk->key && mk->ball)
+	if (mk->o && mk->key)
 		return mk;
 	lightbuf_maker_free(mk);
 	return NULL;
@@ -590,7 +588,6 @@ lightbuf_maker_free(struct lightbuf_maker *mk)
 		return;
 	free(mk->o);
 	free(mk->key);
-	free(mk->ball);
 	for (k = 0; k < LB_SHARES; k++)
 		free(mk->pool[k].rects);
 	free(mk);
@@ -648,12 +645,13 @@ share_extents(struct lightbuf_maker *mk, const vec_t *at, int k, int n)
 
 	p->used = 0;
 	for (i = share_first(mk, k, n); i < last; i++) {
+		struct lb_ball bl;
+
 		if ((size_t)p->used + 6 > p->n && pool_grow(p, (size_t)(last -
 		    i) + (size_t)p->used + 6) < 0)
 			return -1;
-		if (!mk->balls_made)
-			object_ball(&mk->objv[i], mk->reach, &mk->ball[i]);
-		object_extent(&mk->ball[i], mk->balls[i][3] > 0 ?
+		object_ball(&mk->objv[i], mk->reach, &bl);
+		object_extent(&bl, mk->balls[i][3] > 0 ?
 		    mk->balls[i] : NULL, at, &mk->o[i], p->rects, &p->used);
 		mk->key[i] = float_bits(mk->o[i].near);
 	}
@@ -768,7 +766,6 @@ lightbuf_make(struct lightbuf_maker *mk, const vec_t *at, size_t left,
 		lightbuf_free(lb);
 		return NULL;
 	}
-	mk->balls_made = 1;	/* every object's, for the next buffers */
 	if (make_lists(lb, mk->o, (const lb_rect_t *)mk->pool[0].rects,
 	    mk->key, mk->nobj, left) < 0) {
 		lightbuf_free(lb);
