@@ -126,19 +126,21 @@ test_png(void)
 
 /*
  * build/tests/unit --parse FILE (tools/bench.py): the processor time of
- * reading the scene alone (model_read_scene) and of the whole load, with
- * the hierarchy and the light buffers, and the rate of the first in MB of
- * scene text a second.  0, or 1 with a message.
+ * reading the scene alone (model_read_scene), and then of the hierarchy
+ * and of the light buffers made over what it read, one thread each, and
+ * the rate of the first in MB of scene text a second.  0, or 1 with a
+ * message.
  */
 int
 parse_rate(const char *path)
 {
 	const char *dirs[] = {".", NULL};
 	char err[ERR_LEN];
-	clock_t t0, t1, t2;
+	clock_t t0, t1, t2, t3;
 	model_t *m;
 	FILE *f = fopen(path, "rb");
 	long size;
+	int rc;
 
 	if (f == NULL || fseek(f, 0, SEEK_END) != 0 || (size = ftell(f)) < 0) {
 		fprintf(stderr, "unit: cannot measure %s\n", path);
@@ -150,19 +152,25 @@ parse_rate(const char *path)
 	t0 = clock();
 	m = model_read_scene(path, dirs, SCENE_MIB, err);
 	t1 = clock();
-	model_free(m);
-	if (m != NULL)
-		m = model_load_file(path, path, dirs, SCENE_MIB, 0, NULL, err);
-	t2 = clock();
 	if (m == NULL) {
 		fprintf(stderr, "unit: %s\n", err);
 		return 1;
 	}
+	rc = bvh_build(m, NULL);
+	t2 = clock();
+	if (rc == 0)
+		bvh_buffers(m, NULL);
+	t3 = clock();
 	model_free(m);
-	printf("parse %.3f s, %.1f MB/s; load with the hierarchy and buffers "
-	    "%.3f s (CPU)\n", (double)(t1 - t0) / CLOCKS_PER_SEC,
+	if (rc < 0) {
+		fprintf(stderr, "unit: out of memory\n");
+		return 1;
+	}
+	printf("parse %.3f s, %.1f MB/s; hierarchy %.3f s; light buffers "
+	    "%.3f s (CPU, one thread)\n", (double)(t1 - t0) / CLOCKS_PER_SEC,
 	    size / 1e6 / ((double)(t1 - t0) / CLOCKS_PER_SEC + 1e-9),
-	    (double)(t2 - t1) / CLOCKS_PER_SEC);
+	    (double)(t2 - t1) / CLOCKS_PER_SEC,
+	    (double)(t3 - t2) / CLOCKS_PER_SEC);
 	return 0;
 }
 

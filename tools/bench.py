@@ -19,7 +19,8 @@ one.  RAY_BUILD names the folder of another build to measure (build/clang).  The
 spheres of the anchors' kind in a temporary folder (BENCH_SPHERES lists the
 counts, "" for none; the ten million is some 900 MB of text and is rendered
 once), each rendered at 320x240 with the default threads, and at 2x2 for the
-load (wall); the parse alone in MB of scene text a processor second
+load (wall); the parse alone in MB of scene text a processor second, and the
+processor seconds of the hierarchy and of the light buffers, one thread
 (build/tests/unit --parse); the peak memory is the child's own, and per
 object it is that peak over the spheres.  The knife-edge mask: the anchor
 scenes and the showcase with ray -k and without, in turn, and the ratio.
@@ -221,13 +222,17 @@ def bench_mp3():
 
 
 def parse_rate(scene):
-    """The parse alone, in MB of scene text a processor second, as
-    build/tests/unit --parse measures it ('' without the unit tests)."""
+    """The parse alone, in MB of scene text a processor second, and the
+    processor seconds of the hierarchy and of the light buffers made over
+    it, one thread each, as build/tests/unit --parse measures them ('' each
+    without the unit tests)."""
     if not os.path.exists(UNIT):
-        return ''
+        return '', '', ''
     p = subprocess.run([UNIT, '--parse', scene], stdout=subprocess.PIPE)
-    words = p.stdout.decode().split()
-    return words[3] if len(words) > 3 else ''
+    words = p.stdout.decode().replace(';', ' ').split()
+    if len(words) < 12:
+        return '', '', ''
+    return words[3], words[6], words[10]
 
 
 def bench_spheres():
@@ -238,8 +243,9 @@ def bench_spheres():
     if not counts:
         return
     gen = os.path.join(ROOT, 'tests', 'gen_spheres.py')
-    print('%-22s %9s %8s %8s %9s %8s %8s %9s' % ('spheres, default -t', 'file MB', 'wall s', 'user s',
-                                                  'peak MB', 'B/obj', 'load s', 'parse MB/s'))
+    print('%-22s %9s %8s %8s %9s %8s %8s %9s %7s %7s' % (
+        'spheres, default -t', 'file MB', 'wall s', 'user s', 'peak MB', 'B/obj', 'load s',
+        'parse MB/s', 'hier s', 'bufs s'))
     with tempfile.TemporaryDirectory() as tmp:
         for n in counts:
             path = os.path.join(tmp, 'spheres.txt')
@@ -252,9 +258,9 @@ def bench_spheres():
             full = [run([RAY, '-s', path, '/dev/null']) for _ in range(runs)]
             load = [run([RAY, '-s', tiny, '/dev/null']) for _ in range(runs)]
             peak = median(full, 2) * 1024
-            print('%-22d %9.1f %8.3f %8.3f %9.1f %8.0f %8.3f %9s' % (
+            print('%-22d %9.1f %8.3f %8.3f %9.1f %8.0f %8.3f %9s %7s %7s' % ((
                 n, mb, median(full, 1), median(full, 0), peak / 1e6, peak / n,
-                median(load, 1), parse_rate(tiny)))
+                median(load, 1)) + parse_rate(tiny)))
             os.unlink(path)
             os.unlink(tiny)
 
