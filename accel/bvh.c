@@ -33,6 +33,14 @@
 #define LB_MIN_OBJECTS	8
 /* The hierarchy and the light buffers hold at most this, per object. */
 #define LB_BUDGET	100
+/*
+ * Scenes of more bounded objects than this for each pixel of the picture
+ * have no light buffers: a buffer's making costs time for every object,
+ * and it saves time for every ray; past about 1.7 objects a pixel (the
+ * generated spheres of tests/gen_spheres.py, 10 000 to a million at
+ * 320x240, docs/bench.md) the making costs more than the rays save.
+ */
+#define LB_OBJECTS_PER_PIXEL	1.5
 
 /*
  * What a build works on: the items (object indices) with their boxes and
@@ -794,7 +802,8 @@ buffer_within(struct lightbuf_maker *mk, const vec_t *at, size_t *left,
  * then m's lights theirs (light_t.buf), where shadow rays may use them
  * (nothing in the scene is transparent), while the hierarchy and the
  * buffers hold at most LB_BUDGET bytes per object; only when there are
- * enough bounded objects.  A ray without a buffer walks the hierarchy, so
+ * enough bounded objects, and not too many for the pixels (the rays they
+ * would serve).  A ray without a buffer walks the hierarchy, so
  * a buffer that cannot be made is simply not made.  The buffers are made
  * in turn, each for the room the ones before it leave (one that does not
  * fit is given up as soon as its size is known), each with the threads of
@@ -806,13 +815,15 @@ bvh_buffers(model_t *m, crew_t *crew)
 	size_t budget = (size_t)LB_BUDGET * (size_t)m->nobj, left;
 	struct lightbuf_maker *mk = NULL;
 	float (*balls)[4];
+	double pixels;
 	link_t *l;
 	int i, n = 0;
 
 	for (i = 0; i < m->nobj; i++)
 		n += m->objv[i].kind->bounds != NULL;
+	pixels = (double)m->cam->pixel_dim[0] * m->cam->pixel_dim[1];
 	if (m->bvh == NULL || n < LB_MIN_OBJECTS ||
-	    bvh_bytes(m->bvh) >= budget)
+	    n > LB_OBJECTS_PER_PIXEL * pixels || bvh_bytes(m->bvh) >= budget)
 		return;
 	left = budget - bvh_bytes(m->bvh);
 	balls = object_balls(m);

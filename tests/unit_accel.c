@@ -454,8 +454,12 @@ test_bvh(void)
 	check(bvh_box_test(&b, &base, &dir, HUGE_VAL), "box: through an edge",
 	    "miss", "hit");
 
-	/* A scene of every bounded kind, ties and nests among the spheres. */
-	len = (size_t)snprintf(text, sizeof(text), CAM "material d { ambient 1 "
+	/*
+	 * A scene of every bounded kind, ties and nests among the spheres,
+	 * with pixels enough for its light buffers (LB_OBJECTS_PER_PIXEL).
+	 */
+	len = (size_t)snprintf(text, sizeof(text), "camera c { pixeldim 40 20 "
+	    "worlddim 8 6 viewpoint 4 3 5 } material d { ambient 1 "
 	    "1 1 } plane p { material d normal 0 1 0 point 0 0 0 } "
 	    "fplane f { material d normal 0 0.3 1 point 1 1 -6 xdir 1 0 0 "
 	    "dimensions 2 1.5 } triangle t { material d vertex1 0 0 -5 "
@@ -813,6 +817,41 @@ test_threaded_builds(void)
 	model_free(m);
 }
 
+/*
+ * The light buffers are made only where they pay: for a scene of more
+ * bounded objects than 1.5 a pixel, none; for the same objects seen at
+ * more pixels, the viewpoint's and the light's.
+ */
+static void
+test_buffers_pay(void)
+{
+	static char text[20000];
+	const char *dims[2] = {"20 10", "21 10"};
+	unsigned long seed = 5;
+	size_t len;
+	model_t *m;
+	int i, k, made[2];
+
+	for (k = 0; k < 2; k++) {
+		seed = 5;
+		len = (size_t)snprintf(text, sizeof(text), "camera c { pixeldim "
+		    "%s worlddim 8 6 viewpoint 4 3 5 } material d { ambient 1 1 "
+		    "1 } light l { location 2 9 -4 emissivity 1 1 1 } ", dims[k]);
+		for (i = 0; i < 301; i++)
+			len += (size_t)snprintf(text + len, sizeof(text) - len,
+			    "sphere s%d { material d center %.3f %.3f %.3f radius "
+			    "0.1 } ", i, uniform(&seed, 0, 8), uniform(&seed, -1,
+			    6), uniform(&seed, -10, -0.5));
+		m = load(text);
+		made[k] = (m->viewbuf != NULL) +
+		    (((light_t *)m->lights->head->item)->buf != NULL);
+		model_free(m);
+	}
+	check(made[0] == 0 && made[1] == 2, "lightbuf: 301 spheres have "
+	    "buffers at 210 pixels, none at 200", made[0] ? "some at 200" :
+	    "none at 210", "so");
+}
+
 void
 test_lightbuf(void)
 {
@@ -840,6 +879,7 @@ test_lightbuf(void)
 	    "} light among { location 4 2.5 -5 emissivity 1 1 1 } light far { "
 	    "location 100 80 60 emissivity 1 1 1 }");
 	check_buffers(text, "four lights");
+	test_buffers_pay();
 	test_threaded_builds();
 }
 
