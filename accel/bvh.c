@@ -43,13 +43,14 @@
 #define LB_OBJECTS_PER_PIXEL	1.5
 
 /*
- * What a build works on: the items (object indices) with their boxes and
- * centres at the same places, moved with them, so that each level of the
- * build reads them in turn, not scattered over a million objects.
+ * What a build works on: the items (object indices) with their boxes at
+ * the same places, moved with them, so that each level of the build reads
+ * them in turn, not scattered over a million objects.  A box's centre is
+ * made from it where it is needed (centre_of): kept beside it, it would
+ * cost 24 bytes an object at the peak of the load.
  */
 struct build {
 	box_t *boxes;
-	vec_t *centre;
 	int *items;
 	bvh_node_t *nodes;
 	int nnodes;
@@ -87,6 +88,27 @@ struct median_item {
 	int obj, pos;
 };
 
+/* The centre of item i's box, into *c. */
+static void
+centre_of(const struct build *b, int i, vec_t *c)
+{
+	vec_sum(&b->boxes[i].lo, &b->boxes[i].hi, c);
+	vec_scale(0.5, c, c);
+}
+
+/*
+ * The coordinate along axis of the centre of item i's box: centre_of's,
+ * the sum rounded to a double as vec_sum stores it, then halved (exact).
+ */
+static double
+centre_at(const struct build *b, int i, int axis)
+{
+	double sum = (ext_t)vec_axis(&b->boxes[i].lo, axis) +
+	    vec_axis(&b->boxes[i].hi, axis);
+
+	return 0.5 * sum;
+}
+
 /* Order median items by key, then by object (a total order: qsort is not stable). */
 static int
 median_cmp(const void *a, const void *b)
@@ -100,33 +122,29 @@ median_cmp(const void *a, const void *b)
 
 /*
  * Split items[first .. first+count) at the median along axis, their boxes
- * and centres moving with them; 0 when out of memory.
+ * moving with them; 0 when out of memory.
  */
 static int
 split_median(struct build *b, int first, int count, int axis)
 {
 	struct median_item ks[MEDIAN_SMALL], *k = ks;
 	box_t bs[MEDIAN_SMALL], *boxes = bs;
-	vec_t cs[MEDIAN_SMALL], *centre = cs;
 	int i, j, small = count <= MEDIAN_SMALL;
 
 	if (!small) {
 		k = malloc((size_t)count * sizeof(*k));
 		boxes = malloc((size_t)count * sizeof(*boxes));
-		centre = malloc((size_t)count * sizeof(*centre));
 	}
-	if (k == NULL || boxes == NULL || centre == NULL) {
+	if (k == NULL || boxes == NULL) {
 		free(k);
 		free(boxes);
-		free(centre);
 		return 0;
 	}
 	for (i = 0; i < count; i++) {
 		k[i].obj = b->items[first + i];
 		k[i].pos = first + i;
-		k[i].key = vec_axis(&b->centre[first + i], axis);
+		k[i].key = centre_at(b, first + i, axis);
 		boxes[i] = b->boxes[first + i];
-		centre[i] = b->centre[first + i];
 	}
 	if (small) {
 		/* By insertion: median_cmp is a total order, as qsort's. */
@@ -143,30 +161,25 @@ split_median(struct build *b, int first, int count, int axis)
 	for (i = 0; i < count; i++) {
 		b->items[first + i] = k[i].obj;
 		b->boxes[first + i] = boxes[k[i].pos - first];
-		b->centre[first + i] = centre[k[i].pos - first];
 	}
 	if (!small) {
 		free(k);
 		free(boxes);
-		free(centre);
 	}
 	return count / 2;
 }
 
-/* Swap the items at places i and j, with their boxes and centres. */
+/* Swap the items at places i and j, with their boxes. */
 static void
 swap_items(struct build *b, int i, int j)
 {
 	int t = b->items[i];
 	box_t bt = b->boxes[i];
-	vec_t ct = b->centre[i];
 
 	b->items[i] = b->items[j];
 	b->items[j] = t;
 	b->boxes[i] = b->boxes[j];
 	b->boxes[j] = bt;
-	b->centre[i] = b->centre[j];
-	b->centre[j] = ct;
 }
 
 /* The bin of centre c along axis, for centres from lo spread over ext. */
@@ -196,11 +209,14 @@ longest_axis(const box_t *cb)
 static int
 centre_axis(struct build *b, int first, int count, box_t *cb)
 {
+	vec_t c;
 	int i;
 
 	box_empty(cb);
-	for (i = 0; i < count; i++)
-		box_add(cb, &b->centre[first + i]);
+	for (i = 0; i < count; i++) {
+		centre_of(b, first + i, &c);
+		box_add(cb, &c);
+	}
 	return longest_axis(cb);
 }
 
@@ -240,11 +256,13 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 	}
 	for (i = 0; i < count; i++) {
 		int it = first + i;
+		vec_t c;
 
-		j = bin_of(vec_axis(&b->centre[it], axis), lo, ext);
+		centre_of(b, it, &c);
+		j = bin_of(vec_axis(&c, axis), lo, ext);
 		n[j]++;
 		box_join(&bins[j], &b->boxes[it]);
-		box_add(&cbins[j], &b->centre[it]);
+		box_add(&cbins[j], &c);
 	}
 	box_empty(&acc);
 	for (i = BVH_BINS - 1, j = 0; i > 0; i--) {
@@ -270,7 +288,7 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 	if (best < 0)
 		return count <= BVH_LEAF ? 0 : -1;
 	for (i = first, j = first + count - 1; i <= j;) {
-		if (bin_of(vec_axis(&b->centre[i], axis), lo, ext) <= best)
+		if (bin_of(centre_at(b, i, axis), lo, ext) <= best)
 			i++;
 		else
 			swap_items(b, i, j--);
@@ -509,15 +527,18 @@ bvh_region(model_t *m, box_t *region)
  * has no ball.
  */
 static void
-set_balls(struct bvh_type *bvh, const box_t *boxes, const vec_t *centre)
+set_balls(struct bvh_type *bvh, const struct build *b)
 {
+	const box_t *boxes = b->boxes;
 	int k;
 
 	for (k = 0; k < bvh->nitems; k++) {
-		int i = k;	/* the boxes and centres are in the items' order */
-		const vec_t *c = &centre[i];
-		double mag = fmax(fabs(c->x), fmax(fabs(c->y), fabs(c->z)));
+		int i = k;	/* the boxes are in the items' order */
+		vec_t cv, *c = &cv;
+		double mag;
 
+		centre_of(b, i, c);
+		mag = fmax(fabs(c->x), fmax(fabs(c->y), fabs(c->z)));
 		bvh->balls[k][0] = (float)c->x;
 		bvh->balls[k][1] = (float)c->y;
 		bvh->balls[k][2] = (float)c->z;
@@ -545,11 +566,10 @@ bvh_build(model_t *m, crew_t *crew)
 	bvh->items = malloc((size_t)m->nobj * sizeof(int) + 1);
 	bvh->side = malloc((size_t)m->nobj * sizeof(int) + 1);
 	b.boxes = malloc((size_t)m->nobj * sizeof(box_t) + 1);
-	b.centre = malloc((size_t)m->nobj * sizeof(vec_t) + 1);
 	bvh->nodes = malloc((size_t)m->nobj * sizeof(bvh_node_t) + 1);
 	bvh->balls = malloc((size_t)m->nobj * sizeof(*bvh->balls) + 1);
 	bvh->slot = malloc((size_t)m->nobj * sizeof(int) + 1);
-	if (!bvh->items || !bvh->side || !b.boxes || !b.centre || !bvh->nodes ||
+	if (!bvh->items || !bvh->side || !b.boxes || !bvh->nodes ||
 	    !bvh->balls || !bvh->slot)
 		goto done;
 	reach = bvh_region(m, &bvh->region);
@@ -563,8 +583,6 @@ bvh_build(model_t *m, crew_t *crew)
 		}
 		k = bvh->nitems++;
 		obj->kind->bounds(obj, reach, &b.boxes[k]);
-		vec_sum(&b.boxes[k].lo, &b.boxes[k].hi, &b.centre[k]);
-		vec_scale(0.5, &b.centre[k], &b.centre[k]);
 		bvh->items[k] = i;
 	}
 	b.items = bvh->items;
@@ -575,14 +593,13 @@ bvh_build(model_t *m, crew_t *crew)
 		    &bvh->root, &bvh->root_count);
 	bvh->nnodes = b.nnodes;
 	round_box(&bvh->root_box);	/* so that it holds its children's */
-	set_balls(bvh, b.boxes, b.centre);
+	set_balls(bvh, &b);
 	for (i = 0; i < m->nobj; i++)
 		bvh->slot[i] = -1;
 	for (i = 0; i < bvh->nitems; i++)
 		bvh->slot[bvh->items[i]] = i;
 done:
 	free(b.boxes);
-	free(b.centre);
 	return rc;
 }
 
