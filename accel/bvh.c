@@ -88,25 +88,30 @@ struct median_item {
 	int obj, pos;
 };
 
-/* The centre of item i's box, into *c. */
+/*
+ * The centre of item i's box, into *c, in plain double (SSE2, as accel/ is
+ * built): not the reference arithmetic's ext_t, whose rounding to double
+ * would cost stores at every level of the build.  The tree needs only
+ * that every build make the same centres; the pictures do not depend on
+ * it.
+ */
 static void
 centre_of(const struct build *b, int i, vec_t *c)
 {
-	vec_sum(&b->boxes[i].lo, &b->boxes[i].hi, c);
-	vec_scale(0.5, c, c);
+	const box_t *box = &b->boxes[i];
+
+	c->x = 0.5 * (box->lo.x + box->hi.x);
+	c->y = 0.5 * (box->lo.y + box->hi.y);
+	c->z = 0.5 * (box->lo.z + box->hi.z);
 }
 
-/*
- * The coordinate along axis of the centre of item i's box: centre_of's,
- * the sum rounded to a double as vec_sum stores it, then halved (exact).
- */
+/* The coordinate along axis of the centre of item i's box (centre_of's). */
 static double
 centre_at(const struct build *b, int i, int axis)
 {
-	double sum = (ext_t)vec_axis(&b->boxes[i].lo, axis) +
-	    vec_axis(&b->boxes[i].hi, axis);
+	const box_t *box = &b->boxes[i];
 
-	return 0.5 * sum;
+	return 0.5 * (vec_axis(&box->lo, axis) + vec_axis(&box->hi, axis));
 }
 
 /* Order median items by key, then by object (a total order: qsort is not stable). */
