@@ -269,14 +269,13 @@ row_alloc(const model_t *m, const render_opts_t *opts, struct row *row)
 	row->hits = malloc(w * sizeof(*row->hits));
 }
 
-/* Free a tracer made by tracer_copy (its objects and marks too); NULL is fine. */
+/* Free a tracer made by tracer_copy (its objects too); NULL is fine. */
 static void
 tracer_free(model_t *t)
 {
 	if (t == NULL)
 		return;
 	object_own_free(t);
-	free(t->st.mark);
 	free(t);
 }
 
@@ -299,8 +298,8 @@ alloc_lines(size_t size)
 
 /*
  * A tracer of its own for a thread: the model with copies of the objects
- * it tests, whose hit points the thread's rays change (object_adopt), and
- * marks of its own, each on cache lines of its own.
+ * it tests, whose hit points the thread's rays change (object_adopt), on
+ * cache lines of its own.
  */
 static model_t *
 tracer_copy(const model_t *m)
@@ -311,12 +310,10 @@ tracer_copy(const model_t *m)
 		return NULL;
 	*t = *m;
 	memset(&t->st, 0, sizeof(t->st));
-	t->st.mark = alloc_lines(((size_t)m->nobj + 1) * sizeof(unsigned));
-	if (object_own_begin(t) < 0 || t->st.mark == NULL) {
+	if (object_own_begin(t) < 0) {
 		tracer_free(t);
 		return NULL;
 	}
-	memset(t->st.mark, 0, ((size_t)m->nobj + 1) * sizeof(unsigned));
 	return t;
 }
 

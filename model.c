@@ -427,9 +427,36 @@ give_back(void)
 }
 
 /*
- * List the loaded objects (m->objv, in file order) and build what tracing
- * needs: the cost of a scan, whether anything is transparent, what the
- * objects keep for the camera's rays, the marks, and, unless the model is
+ * Put the loaded objects (m->objv, in file order) on the model's list of
+ * objects, the course's, with their links in one block (two mallocs an
+ * object cost 32 bytes), made after the hierarchy, whose build's boxes
+ * are then given back: the peak of the load holds one or the other.  -1
+ * when out of memory.
+ */
+static int
+list_objects(model_t *m)
+{
+	int i;
+
+	m->objlinks = malloc(((size_t)m->nobj + 1) * sizeof(link_t));
+	if (m->objlinks == NULL)
+		return -1;
+	for (i = 0; i < m->nobj; i++) {
+		m->objlinks[i].item = &m->objv[i];
+		m->objlinks[i].next = i + 1 < m->nobj ? &m->objlinks[i + 1] : NULL;
+	}
+	if (m->nobj > 0) {
+		m->objs->head = &m->objlinks[0];
+		m->objs->tail = &m->objlinks[m->nobj - 1];
+		m->objs->count = m->nobj;
+	}
+	return 0;
+}
+
+/*
+ * Build what tracing the loaded objects (m->objv, in file order) needs,
+ * and list them: the cost of a scan, whether anything is transparent, what the
+ * objects keep for the camera's rays, and, unless the model is
  * traced with the linear scan alone (m->linear), the hierarchy and the
  * lights' buffers, with the threads of crew (NULL: this one alone).  -1
  * when out of memory.
@@ -446,20 +473,6 @@ model_index(model_t *m, crew_t *crew)
 		m->objv = fit;
 		m->objcap = m->nobj;
 	}
-	m->st.mark = calloc((size_t)m->nobj + 1, sizeof(unsigned));
-	m->objlinks = malloc(((size_t)m->nobj + 1) * sizeof(link_t));
-	if (m->st.mark == NULL || m->objlinks == NULL)
-		return -1;
-	/* The list's links in one block: two mallocs an object cost 32 bytes. */
-	for (i = 0; i < m->nobj; i++) {
-		m->objlinks[i].item = &m->objv[i];
-		m->objlinks[i].next = i + 1 < m->nobj ? &m->objlinks[i + 1] : NULL;
-	}
-	if (m->nobj > 0) {
-		m->objs->head = &m->objlinks[0];
-		m->objs->tail = &m->objlinks[m->nobj - 1];
-		m->objs->count = m->nobj;
-	}
 	for (i = 0; i < m->nobj; i++) {
 		m->scan_cost += m->objv[i].kind->cost;
 		if (m->objv[i].mat->transparency != 0)
@@ -471,13 +484,13 @@ model_index(model_t *m, crew_t *crew)
 		if (obj->kind->view)
 			obj->kind->view(obj, &m->cam->view_point);
 	}
-	if (m->linear)
-		return 0;
-	if (bvh_build(m, crew) < 0)
-		return -1;
-	bvh_buffers(m, crew);
-	give_back();
-	return 0;
+	if (!m->linear) {
+		if (bvh_build(m, crew) < 0)
+			return -1;
+		bvh_buffers(m, crew);
+		give_back();
+	}
+	return list_objects(m);
 }
 
 /* The work of one ray with its shadow rays: every object tested once per light and once more. */
@@ -670,7 +683,6 @@ model_free(model_t *m)
 	free(m->objlinks);
 	object_names_free(m);
 	free(m->objv);
-	free(m->st.mark);
 	bvh_free(m->bvh);
 	lightbuf_free(m->viewbuf);
 	list_free(m->lights, light_free);

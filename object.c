@@ -174,7 +174,6 @@ object_add(model_t *m, const char *name, const object_kind_t *kind,
 	obj->getdiff = kind->getdiff ? kind->getdiff : default_getdiff;
 	obj->mat = a->material;
 	obj->priv = priv;
-	obj->normal_due = NULL;
 	return 0;
 }
 
@@ -189,15 +188,15 @@ vec_t *
 object_normal(object_t *obj)
 {
 	if (obj->normal_due) {
-		obj->normal_due(obj);
-		obj->normal_due = NULL;
+		obj->kind->normal(obj);
+		obj->normal_due = 0;
 	}
 	return &obj->normal;
 }
 
-/* The bytes of an object that tracing a ray changes: hitloc to live. */
-#define HIT_FIRST	offsetof(object_t, hitloc)
-#define HIT_END		(offsetof(object_t, live) + sizeof(int))
+/* The bytes of an object that tracing a ray changes: live to normal. */
+#define HIT_FIRST	offsetof(object_t, live)
+#define HIT_END		(offsetof(object_t, normal) + sizeof(vec_t))
 
 /*
  * Make the tracer t a helper thread's: a table of its copies of the
@@ -233,13 +232,14 @@ object_adopt(model_t *t, int i)
 	const char *from = (const char *)&t->objv[i];
 	char *to;
 
-	assert(t->own != NULL && t->own[i] == NULL && t->own_used < t->nobj);
-	to = (char *)&t->own_room[t->own_used++];
+	assert(t->own != NULL && t->own[i] == 0 && t->own_used < t->nobj);
+	to = (char *)&t->own_room[t->own_used];
 	memcpy(to, from, HIT_FIRST);
 	memcpy(to + HIT_FIRST, (const char *)&zero + HIT_FIRST,
 	    HIT_END - HIT_FIRST);
 	memcpy(to + HIT_END, from + HIT_END, sizeof(object_t) - HIT_END);
-	return t->own[i] = (object_t *)to;
+	t->own[i] = ++t->own_used;
+	return (object_t *)to;
 }
 
 /* Free a helper's copies (object_own_begin); a model without is fine. */

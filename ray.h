@@ -273,15 +273,19 @@ typedef struct object_type {
 	/* Distance along the unit ray dir from base to the hit, or -1. */
 	double (*hits)(vec_t *base, vec_t *dir, struct object_type *obj);
 	void *priv;		/* the kind's own data, freed with free() */
+	int index;		/* its place in the file, from 0 */
+	/*
+	 * The hit state, index to normal: what tracing a ray changes (a
+	 * helper thread's copy starts it zeroed, object.c).  live counts the
+	 * rays being traced that leave from its hit point (at most
+	 * MAX_DEPTH + 2); normal_due is set by a hits function that leaves
+	 * the normal to be made from hitloc when it is first read (its kind's
+	 * normal, through object_normal).
+	 */
+	unsigned short live;
+	unsigned char normal_due;
 	vec_t hitloc;		/* the last hit point */
 	vec_t normal;		/* the unit normal there: read it with object_normal */
-	/*
-	 * Set by a hits function that leaves the normal to be made from
-	 * hitloc when it is first read (object_normal), else NULL.
-	 */
-	void (*normal_due)(struct object_type *obj);
-	int live;		/* rays being traced that leave from its hit point */
-	int index;		/* its place in the file, from 0 */
 	material_t *mat;
 	void (*getamb)(struct object_type *obj, drgb_t *value);
 	void (*getdiff)(struct object_type *obj, drgb_t *value);
@@ -350,6 +354,8 @@ typedef struct object_kind {
 	    double limit);
 	/* Keep what hits computes from the viewpoint alone; NULL: nothing. */
 	void (*view)(object_t *obj, const vec_t *view);
+	/* Make the normal at hitloc that hits left due (normal_due); NULL: none. */
+	void (*normal)(object_t *obj);
 	/*
 	 * Its data comes from the model's pool (object_priv), freed with the
 	 * model, not with free(): a million spheres cost no million mallocs.
@@ -453,13 +459,10 @@ typedef struct knife_save {
 /*
  * The state of one tracer of a scene: what tracing a ray changes besides
  * the objects' hit points.  Each thread traces with its own (image.c): the
- * helpers' start zeroed but for their marks, the calling thread's is the
- * model's.
+ * helpers' start zeroed, the calling thread's is the model's.
  */
 typedef struct trace_state {
 	long long work_left;	/* what the camera ray being traced may still cost */
-	unsigned *mark;		/* per object: the scan that tested it last */
-	unsigned scan;		/* the number of the current scan */
 	/* The objects of the rays being traced, outermost first (raytrace.c). */
 	object_t *live[MAX_DEPTH + 2];
 	int nlive;
@@ -518,10 +521,11 @@ typedef struct model_type {
 	struct lightbuf_type *viewbuf;	/* the viewpoint's buffer, or NULL */
 	/*
 	 * A helper thread's tracer: its copies of the objects it has tested,
-	 * by index (NULL: none yet), made as it meets them in own_room
+	 * by index, as 1 + the copy's place in own_room (0: none yet; 4 bytes
+	 * an object, not a pointer's 8), made as it meets them
 	 * (object_adopt); NULL in the model, which traces its own.
 	 */
-	object_t **own;
+	int32_t *own;
 	object_t *own_room;
 	int own_used;
 	trace_state_t st;	/* the tracer's state */
@@ -571,7 +575,7 @@ typedef struct first_hit {
 	object_t *obj;
 	double dist;
 	vec_t hitloc, normal;
-	void (*normal_due)(object_t *obj);
+	int normal_due;
 	long long work_left;
 } first_hit_t;
 

@@ -80,7 +80,7 @@ sphere_hits(vec_t *base, vec_t *dir, object_t *obj)
 	vec_scale(t, dir, &h);
 	vec_sum(&h, base, &h);
 	obj->hitloc = h;
-	obj->normal_due = sphere_normal;
+	obj->normal_due = 1;
 	if (knife_on)
 		sphere_knife(knife_here(), obj, &vp, a, b, c, disc, t, &h);
 	if (h.z > 0)
@@ -127,6 +127,7 @@ static const object_kind_t sphere_kind = {
 	.cost = 1,
 	.bounds = sphere_bounds,
 	.misses = sphere_misses,
+	.normal = sphere_normal,
 	.pooled = 1,
 };
 

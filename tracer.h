@@ -18,7 +18,7 @@ tracer_object(model_t *m, int i)
 {
 	if (m->own == NULL)
 		return &m->objv[i];
-	return m->own[i] ? m->own[i] : object_adopt(m, i);
+	return m->own[i] ? &m->own_room[m->own[i] - 1] : object_adopt(m, i);
 }
 
 /* Do rays being traced by m leave from object i's hit point? */
@@ -27,7 +27,7 @@ tracer_live(const model_t *m, int i)
 {
 	if (m->own == NULL)
 		return m->objv[i].live;
-	return m->own[i] ? m->own[i]->live : 0;
+	return m->own[i] ? m->own_room[m->own[i] - 1].live : 0;
 }
 
 #endif /* TRACER_H */

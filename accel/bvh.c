@@ -43,14 +43,24 @@
 #define LB_OBJECTS_PER_PIXEL	1.5
 
 /*
+ * An object's box as a build works on it: its bounds rounded outwards to
+ * floats, as the nodes store them (a node's box, the join of its objects',
+ * is then the same floats), 24 bytes an object at the peak of the load
+ * where a box_t takes 56.
+ */
+struct fbox {
+	float lo[3], hi[3];
+};
+
+/*
  * What a build works on: the items (object indices) with their boxes at
  * the same places, moved with them, so that each level of the build reads
  * them in turn, not scattered over a million objects.  A box's centre is
  * made from it where it is needed (centre_of): kept beside it, it would
- * cost 24 bytes an object at the peak of the load.
+ * cost 12 bytes an object more.
  */
 struct build {
-	box_t *boxes;
+	struct fbox *boxes;
 	int *items;
 	bvh_node_t *nodes;
 	int nnodes;
@@ -79,6 +89,31 @@ round_box(box_t *b)
 	vec_set(&b->hi, n.hi[0][0], n.hi[1][0], n.hi[2][0]);
 }
 
+/* The box b rounded outwards to floats, into *f. */
+static void
+fbox_of(const box_t *b, struct fbox *f)
+{
+	bvh_node_t n;
+	int a;
+
+	bvh_node_box(&n, 0, b);
+	for (a = 0; a < 3; a++) {
+		f->lo[a] = n.lo[a][0];
+		f->hi[a] = n.hi[a][0];
+	}
+}
+
+/* Join the float box f to the box b. */
+static void
+join_fbox(box_t *b, const struct fbox *f)
+{
+	box_t g;
+
+	vec_set(&g.lo, f->lo[0], f->lo[1], f->lo[2]);
+	vec_set(&g.hi, f->hi[0], f->hi[1], f->hi[2]);
+	box_join(b, &g);
+}
+
 /* A median split of at most this many items works on the stack. */
 #define MEDIAN_SMALL	32
 
@@ -98,20 +133,20 @@ struct median_item {
 static void
 centre_of(const struct build *b, int i, vec_t *c)
 {
-	const box_t *box = &b->boxes[i];
+	const struct fbox *box = &b->boxes[i];
 
-	c->x = 0.5 * (box->lo.x + box->hi.x);
-	c->y = 0.5 * (box->lo.y + box->hi.y);
-	c->z = 0.5 * (box->lo.z + box->hi.z);
+	c->x = 0.5 * ((double)box->lo[0] + box->hi[0]);
+	c->y = 0.5 * ((double)box->lo[1] + box->hi[1]);
+	c->z = 0.5 * ((double)box->lo[2] + box->hi[2]);
 }
 
 /* The coordinate along axis of the centre of item i's box (centre_of's). */
 static double
 centre_at(const struct build *b, int i, int axis)
 {
-	const box_t *box = &b->boxes[i];
+	const struct fbox *box = &b->boxes[i];
 
-	return 0.5 * (vec_axis(&box->lo, axis) + vec_axis(&box->hi, axis));
+	return 0.5 * ((double)box->lo[axis] + box->hi[axis]);
 }
 
 /* Order median items by key, then by object (a total order: qsort is not stable). */
@@ -133,7 +168,7 @@ static int
 split_median(struct build *b, int first, int count, int axis)
 {
 	struct median_item ks[MEDIAN_SMALL], *k = ks;
-	box_t bs[MEDIAN_SMALL], *boxes = bs;
+	struct fbox bs[MEDIAN_SMALL], *boxes = bs;
 	int i, j, small = count <= MEDIAN_SMALL;
 
 	if (!small) {
@@ -179,7 +214,7 @@ static void
 swap_items(struct build *b, int i, int j)
 {
 	int t = b->items[i];
-	box_t bt = b->boxes[i];
+	struct fbox bt = b->boxes[i];
 
 	b->items[i] = b->items[j];
 	b->items[j] = t;
@@ -266,7 +301,7 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 		centre_of(b, it, &c);
 		j = bin_of(vec_axis(&c, axis), lo, ext);
 		n[j]++;
-		box_join(&bins[j], &b->boxes[it]);
+		join_fbox(&bins[j], &b->boxes[it]);
 		box_add(&cbins[j], &c);
 	}
 	box_empty(&acc);
@@ -330,7 +365,7 @@ split_node(struct build *b, int first, int count, int depth,
 	} else {
 		box_empty(all);
 		for (i = 0; i < count; i++)
-			box_join(all, &b->boxes[first + i]);
+			join_fbox(all, &b->boxes[first + i]);
 	}
 	*child = first;
 	*n = count;
@@ -527,29 +562,87 @@ bvh_region(model_t *m, box_t *region)
 }
 
 /*
- * The ball of each item as floats: the centre rounded, the radius rounded
- * up and widened by the centre's rounding; a radius of -1 when the object
- * has no ball.
+ * The ball of a bounded object as floats, as its item keeps it: the
+ * centre of its box (its bounds for the hierarchy's reach) rounded, the
+ * radius rounded up and widened by the centre's rounding; a radius of -1
+ * when the object has no ball.
  */
-static void
-set_balls(struct bvh_type *bvh, const struct build *b)
+void
+bvh_ball(const struct bvh_type *bvh, const object_t *obj, float ball[4])
 {
-	const box_t *boxes = b->boxes;
-	int k;
+	box_t box;
+	vec_t c;
+	double mag;
 
+	obj->kind->bounds((object_t *)obj, bvh->reach, &box);	/* reads it */
+	c.x = 0.5 * (box.lo.x + box.hi.x);
+	c.y = 0.5 * (box.lo.y + box.hi.y);
+	c.z = 0.5 * (box.lo.z + box.hi.z);
+	mag = fmax(fabs(c.x), fmax(fabs(c.y), fabs(c.z)));
+	ball[0] = (float)c.x;
+	ball[1] = (float)c.y;
+	ball[2] = (float)c.z;
+	ball[3] = box.ball > 0 ? box_float_out(box.ball + 2 * mag *
+	    FLT_EPSILON, 1) : -1;
+}
+
+/*
+ * Build the tree of m->bvh's items, whose boxes it makes; then, with the
+ * boxes given back, the items' balls.  -1 when out of memory.
+ */
+static int
+build_items(model_t *m, crew_t *crew, struct bvh_type *bvh)
+{
+	struct build b;
+	box_t box;
+	int k, rc;
+
+	memset(&b, 0, sizeof(b));
+	b.boxes = malloc((size_t)bvh->nitems * sizeof(*b.boxes) + 1);
+	if (b.boxes == NULL)
+		return -1;
 	for (k = 0; k < bvh->nitems; k++) {
-		int i = k;	/* the boxes are in the items' order */
-		vec_t cv, *c = &cv;
-		double mag;
+		object_t *obj = &m->objv[bvh->items[k]];
 
-		centre_of(b, i, c);
-		mag = fmax(fabs(c->x), fmax(fabs(c->y), fabs(c->z)));
-		bvh->balls[k][0] = (float)c->x;
-		bvh->balls[k][1] = (float)c->y;
-		bvh->balls[k][2] = (float)c->z;
-		bvh->balls[k][3] = boxes[i].ball > 0 ? box_float_out(boxes[i].ball +
-		    2 * mag * FLT_EPSILON, 1) : -1;
+		obj->kind->bounds(obj, bvh->reach, &box);
+		fbox_of(&box, &b.boxes[k]);
 	}
+	b.items = bvh->items;
+	b.nodes = bvh->nodes;
+	rc = 0;
+	if (bvh->nitems > 0)
+		rc = build_root(&b, bvh->nitems, crew, &bvh->root_box,
+		    &bvh->root, &bvh->root_count);
+	bvh->nnodes = b.nnodes;
+	free(b.boxes);
+	round_box(&bvh->root_box);	/* so that it holds its children's */
+	bvh->balls = malloc((size_t)bvh->nitems * sizeof(*bvh->balls) + 1);
+	if (rc < 0 || bvh->balls == NULL)
+		return -1;
+	/* Made again from the objects: the build's boxes are floats, and gone. */
+	for (k = 0; k < bvh->nitems; k++)
+		bvh_ball(bvh, &m->objv[bvh->items[k]], bvh->balls[k]);
+	return 0;
+}
+
+/*
+ * Give each of the nobj objects its item (bvh->slot), by which the light
+ * buffers' lists of objects find their balls; -1 when out of memory.  A
+ * scene without buffers has none: 4 bytes an object.
+ */
+static int
+make_slots(struct bvh_type *bvh, int nobj)
+{
+	int i;
+
+	bvh->slot = malloc((size_t)nobj * sizeof(int) + 1);
+	if (bvh->slot == NULL)
+		return -1;
+	for (i = 0; i < nobj; i++)
+		bvh->slot[i] = -1;
+	for (i = 0; i < bvh->nitems; i++)
+		bvh->slot[bvh->items[i]] = i;
+	return 0;
 }
 
 /*
@@ -560,52 +653,24 @@ int
 bvh_build(model_t *m, crew_t *crew)
 {
 	struct bvh_type *bvh = calloc(1, sizeof(*bvh));
-	struct build b;
-	double reach;
-	int i, k, rc = -1;
+	int i;
 
-	memset(&b, 0, sizeof(b));
 	if (bvh == NULL)
 		return -1;
 	m->bvh = bvh;
 	bvh->items = malloc((size_t)m->nobj * sizeof(int) + 1);
 	bvh->side = malloc((size_t)m->nobj * sizeof(int) + 1);
-	b.boxes = malloc((size_t)m->nobj * sizeof(box_t) + 1);
 	bvh->nodes = malloc((size_t)m->nobj * sizeof(bvh_node_t) + 1);
-	bvh->balls = malloc((size_t)m->nobj * sizeof(*bvh->balls) + 1);
-	bvh->slot = malloc((size_t)m->nobj * sizeof(int) + 1);
-	if (!bvh->items || !bvh->side || !b.boxes || !bvh->nodes ||
-	    !bvh->balls || !bvh->slot)
-		goto done;
-	reach = bvh_region(m, &bvh->region);
-	bvh->reach = reach;
+	if (!bvh->items || !bvh->side || !bvh->nodes)
+		return -1;
+	bvh->reach = bvh_region(m, &bvh->region);
 	for (i = 0; i < m->nobj; i++) {
-		object_t *obj = &m->objv[i];
-
-		if (obj->kind->bounds == NULL) {
+		if (m->objv[i].kind->bounds == NULL)
 			bvh->side[bvh->nside++] = i;
-			continue;
-		}
-		k = bvh->nitems++;
-		obj->kind->bounds(obj, reach, &b.boxes[k]);
-		bvh->items[k] = i;
+		else
+			bvh->items[bvh->nitems++] = i;
 	}
-	b.items = bvh->items;
-	b.nodes = bvh->nodes;
-	rc = 0;
-	if (bvh->nitems > 0)
-		rc = build_root(&b, bvh->nitems, crew, &bvh->root_box,
-		    &bvh->root, &bvh->root_count);
-	bvh->nnodes = b.nnodes;
-	round_box(&bvh->root_box);	/* so that it holds its children's */
-	set_balls(bvh, &b);
-	for (i = 0; i < m->nobj; i++)
-		bvh->slot[i] = -1;
-	for (i = 0; i < bvh->nitems; i++)
-		bvh->slot[bvh->items[i]] = i;
-done:
-	free(b.boxes);
-	return rc;
+	return build_items(m, crew, bvh);
 }
 
 /* Free a hierarchy; NULL is fine. */
@@ -628,7 +693,7 @@ bvh_bytes(const struct bvh_type *bvh)
 {
 	return sizeof(*bvh) + (size_t)bvh->nnodes * sizeof(bvh_node_t) +
 	    /* the items, the side and the slots */
-	    2 * (size_t)(bvh->nitems + bvh->nside) * sizeof(int) +
+	    (size_t)(bvh->nitems + bvh->nside) * sizeof(int) * (bvh->slot ? 2 : 1) +
 	    (size_t)bvh->nitems * sizeof(*bvh->balls);
 }
 
@@ -774,29 +839,29 @@ object_balls(const model_t *m)
 
 	if (balls == NULL)
 		return NULL;
-	for (i = 0; i < m->nobj; i++) {
-		k = m->bvh->slot[i];
-		if (k >= 0 && m->bvh->balls[k][3] > 0)
-			memcpy(balls[i], m->bvh->balls[k], sizeof(*balls));
-		else
-			balls[i][3] = -1;
-	}
+	for (i = 0; i < m->nobj; i++)
+		balls[i][3] = -1;
+	for (k = 0; k < m->bvh->nitems; k++)
+		memcpy(balls[m->bvh->items[k]], m->bvh->balls[k], sizeof(*balls));
 	return balls;
 }
 
 /*
- * The light buffer of the point at over the objects of m (m->bvh made),
- * if it holds at most left bytes; else NULL (also when out of memory);
- * made with the threads of crew (NULL: this one alone).
+ * The light buffer of the point at over the objects of m (m->bvh made,
+ * given its slots if it has none), if it holds at most left bytes; else
+ * NULL (also when out of memory); made with the threads of crew (NULL:
+ * this one alone).
  */
 struct lightbuf_type *
 bvh_light_buffer(const model_t *m, const vec_t *at, size_t left,
     crew_t *crew)
 {
-	float (*balls)[4] = object_balls(m);
+	float (*balls)[4] = NULL;
 	struct lightbuf_maker *mk = NULL;
 	struct lightbuf_type *lb = NULL;
 
+	if (m->bvh->slot || make_slots(m->bvh, m->nobj) == 0)
+		balls = object_balls(m);
 	if (balls)
 		mk = lightbuf_maker_new(m->objv, m->nobj,
 		    (const float (*)[4])balls, m->bvh->reach);
@@ -847,6 +912,13 @@ bvh_buffers(model_t *m, crew_t *crew)
 	if (m->bvh == NULL || n < LB_MIN_OBJECTS ||
 	    n > LB_OBJECTS_PER_PIXEL * pixels || bvh_bytes(m->bvh) >= budget)
 		return;
+	if (make_slots(m->bvh, m->nobj) < 0)
+		return;
+	if (bvh_bytes(m->bvh) >= budget) {
+		free(m->bvh->slot);
+		m->bvh->slot = NULL;
+		return;
+	}
 	left = budget - bvh_bytes(m->bvh);
 	balls = object_balls(m);
 	if (balls)

@@ -246,9 +246,16 @@ static int
 stores_nothing(const struct bvh_type *bvh, const object_t *obj,
     const struct bray *r, const vec_t *base, const vec_t *dir)
 {
-	int k = bvh->slot[obj->index];
+	float own[4];
+	const float *ball = NULL;
 
-	if (k >= 0 && ball_misses(bvh->balls[k], r))
+	if (bvh->slot && bvh->slot[obj->index] >= 0)
+		ball = bvh->balls[bvh->slot[obj->index]];
+	else if (!bvh->slot && obj->kind->bounds) {
+		bvh_ball(bvh, obj, own);	/* what its item keeps */
+		ball = own;
+	}
+	if (ball && ball_misses(ball, r))
 		return 1;
 	/* The knife edges need the decisions of every plane (cull.c's margin is the rounding's). */
 	return obj->kind->planar && !knife_on && plane_misses(obj->priv, base, dir);
@@ -265,10 +272,23 @@ bvh_stores_nothing(const model_t *m, const object_t *obj, const vec_t *base,
 	return stores_nothing(m->bvh, obj, &r, base, dir);
 }
 
+/* Is the live object st->live[i] one of the live objects before it? */
+static int
+live_before(const trace_state_t *st, int i)
+{
+	int j;
+
+	for (j = 0; j < i; j++)
+		if (st->live[j] == st->live[i])
+			return 1;
+	return 0;
+}
+
 /*
  * Begin a scan: charge the work of the linear scan, and test the live
  * objects (all of them, whatever the scan finds later, but those whose
- * test would store nothing), marking them.
+ * test would store nothing), each once.  The rest of the scan passes them
+ * by: they are the objects whose count of live rays is not 0.
  */
 static void
 scan_begin(model_t *m, const struct bray *r, vec_t *base, vec_t *dir,
@@ -277,16 +297,11 @@ scan_begin(model_t *m, const struct bray *r, vec_t *base, vec_t *dir,
 	int i;
 
 	m->st.work_left -= m->scan_cost - (skip ? skip->kind->cost : 0);
-	if (++m->st.scan == 0) {
-		memset(m->st.mark, 0, (size_t)m->nobj * sizeof(*m->st.mark));
-		m->st.scan = 1;
-	}
 	for (i = 0; i < m->st.nlive; i++) {
 		object_t *obj = m->st.live[i];
 
-		if (obj == skip || m->st.mark[obj->index] == m->st.scan)
+		if (obj == skip || live_before(&m->st, i))
 			continue;
-		m->st.mark[obj->index] = m->st.scan;
 		if (!stores_nothing(m->bvh, obj, r, base, dir))
 			try_object(m, best, obj, base, dir);
 	}
@@ -309,7 +324,7 @@ scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 		object_t *obj = tracer_object(m, bvh->side[i]);
 		double limit = best->obj && best->t < far ? best->t : far;
 
-		if (obj == skip || m->st.mark[obj->index] == m->st.scan ||
+		if (obj == skip || obj->live ||
 		    (obj->kind->rejects && !knife_on &&
 		    obj->kind->rejects(base, dir, obj, limit)))
 			continue;
@@ -323,7 +338,7 @@ scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
  * Test object i, whose ball is ball, unless the ray surely misses the
  * ball or meets it only behind the base or beyond the nearest so far (or
  * far), or the object is planar and its plane is surely met there (the
- * live objects, whose state is read later, are tested before and marked).
+ * live objects, whose state is read later, are tested before).
  */
 static void
 scan_object(model_t *m, int i, const float *ball, const struct bray *r,
@@ -337,7 +352,7 @@ scan_object(model_t *m, int i, const float *ball, const struct bray *r,
 	 * The ball first: it lies with the caller's list, not the object.  The
 	 * cull reads what the threads share; the test is of the tracer's own.
 	 */
-	if (ball_outside(ball, r, limit) || m->st.mark[i] == m->st.scan ||
+	if (ball_outside(ball, r, limit) || tracer_live(m, i) ||
 	    (skip && skip->index == i))
 		return;
 	if (shared->kind->planar && !knife_on &&

@@ -44,7 +44,7 @@ stored_anyway(model_t *m, object_t *obj, vec_t *base, vec_t *dir,
 	(*skipped)++;
 	obj->hitloc = mark;
 	obj->normal = mark;
-	obj->normal_due = NULL;
+	obj->normal_due = 0;
 	t = obj->hits(base, dir, obj);
 	return t > 0 || memcmp(&obj->hitloc, &mark, sizeof(mark)) != 0 ||
 	    memcmp(object_normal(obj), &mark, sizeof(mark)) != 0;
@@ -114,7 +114,7 @@ test_cull(void)
 			claimed++;
 			clear_claimed += far && big;
 			obj->hitloc = mark;
-			obj->normal_due = NULL;
+			obj->normal_due = 0;
 			if (obj->hits(&base, &d, obj) != -1 ||
 			    memcmp(&obj->hitloc, &mark, sizeof(mark)) != 0)
 				wrong++;
