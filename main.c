@@ -17,7 +17,7 @@
  * second copy of the renderer whose main is ray_double_main (the
  * makefile's twin, docs/arithmetic.md).
  */
-#define _POSIX_C_SOURCE 200809L	/* sysconf, isatty, sigaction */
+#define _POSIX_C_SOURCE 200809L	/* sysconf, isatty, sigaction, dup, fdopen */
 
 #include <float.h>
 #include <signal.h>
@@ -400,6 +400,36 @@ parsed:
 	return 0;
 }
 
+/* The size of the model dump's buffer. */
+#define DUMP_BUFFER	65536
+
+/*
+ * Print the model on standard error, as the course's programs do, through
+ * a buffer of its own: standard error is unbuffered, and a scene of a
+ * million objects would be some five million writes, seconds of them.
+ * Written whole before anything else goes there.  Without a second handle
+ * on it (standard error closed, say), unbuffered as before; a log that
+ * cannot be written does not stop the picture.
+ */
+static void
+dump_model(model_t *m)
+{
+	static char buf[DUMP_BUFFER];
+	int fd = dup(STDERR_FILENO);
+	FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
+
+	if (f == NULL || setvbuf(f, buf, _IOFBF, sizeof(buf)) != 0) {
+		if (f)
+			fclose(f);
+		else if (fd >= 0)
+			close(fd);
+		model_dump(stderr, m);
+		return;
+	}
+	model_dump(f, m);
+	(void)fclose(f);
+}
+
 /*
  * Trace the pixel that a names (-p) on standard output; 0, or 1 with a
  * message when the pixel lies outside the picture.
@@ -417,7 +447,7 @@ trace_pixel(struct args *a, model_t *m)
 		return fail(msg);
 	}
 	if (!a->silent)
-		model_dump(stderr, m);
+		dump_model(m);
 	if (camera_screen_tables(m->cam) < 0)
 		return fail("out of memory");
 	rc = image_trace_pixel(m, (int)a->px, (int)a->py, &a->opts, a->full,
@@ -580,7 +610,7 @@ main(int argc, char **argv)
 		goto done;
 	}
 	if (!a.silent)
-		model_dump(stderr, m);
+		dump_model(m);
 	a.opts.progress = isatty(STDERR_FILENO);
 	if ((a.mask && camera_alloc_mask(m->cam) < 0) ||
 	    make_image(m, &a.opts, crew) < 0) {

@@ -5,6 +5,7 @@ import os
 import re
 import shutil
 import subprocess
+import sys
 import tempfile
 
 from harness import EMU, ROOT, RAY, WRAP, ARITH, OTHER_BUILD, result, skip, ray, ppmdiff, snapshot, on_terminal, tmpfs, read_only_output
@@ -73,6 +74,7 @@ def test_cli():
         test_terminal()
         test_full_disk(tmp)
         test_out_of_memory(tmp)
+        test_dump_buffered(tmp)
         # Each in a folder of its own, which they check file by file.
         for fn in (test_options, test_output_checked_early, test_extensions, test_terminal_input, test_signals):
             sub = os.path.join(tmp, fn.__name__)
@@ -222,6 +224,42 @@ def test_out_of_memory(tmp):
     result(p.returncode == 1 and p.stderr == b'ray: out of memory for the image\n' and not os.path.exists(out),
            'out of memory for the image', p.stderr.decode())
     os.unlink(scene)
+
+
+def test_dump_buffered(tmp):
+    """The model dump of a large scene goes out in few writes (standard error
+    is unbuffered: one write a line would be some 5 a sphere), whole and the
+    same as the one of a closed-then-reopened standard error; a closed
+    standard error still gets the picture."""
+    scene = os.path.join(tmp, 'many.txt')
+    with open(scene, 'w') as f:
+        subprocess.run([sys.executable, os.path.join(ROOT, 'tests', 'gen_spheres.py'), '2000', '1', '4x4'],
+                       stdout=f, check=True)
+    out = os.path.join(tmp, 'many.ppm')
+    rc, _, plain = ray([scene, out])
+    rc_s, _, silent = ray(['-s', scene, out])
+    lines = plain.count('\n')
+    result(rc == 0 and rc_s == 0 and silent == '' and plain.startswith('camera') and
+           plain.count('sphere ') == 2000, 'the dump of 2000 spheres is whole', '%d %d' % (rc, lines))
+    p = subprocess.run(EMU + WRAP + [RAY, scene, out], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                       preexec_fn=lambda: os.close(2))
+    result(p.returncode == 0 and os.path.getsize(out) > 0, 'closed standard error: the picture still made',
+           str(p.returncode))
+    strace = shutil.which('strace')
+    if strace is None or EMU or WRAP:
+        skip('the dump\'s writes: no strace here (or under an emulator or wrapper)')
+        for name in (scene, out):
+            os.unlink(name)
+        return
+    trace = os.path.join(tmp, 'writes.txt')
+    p = subprocess.run([strace, '-f', '-e', 'trace=write', '-o', trace, RAY, scene, out],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    with open(trace) as f:
+        writes = sum(1 for l in f if ' write(' in l or l.startswith('write('))
+    result(p.returncode == 0 and p.stderr.decode() == plain and writes < lines // 50,
+           'the dump of %d lines in few writes' % lines, '%d writes' % writes)
+    for name in (scene, out, trace):
+        os.unlink(name)
 
 
 def test_options(tmp):
