@@ -562,50 +562,69 @@ bvh_region(model_t *m, box_t *region)
 }
 
 /*
- * The ball of a bounded object as floats, as its item keeps it: the
- * centre of its box (its bounds for the hierarchy's reach) rounded, the
- * radius rounded up and widened by the centre's rounding; a radius of -1
- * when the object has no ball.
+ * The ball of an object whose bounds are box, as floats: the centre of
+ * the box rounded, the radius rounded up and widened by the centre's
+ * rounding; a radius of -1 when the object has no ball.
+ */
+static void
+ball_of(const box_t *box, float ball[4])
+{
+	vec_t c;
+	double mag;
+
+	c.x = 0.5 * (box->lo.x + box->hi.x);
+	c.y = 0.5 * (box->lo.y + box->hi.y);
+	c.z = 0.5 * (box->lo.z + box->hi.z);
+	mag = fmax(fabs(c.x), fmax(fabs(c.y), fabs(c.z)));
+	ball[0] = (float)c.x;
+	ball[1] = (float)c.y;
+	ball[2] = (float)c.z;
+	ball[3] = box->ball > 0 ? box_float_out(box->ball + 2 * mag *
+	    FLT_EPSILON, 1) : -1;
+}
+
+/*
+ * The ball of a bounded object as its item keeps it: ball_of its bounds
+ * for the hierarchy's reach.
  */
 void
 bvh_ball(const struct bvh_type *bvh, const object_t *obj, float ball[4])
 {
 	box_t box;
-	vec_t c;
-	double mag;
 
 	obj->kind->bounds((object_t *)obj, bvh->reach, &box);	/* reads it */
-	c.x = 0.5 * (box.lo.x + box.hi.x);
-	c.y = 0.5 * (box.lo.y + box.hi.y);
-	c.z = 0.5 * (box.lo.z + box.hi.z);
-	mag = fmax(fabs(c.x), fmax(fabs(c.y), fabs(c.z)));
-	ball[0] = (float)c.x;
-	ball[1] = (float)c.y;
-	ball[2] = (float)c.z;
-	ball[3] = box.ball > 0 ? box_float_out(box.ball + 2 * mag *
-	    FLT_EPSILON, 1) : -1;
+	ball_of(&box, ball);
 }
 
 /*
- * Build the tree of m->bvh's items, whose boxes it makes; then, with the
- * boxes given back, the items' balls.  -1 when out of memory.
+ * Build the tree of m->bvh's items, whose boxes and balls it makes from
+ * their bounds in one pass over the objects in file order: the balls by
+ * object, then put in the items' order once the tree has made it and the
+ * boxes are given back (made in that order, the objects' bounds would be
+ * read scattered, a cache miss each).  -1 when out of memory.
  */
 static int
 build_items(model_t *m, crew_t *crew, struct bvh_type *bvh)
 {
 	struct build b;
+	float (*by_object)[4];
 	box_t box;
 	int k, rc;
 
 	memset(&b, 0, sizeof(b));
 	b.boxes = malloc((size_t)bvh->nitems * sizeof(*b.boxes) + 1);
-	if (b.boxes == NULL)
+	by_object = malloc((size_t)m->nobj * sizeof(*by_object) + 1);
+	if (b.boxes == NULL || by_object == NULL) {
+		free(b.boxes);
+		free(by_object);
 		return -1;
+	}
 	for (k = 0; k < bvh->nitems; k++) {
 		object_t *obj = &m->objv[bvh->items[k]];
 
 		obj->kind->bounds(obj, bvh->reach, &box);
 		fbox_of(&box, &b.boxes[k]);
+		ball_of(&box, by_object[bvh->items[k]]);
 	}
 	b.items = bvh->items;
 	b.nodes = bvh->nodes;
@@ -617,12 +636,12 @@ build_items(model_t *m, crew_t *crew, struct bvh_type *bvh)
 	free(b.boxes);
 	round_box(&bvh->root_box);	/* so that it holds its children's */
 	bvh->balls = malloc((size_t)bvh->nitems * sizeof(*bvh->balls) + 1);
-	if (rc < 0 || bvh->balls == NULL)
-		return -1;
-	/* Made again from the objects: the build's boxes are floats, and gone. */
-	for (k = 0; k < bvh->nitems; k++)
-		bvh_ball(bvh, &m->objv[bvh->items[k]], bvh->balls[k]);
-	return 0;
+	if (rc == 0 && bvh->balls != NULL)
+		for (k = 0; k < bvh->nitems; k++)
+			memcpy(bvh->balls[k], by_object[bvh->items[k]],
+			    sizeof(*bvh->balls));
+	free(by_object);
+	return rc < 0 || bvh->balls == NULL ? -1 : 0;
 }
 
 /*
