@@ -818,18 +818,24 @@ check_subtree(const model_t *m, const box_t *held, int32_t child,
 
 /*
  * Check the hierarchy of m: every bounded object in exactly one leaf, each
- * leaf's box holding its objects' boxes, every unbounded object on the
- * side, and the depth within the traversal's stack.  0 when all is well.
- * (For the unit tests.)
+ * leaf's box holding its objects' boxes, each item's ball its object's
+ * (bvh_ball), every unbounded object on the side, and the depth within
+ * the traversal's stack.  0 when all is well.  (For the unit tests.)
  */
 int
 bvh_check(const model_t *m)
 {
 	const struct bvh_type *bvh = m->bvh;
 	int *seen = calloc((size_t)m->nobj + 1, sizeof(int)), i, rc = 0;
+	float ball[4];
 
 	if (seen == NULL)
 		return -1;
+	for (i = 0; i < bvh->nitems; i++) {
+		bvh_ball(bvh, &m->objv[bvh->items[i]], ball);
+		if (memcmp(ball, bvh->balls[i], sizeof(ball)) != 0)
+			rc = -1;
+	}
 	if (bvh->nitems > 0 && check_subtree(m, &bvh->root_box, bvh->root,
 	    bvh->root_count, 0, seen) < 0)
 		rc = -1;

@@ -423,6 +423,9 @@ test_bvh(void)
 	struct probe p = {0, 0, 0, 0};
 	int i, k;
 
+	/* A million objects hold one object_t each, and a helper's copies. */
+	check(sizeof(void *) != 8 || sizeof(object_t) <= 128, "object_t is at "
+	    "most 128 bytes with 8-byte pointers", "more", "at most 128");
 	test_linear_load();
 	vec_set(&base, -1, 0.5, 0.5);
 	vec_set(&dir, 1, 0, 0);
