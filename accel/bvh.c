@@ -929,7 +929,7 @@ bvh_buffers(model_t *m, crew_t *crew)
 	float (*balls)[4];
 	double pixels;
 	link_t *l;
-	int i, n = 0;
+	int i, n = 0, made = 0;
 
 	for (i = 0; i < m->nobj; i++)
 		n += m->objv[i].kind->bounds != NULL;
@@ -949,16 +949,21 @@ bvh_buffers(model_t *m, crew_t *crew)
 	if (balls)
 		mk = lightbuf_maker_new(m->objv, m->nobj,
 		    (const float (*)[4])balls, m->bvh->reach);
-	if (mk == NULL) {
-		free(balls);
-		return;
+	if (mk) {
+		m->viewbuf = buffer_within(mk, &m->cam->view_point, &left,
+		    crew);
+		made = m->viewbuf != NULL;
 	}
-	m->viewbuf = buffer_within(mk, &m->cam->view_point, &left, crew);
-	for (l = m->lights->head; l && !m->has_transparent; l = l->next) {
+	for (l = m->lights->head; mk && l && !m->has_transparent; l = l->next) {
 		light_t *lt = l->item;
 
 		lt->buf = buffer_within(mk, &lt->location, &left, crew);
+		made |= lt->buf != NULL;
 	}
 	lightbuf_maker_free(mk);
 	free(balls);
+	if (!made) {	/* the slots serve the buffers' lists alone */
+		free(m->bvh->slot);
+		m->bvh->slot = NULL;
+	}
 }
