@@ -252,12 +252,15 @@ def test_dump_buffered(tmp):
             os.unlink(name)
         return
     trace = os.path.join(tmp, 'writes.txt')
+    # LeakSanitizer does not run under ptrace: the sanitizers' build checks its writes without it.
+    env = dict(os.environ, ASAN_OPTIONS='detect_leaks=0')
     p = subprocess.run([strace, '-f', '-e', 'trace=write', '-o', trace, RAY, scene, out],
-                       stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
     with open(trace) as f:
         writes = sum(1 for l in f if ' write(' in l or l.startswith('write('))
     result(p.returncode == 0 and p.stderr.decode() == plain and writes < lines // 50,
-           'the dump of %d lines in few writes' % lines, '%d writes' % writes)
+           'the dump of %d lines in few writes' % lines, '%d writes, status %d, %s' % (
+               writes, p.returncode, p.stderr.decode()[-300:] if p.stderr.decode() != plain else 'the dump'))
     for name in (scene, out, trace):
         os.unlink(name)
 
