@@ -3,6 +3,7 @@
  * pixels into the camera's pixel map (and, with ray -k, their knife edges
  * into its mask).  out/imagefile.c writes them to files.
  */
+#define _POSIX_C_SOURCE 200809L	/* posix_memalign */
 #include <pthread.h>
 #include <stdio.h>
 #include <string.h>

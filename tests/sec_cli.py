@@ -246,15 +246,15 @@ def test_dump_buffered(tmp):
     result(p.returncode == 0 and os.path.getsize(out) > 0, 'closed standard error: the picture still made',
            str(p.returncode))
     strace = shutil.which('strace')
-    if strace is None or EMU or WRAP:
-        skip('the dump\'s writes: no strace here (or under an emulator or wrapper)')
+    if strace is None or WRAP:
+        skip('the dump\'s writes: no strace here (or under a wrapper)')
         for name in (scene, out):
             os.unlink(name)
         return
     trace = os.path.join(tmp, 'writes.txt')
     # LeakSanitizer does not run under ptrace: the sanitizers' build checks its writes without it.
     env = dict(os.environ, ASAN_OPTIONS='detect_leaks=0')
-    p = subprocess.run([strace, '-f', '-e', 'trace=write', '-o', trace, RAY, scene, out],
+    p = subprocess.run([strace, '-f', '-e', 'trace=write', '-o', trace] + EMU + [RAY, scene, out],
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
     with open(trace) as f:
         writes = sum(1 for l in f if ' write(' in l or l.startswith('write('))
