@@ -241,7 +241,8 @@ def test_dump_buffered(tmp):
     lines = plain.count('\n')
     result(rc == 0 and rc_s == 0 and silent == '' and plain.startswith('camera') and
            plain.count('sphere ') == 2000, 'the dump of 2000 spheres is whole', '%d %d' % (rc, lines))
-    p = subprocess.run(EMU + WRAP + [RAY, scene, out], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+    # Not under the wrapper: valgrind itself needs its standard error.
+    p = subprocess.run(EMU + [RAY, scene, out], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
                        preexec_fn=lambda: os.close(2))
     result(p.returncode == 0 and os.path.getsize(out) > 0, 'closed standard error: the picture still made',
            str(p.returncode))
