@@ -275,7 +275,7 @@ typedef struct object_type {
 	void *priv;		/* the kind's own data, freed with free() */
 	int index;		/* its place in the file, from 0 */
 	/*
-	 * The hit state, index to normal: what tracing a ray changes (a
+	 * The hit state, live to normal: what tracing a ray changes (a
 	 * helper thread's copy starts it zeroed, object.c).  live counts the
 	 * rays being traced that leave from its hit point (at most
 	 * MAX_DEPTH + 2); normal_due is set by a hits function that leaves

@@ -587,13 +587,34 @@ ball_of(const box_t *box, float ball[4])
  * The ball of a bounded object as its item keeps it: ball_of its bounds
  * for the hierarchy's reach.
  */
-void
+static void
 bvh_ball(const struct bvh_type *bvh, const object_t *obj, float ball[4])
 {
 	box_t box;
 
 	obj->kind->bounds((object_t *)obj, bvh->reach, &box);	/* reads it */
 	ball_of(&box, ball);
+}
+
+/*
+ * Give each of the nobj objects its item (bvh->slot), by which the light
+ * buffers' lists and the live objects find their balls; -1 when out of
+ * memory.  Made after the build's boxes are given back, the slots do not
+ * add to the load's peak.
+ */
+static int
+make_slots(struct bvh_type *bvh, int nobj)
+{
+	int i;
+
+	bvh->slot = malloc((size_t)nobj * sizeof(int) + 1);
+	if (bvh->slot == NULL)
+		return -1;
+	for (i = 0; i < nobj; i++)
+		bvh->slot[i] = -1;
+	for (i = 0; i < bvh->nitems; i++)
+		bvh->slot[bvh->items[i]] = i;
+	return 0;
 }
 
 /*
@@ -641,27 +662,9 @@ build_items(model_t *m, crew_t *crew, struct bvh_type *bvh)
 			memcpy(bvh->balls[k], by_object[bvh->items[k]],
 			    sizeof(*bvh->balls));
 	free(by_object);
-	return rc < 0 || bvh->balls == NULL ? -1 : 0;
-}
-
-/*
- * Give each of the nobj objects its item (bvh->slot), by which the light
- * buffers' lists of objects find their balls; -1 when out of memory.  A
- * scene without buffers has none: 4 bytes an object.
- */
-static int
-make_slots(struct bvh_type *bvh, int nobj)
-{
-	int i;
-
-	bvh->slot = malloc((size_t)nobj * sizeof(int) + 1);
-	if (bvh->slot == NULL)
+	if (rc < 0 || bvh->balls == NULL)
 		return -1;
-	for (i = 0; i < nobj; i++)
-		bvh->slot[i] = -1;
-	for (i = 0; i < bvh->nitems; i++)
-		bvh->slot[bvh->items[i]] = i;
-	return 0;
+	return make_slots(bvh, m->nobj);
 }
 
 /*
@@ -712,7 +715,7 @@ bvh_bytes(const struct bvh_type *bvh)
 {
 	return sizeof(*bvh) + (size_t)bvh->nnodes * sizeof(bvh_node_t) +
 	    /* the items, the side and the slots */
-	    (size_t)(bvh->nitems + bvh->nside) * sizeof(int) * (bvh->slot ? 2 : 1) +
+	    2 * (size_t)(bvh->nitems + bvh->nside) * sizeof(int) +
 	    (size_t)bvh->nitems * sizeof(*bvh->balls);
 }
 
@@ -872,21 +875,18 @@ object_balls(const model_t *m)
 }
 
 /*
- * The light buffer of the point at over the objects of m (m->bvh made,
- * given its slots if it has none), if it holds at most left bytes; else
- * NULL (also when out of memory); made with the threads of crew (NULL:
- * this one alone).
+ * The light buffer of the point at over the objects of m (m->bvh made),
+ * if it holds at most left bytes; else NULL (also when out of memory);
+ * made with the threads of crew (NULL: this one alone).
  */
 struct lightbuf_type *
 bvh_light_buffer(const model_t *m, const vec_t *at, size_t left,
     crew_t *crew)
 {
-	float (*balls)[4] = NULL;
+	float (*balls)[4] = object_balls(m);
 	struct lightbuf_maker *mk = NULL;
 	struct lightbuf_type *lb = NULL;
 
-	if (m->bvh->slot || make_slots(m->bvh, m->nobj) == 0)
-		balls = object_balls(m);
 	if (balls)
 		mk = lightbuf_maker_new(m->objv, m->nobj,
 		    (const float (*)[4])balls, m->bvh->reach);
@@ -929,7 +929,7 @@ bvh_buffers(model_t *m, crew_t *crew)
 	float (*balls)[4];
 	double pixels;
 	link_t *l;
-	int i, n = 0, made = 0;
+	int i, n = 0;
 
 	for (i = 0; i < m->nobj; i++)
 		n += m->objv[i].kind->bounds != NULL;
@@ -937,33 +937,21 @@ bvh_buffers(model_t *m, crew_t *crew)
 	if (m->bvh == NULL || n < LB_MIN_OBJECTS ||
 	    n > LB_OBJECTS_PER_PIXEL * pixels || bvh_bytes(m->bvh) >= budget)
 		return;
-	if (make_slots(m->bvh, m->nobj) < 0)
-		return;
-	if (bvh_bytes(m->bvh) >= budget) {
-		free(m->bvh->slot);
-		m->bvh->slot = NULL;
-		return;
-	}
 	left = budget - bvh_bytes(m->bvh);
 	balls = object_balls(m);
 	if (balls)
 		mk = lightbuf_maker_new(m->objv, m->nobj,
 		    (const float (*)[4])balls, m->bvh->reach);
-	if (mk) {
-		m->viewbuf = buffer_within(mk, &m->cam->view_point, &left,
-		    crew);
-		made = m->viewbuf != NULL;
+	if (mk == NULL) {
+		free(balls);
+		return;
 	}
-	for (l = m->lights->head; mk && l && !m->has_transparent; l = l->next) {
+	m->viewbuf = buffer_within(mk, &m->cam->view_point, &left, crew);
+	for (l = m->lights->head; l && !m->has_transparent; l = l->next) {
 		light_t *lt = l->item;
 
 		lt->buf = buffer_within(mk, &lt->location, &left, crew);
-		made |= lt->buf != NULL;
 	}
 	lightbuf_maker_free(mk);
 	free(balls);
-	if (!made) {	/* the slots serve the buffers' lists alone */
-		free(m->bvh->slot);
-		m->bvh->slot = NULL;
-	}
 }

@@ -34,11 +34,7 @@ struct bvh_type {
 	box_t root_box;
 	int *items;		/* object indices, leaf by leaf */
 	float (*balls)[4];	/* per item: a ball that holds its hits, or r < 0 */
-	/*
-	 * Per object: its item, or -1 (on the side); NULL when the scene has
-	 * no light buffers, whose lists are of objects.
-	 */
-	int *slot;
+	int *slot;		/* per object: its item, or -1 (on the side) */
 	int nitems;
 	int *side;		/* the unbounded objects, in file order */
 	int nside;
@@ -48,8 +44,5 @@ struct bvh_type {
 
 /* Store the box b as child c of the node n, in floats that hold it. */
 void bvh_node_box(bvh_node_t *n, int c, const box_t *b);
-/* The ball of a bounded object, as its item keeps it (balls). */
-void bvh_ball(const struct bvh_type *bvh, const object_t *obj,
-    float ball[4]);
 
 #endif /* ACCEL_BVH_H */

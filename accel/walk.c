@@ -246,16 +246,9 @@ static int
 stores_nothing(const struct bvh_type *bvh, const object_t *obj,
     const struct bray *r, const vec_t *base, const vec_t *dir)
 {
-	float own[4];
-	const float *ball = NULL;
+	int k = bvh->slot[obj->index];
 
-	if (bvh->slot && bvh->slot[obj->index] >= 0)
-		ball = bvh->balls[bvh->slot[obj->index]];
-	else if (!bvh->slot && obj->kind->bounds) {
-		bvh_ball(bvh, obj, own);	/* what its item keeps */
-		ball = own;
-	}
-	if (ball && ball_misses(ball, r))
+	if (k >= 0 && ball_misses(bvh->balls[k], r))
 		return 1;
 	/* The knife edges need the decisions of every plane (cull.c's margin is the rounding's). */
 	return obj->kind->planar && !knife_on && plane_misses(obj->priv, base, dir);
