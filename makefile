@@ -25,7 +25,11 @@
 # -ffast-math, no FMA contraction.
 
 CC      = gcc
-CFLAGS  = -O2 -g
+# -O3, but without the vectorizer of straight-line code (SLP): it packs
+# pairs of doubles that the x87 code has just stored one by one into one
+# 16-byte load, which the processor cannot take from the two stores in
+# flight, and waits for memory instead (docs/bench.md, 2026-12-25 b).
+CFLAGS  = -O3 -g -fno-tree-slp-vectorize
 LDFLAGS =
 LDLIBS  = -lm -pthread
 STRICT  = -std=c99 -Wall -Wextra -pedantic -ffp-contract=off -pthread
@@ -328,7 +332,7 @@ test-arm:
 
 # The pictures do not depend on the optimisation level (C99 rounds at every
 # store, and so does -fexcess-precision=standard): the golden images at -O0,
-# and the twin's against the double build at -O2.
+# and the twin's against the double build at the default flags.
 test-o0:
 	$(MAKE) -s P=build/o0/ CFLAGS="-O0 -g" build/o0/ray build/o0/ppmdiff
 	@$(DOUBLE_REF)
