@@ -103,4 +103,28 @@ max3(const drgb_t *c)
 	return m;
 }
 
+/*
+ * Grow the box b to hold the point p.  Inline: the hierarchy's build grows
+ * boxes for every object at every level.  (A NaN coordinate of p is left
+ * out: the comparisons are false for it.)
+ */
+static inline void
+box_add(box_t *b, const vec_t *p)
+{
+	b->lo.x = p->x < b->lo.x ? p->x : b->lo.x;
+	b->lo.y = p->y < b->lo.y ? p->y : b->lo.y;
+	b->lo.z = p->z < b->lo.z ? p->z : b->lo.z;
+	b->hi.x = p->x > b->hi.x ? p->x : b->hi.x;
+	b->hi.y = p->y > b->hi.y ? p->y : b->hi.y;
+	b->hi.z = p->z > b->hi.z ? p->z : b->hi.z;
+}
+
+/* Grow the box a to hold the box b. */
+static inline void
+box_join(box_t *a, const box_t *b)
+{
+	box_add(a, &b->lo);
+	box_add(a, &b->hi);
+}
+
 #endif /* RAYFUNCS_H */

@@ -180,9 +180,7 @@ extern const entity_t projector_entity;
 
 /* accel/box.c */
 void box_empty(box_t *b);
-void box_add(box_t *b, const vec_t *p);
 void box_grow(box_t *b, double by);
-void box_join(box_t *a, const box_t *b);
 double box_area(const box_t *b);
 double box_slack(double reach, const box_t *b);
 float box_float_out(double v, int up);

@@ -1,5 +1,7 @@
 /*
- * accel/box.c - axis-aligned boxes: the bounds of an object (each kind's
+ * accel/box.c - axis-aligned boxes (box_add and box_join, which the
+ * hierarchy's build calls for every object at every level, are inline in
+ * rayfuncs.h): the bounds of an object (each kind's
  * bounds function makes its box with these), of the hierarchy's nodes and
  * of the region it serves; and the slack by which a box is widened for the
  * rounding of the hits functions.
@@ -20,32 +22,6 @@ box_empty(box_t *b)
 	b->ball = 0;
 }
 
-/* The smaller of a and b. */
-static double
-min2(double a, double b)
-{
-	return b < a ? b : a;
-}
-
-/* The larger of a and b. */
-static double
-max2(double a, double b)
-{
-	return b > a ? b : a;
-}
-
-/* Grow b to hold the point p. */
-void
-box_add(box_t *b, const vec_t *p)
-{
-	b->lo.x = min2(b->lo.x, p->x);
-	b->lo.y = min2(b->lo.y, p->y);
-	b->lo.z = min2(b->lo.z, p->z);
-	b->hi.x = max2(b->hi.x, p->x);
-	b->hi.y = max2(b->hi.y, p->y);
-	b->hi.z = max2(b->hi.z, p->z);
-}
-
 /* Widen b by "by" on every side. */
 void
 box_grow(box_t *b, double by)
@@ -55,14 +31,6 @@ box_grow(box_t *b, double by)
 	vec_set(&d, by, by, by);
 	vec_diff(&d, &b->lo, &b->lo);
 	vec_sum(&b->hi, &d, &b->hi);
-}
-
-/* Grow a to hold the box b. */
-void
-box_join(box_t *a, const box_t *b)
-{
-	box_add(a, &b->lo);
-	box_add(a, &b->hi);
 }
 
 /*

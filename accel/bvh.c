@@ -222,13 +222,18 @@ swap_items(struct build *b, int i, int j)
 	b->boxes[j] = bt;
 }
 
-/* The bin of centre c along axis, for centres from lo spread over ext. */
+/*
+ * The bin of centre c along axis, for centres from lo on, scale bins a
+ * unit (BVH_BINS over their spread: a multiplication, where a division
+ * at every item of every level made the build wait).  A NaN (0 times an
+ * infinite scale) goes to bin 0, and nothing is converted out of range.
+ */
 static int
-bin_of(double c, double lo, double ext)
+bin_of(double c, double lo, double scale)
 {
-	int i = (int)((c - lo) / ext * BVH_BINS);
+	double x = (c - lo) * scale;
 
-	return i < 0 ? 0 : i >= BVH_BINS ? BVH_BINS - 1 : i;
+	return x >= BVH_BINS ? BVH_BINS - 1 : x > 0 ? (int)x : 0;
 }
 
 /* The longest axis of the box cb. */
@@ -283,12 +288,13 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 {
 	box_t bins[BVH_BINS], cbins[BVH_BINS], acc;
 	int n[BVH_BINS], right_n[BVH_BINS], i, j, best = -1, left;
-	double ext, lo, cost, bestcost, right_area[BVH_BINS];
+	double ext, lo, scale, cost, bestcost, right_area[BVH_BINS];
 
 	lo = vec_axis(&cb->lo, axis);
 	ext = vec_axis(&cb->hi, axis) - lo;
 	if (!(ext > 0))
 		return 0;	/* every centre in one place: a leaf */
+	scale = BVH_BINS / ext;
 	for (i = 0; i < BVH_BINS; i++) {
 		n[i] = 0;
 		box_empty(&bins[i]);
@@ -299,7 +305,7 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 		vec_t c;
 
 		centre_of(b, it, &c);
-		j = bin_of(vec_axis(&c, axis), lo, ext);
+		j = bin_of(vec_axis(&c, axis), lo, scale);
 		n[j]++;
 		join_fbox(&bins[j], &b->boxes[it]);
 		box_add(&cbins[j], &c);
@@ -328,7 +334,7 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 	if (best < 0)
 		return count <= BVH_LEAF ? 0 : -1;
 	for (i = first, j = first + count - 1; i <= j;) {
-		if (bin_of(centre_at(b, i, axis), lo, ext) <= best)
+		if (bin_of(centre_at(b, i, axis), lo, scale) <= best)
 			i++;
 		else
 			swap_items(b, i, j--);
