@@ -9,7 +9,9 @@ threads, the instructor's set of make refcheck (../shared/course-refs/mp3)
 as a whole, and our own showcase.  When CRAY_MT and CRAY_FAST name c-ray
 binaries (c-ray-mt 1.1 and c-ray-fast, built outside this project), each of
 them renders the same anchor scene in turn with ray, one thread, and the
-ratios are printed: ray's CPU time over c-ray's.  CRAY_FAST_SCENES names a
+ratios are printed: ray's CPU time over c-ray's; sphfract also with
+ray -A double (where the build has it), the cost of the reference
+arithmetic.  CRAY_FAST_SCENES names a
 folder of the anchor scenes converted for c-ray-fast (its camera reads the
 fov that c-ray 1.1 ignores), default the anchors' own c-ray files.  When
 RAY_BEFORE names another ray binary (an earlier release, say), it renders the
@@ -135,6 +137,12 @@ def hierarchy_bytes(scene):
     return p.stdout.decode().strip()
 
 
+def has_double():
+    """Does this build hold the double arithmetic too (ray -V lists it)?"""
+    p = subprocess.run([RAY, '-V'], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    return b'double' in p.stdout and b'x87' in p.stdout
+
+
 def bench_anchors():
     """Each round renders every scene with ray and the peers in turn, so
     that a change in the machine's speed during the bench touches every
@@ -143,10 +151,14 @@ def bench_anchors():
     users = {}
     ours = {name: [] for name, _, _ in SCENES}
     peers = {name: {} for name, _, _ in SCENES}
+    double = has_double()
+    twin = []
     for _ in range(RUNS):
         for name, cfile, size in SCENES:
             scene = os.path.join(ANCHORS, name + '.txt')
             ours[name].append(run([RAY, '-s', '-t', '1', scene, '/dev/null'], pin=True))
+            if double and name == 'sphfract':
+                twin.append(run([RAY, '-s', '-t', '1', '-A', 'double', scene, '/dev/null'], pin=True))
             if CRAY_MT:
                 peers[name].setdefault('c-ray-mt', []).append(run(
                     [CRAY_MT, '-t', '1', '-s', size, '-i', os.path.join(ANCHORS, 'c-ray', cfile),
@@ -170,6 +182,13 @@ def bench_anchors():
                          for k, v in peers[name].items())
         print('%-26s %9.3f %9.3f %8.1f  %s' % (name, user, median(ours[name], 1),
                                              median(ours[name], 2) / 1024, text))
+        if name == 'sphfract' and twin:
+            # The same code in the double arithmetic: what the reference
+            # arithmetic (x87, docs/arithmetic.md) costs.
+            text = '  '.join('%s %.3f (%.2f)' % (k, median(v, 0), median(twin, 0) / median(v, 0))
+                             for k, v in peers[name].items() if k != 'RAY_BEFORE')
+            print('%-26s %9.3f %9.3f %8.1f  %s' % ('sphfract -A double', median(twin, 0),
+                                                 median(twin, 1), median(twin, 2) / 1024, text))
         if name == 'spheres-10000':
             print('%-26s %s' % ('  hierarchy', hierarchy_bytes(scene)))
     if 'spheres-100' in users:
