@@ -225,8 +225,9 @@ swap_items(struct build *b, int i, int j)
 /*
  * The bin of centre c along axis, for centres from lo on, scale bins a
  * unit (BVH_BINS over their spread: a multiplication, where a division
- * at every item of every level made the build wait).  A NaN (a centre of
- * infinite boxes) goes to bin 0, and nothing is converted out of range.
+ * at every item of every level made the build wait).  Nothing is
+ * converted out of range, and a NaN goes to bin 0 (the scanner's limits
+ * keep the boxes finite: this is a guard, not a case).
  */
 static int
 bin_of(double c, double lo, double scale)
