@@ -1,6 +1,6 @@
 /*
  * rayfuncs.h - small helpers shared by the modules: the log's print
- * formats and safe conversions.
+ * formats, safe conversions, and growing boxes.
  */
 #ifndef RAYFUNCS_H
 #define RAYFUNCS_H

@@ -1,10 +1,10 @@
 /*
- * accel/box.c - axis-aligned boxes (box_add and box_join, which the
- * hierarchy's build calls for every object at every level, are inline in
- * rayfuncs.h): the bounds of an object (each kind's
+ * accel/box.c - axis-aligned boxes: the bounds of an object (each kind's
  * bounds function makes its box with these), of the hierarchy's nodes and
  * of the region it serves; and the slack by which a box is widened for the
- * rounding of the hits functions.
+ * rounding of the hits functions.  box_add and box_join, which the
+ * hierarchy's build calls for every object at every level, are inline in
+ * rayfuncs.h.
  */
 #include <float.h>
 #include <math.h>
