@@ -137,10 +137,21 @@ def hierarchy_bytes(scene):
     return p.stdout.decode().strip()
 
 
-def has_double():
-    """Does this build hold the double arithmetic too (ray -V lists it)?"""
-    p = subprocess.run([RAY, '-V'], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
-    return b'double' in p.stdout and b'x87' in p.stdout
+def has_twin():
+    """Does this build compute in x87 and hold the double arithmetic too
+    (ray -V, read as the tests read it)?"""
+    sys.path.insert(0, os.path.join(ROOT, 'tests'))
+    from sec_arith import arithmetics
+    return arithmetics(RAY) == ['x87', 'double']
+
+
+def anchor_row(label, runs, peers, skip=()):
+    """Print a row of the anchors' table: runs' medians, and each peer's
+    CPU seconds with the ratio of runs' to it."""
+    user = median(runs, 0)
+    text = '  '.join('%s %.3f (%.2f)' % (k, median(v, 0), user / median(v, 0))
+                     for k, v in peers.items() if k not in skip)
+    print('%-26s %9.3f %9.3f %8.1f  %s' % (label, user, median(runs, 1), median(runs, 2) / 1024, text))
 
 
 def bench_anchors():
@@ -151,7 +162,7 @@ def bench_anchors():
     users = {}
     ours = {name: [] for name, _, _ in SCENES}
     peers = {name: {} for name, _, _ in SCENES}
-    double = has_double()
+    double = has_twin()
     twin = []
     for _ in range(RUNS):
         for name, cfile, size in SCENES:
@@ -176,19 +187,12 @@ def bench_anchors():
                     [RAY_BEFORE, '-s', '-t', '1', scene, '/dev/null'], pin=True))
     for name, cfile, size in SCENES:
         scene = os.path.join(ANCHORS, name + '.txt')
-        user = median(ours[name], 0)
-        users[name] = user
-        text = '  '.join('%s %.3f (%.2f)' % (k, median(v, 0), user / median(v, 0))
-                         for k, v in peers[name].items())
-        print('%-26s %9.3f %9.3f %8.1f  %s' % (name, user, median(ours[name], 1),
-                                             median(ours[name], 2) / 1024, text))
+        users[name] = median(ours[name], 0)
+        anchor_row(name, ours[name], peers[name])
         if name == 'sphfract' and twin:
             # The same code in the double arithmetic: what the reference
             # arithmetic (x87, docs/arithmetic.md) costs.
-            text = '  '.join('%s %.3f (%.2f)' % (k, median(v, 0), median(twin, 0) / median(v, 0))
-                             for k, v in peers[name].items() if k != 'RAY_BEFORE')
-            print('%-26s %9.3f %9.3f %8.1f  %s' % ('sphfract -A double', median(twin, 0),
-                                                 median(twin, 1), median(twin, 2) / 1024, text))
+            anchor_row('sphfract -A double', twin, peers[name], skip=('RAY_BEFORE',))
         if name == 'spheres-10000':
             print('%-26s %s' % ('  hierarchy', hierarchy_bytes(scene)))
     if 'spheres-100' in users:
