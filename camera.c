@@ -286,12 +286,9 @@ void
 camera_dump(FILE *out, camera_t *cam)
 {
 	fprintf(out, "%-12s %s\n", "camera", cam->name);
-	fprintf(out, "%-12s%6d%6d \n", "pixel_dim", cam->pixel_dim[0],
-	    cam->pixel_dim[1]);
-	fprintf(out, "%-12s%6.1f%6.1f \n", "world_dim", cam->world_dim[0],
-	    cam->world_dim[1]);
-	fprintf(out, "%-12s%6.1f%6.1f%6.1f\n", "view_point", cam->view_point.x,
-	    cam->view_point.y, cam->view_point.z);
+	dump_line(out, "pixel_dim", 2, NULL, cam->pixel_dim, " \n");
+	dump_line(out, "world_dim", 2, cam->world_dim, NULL, " \n");
+	dump_xyz(out, "view_point", &cam->view_point, "\n");
 }
 
 /* Free the camera; NULL is fine. */

@@ -115,10 +115,8 @@ frame_dump(FILE *out, const frame_t *f, int matrix)
 	int i;
 
 	dump_pair(out, "dimensions", f->dims[0], f->dims[1]);
-	fprintf(out, "%-12s%6.1f%6.1f%6.1f\n", "xdir", f->xdir.x, f->xdir.y,
-	    f->xdir.z);
-	fprintf(out, "%-12s%6.1f%6.1f%6.1f\n", "projected", f->row[0].x,
-	    f->row[0].y, f->row[0].z);
+	dump_xyz(out, "xdir", &f->xdir, "\n");
+	dump_xyz(out, "projected", &f->row[0], "\n");
 	if (!matrix)
 		return;
 	fprintf(out, "rotation matrix\n");

@@ -89,7 +89,7 @@ MANPAGES = man/ray.1 man/ppmdiff.1
 # (the threads of a render and its progress line), out/ (PNG, which file a
 # name is), explain/ (ray -p, the story of one pixel), cmd/ (the command
 # lines' option parser), tools/ (ppmdiff and the Python tools), man/.
-LIBSRC = scan.c model.c list.c camera.c material.c object.c light.c \
+LIBSRC = scan.c model.c dump.c list.c camera.c material.c object.c light.c \
          spotlight.c projector.c sphere.c plane.c tplane.c frame.c \
          fplane.c texplane.c triangle.c revsurf.c texture.c ppmread.c \
          raytrace.c random.c image.c \

@@ -83,7 +83,7 @@ projector_dump(FILE *out, light_t *lt)
 	dump_vec(out, "point", &pj->frame.plane.point);
 	frame_dump(out, &pj->frame, 1);
 	fprintf(out, "%-12s %-16s\n", "texname", pj->tex->name);
-	fprintf(out, "%-12s%6d\n\n", "mode", pj->mode);
+	dump_line(out, "mode", 1, NULL, &pj->mode, "\n\n");
 }
 
 /* Make a projector entity. */

@@ -1,6 +1,6 @@
 /*
- * rayfuncs.h - small helpers shared by the modules: the log's print
- * formats, safe conversions, and growing boxes.
+ * rayfuncs.h - small helpers shared by the modules: word comparison,
+ * safe conversions, and growing boxes.
  */
 #ifndef RAYFUNCS_H
 #define RAYFUNCS_H
@@ -23,34 +23,6 @@ same_word(const char *a, const char *b)
 
 /* pi, which C99's math.h does not name. */
 #define PI 3.14159265358979323846
-
-/* Print "label  x  y  z" in the log's layout (%-12s, then %6.1f each). */
-static inline void
-dump_vec(FILE *out, const char *label, const vec_t *v)
-{
-	fprintf(out, "%-12s%6.1f%6.1f%6.1f \n", label, v->x, v->y, v->z);
-}
-
-/* Print "label  a  b" in the log's layout. */
-static inline void
-dump_pair(FILE *out, const char *label, double a, double b)
-{
-	fprintf(out, "%-12s%6.1f%6.1f\n", label, a, b);
-}
-
-/* Print "label  a" in the log's layout. */
-static inline void
-dump_num(FILE *out, const char *label, double a)
-{
-	fprintf(out, "%-12s%6.1f \n", label, a);
-}
-
-/* Print the heading line of an entity: "kind  name". */
-static inline void
-dump_head(FILE *out, const char *kind, const char *name)
-{
-	fprintf(out, "%-12s %s \n", kind, name);
-}
 
 /*
  * The (int) cast of the course's tile and texel arithmetic, made safe: C

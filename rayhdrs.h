@@ -22,6 +22,16 @@ int scan_error(scan_t *s, int line, const char *fmt, ...)
 #endif
     ;
 
+/* dump.c */
+int dump_fixed(char *p, double x);
+void dump_line(FILE *out, const char *label, int n, const double *v,
+    const int *ints, const char *tail);
+void dump_xyz(FILE *out, const char *label, const vec_t *v, const char *tail);
+void dump_vec(FILE *out, const char *label, const vec_t *v);
+void dump_pair(FILE *out, const char *label, double a, double b);
+void dump_num(FILE *out, const char *label, double a);
+void dump_head(FILE *out, const char *kind, const char *name);
+
 /* model.c */
 model_t *model_load(const char *fname, const char *const *dirs,
     const char *text, size_t len, char *err);

@@ -288,7 +288,7 @@ revsurf_dump(FILE *out, object_t *obj)
 	revsurf_t *rs = obj->priv;
 
 	object_dump_head(out, obj);
-	fprintf(out, "%-12s%6d \n", "surfer", rs->surfer);
+	dump_line(out, "surfer", 1, NULL, &rs->surfer, " \n");
 	dump_vec(out, "direction", &rs->direction);
 	dump_vec(out, "base", &rs->base);
 	fprintf(out, "\n");

@@ -96,7 +96,7 @@ sphere_dump(FILE *out, object_t *obj)
 
 	object_dump_head(out, obj);
 	dump_vec(out, "center", &sp->center);
-	fprintf(out, "%-12s%6.1f\n\n", "radius", sp->radius);
+	dump_line(out, "radius", 1, &sp->radius, NULL, "\n\n");
 }
 
 /*

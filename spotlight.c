@@ -55,7 +55,7 @@ spotlight_dump(FILE *out, light_t *lt)
 
 	light_dump_head(out, lt);
 	dump_vec(out, "direction", &sp->direction);
-	fprintf(out, "%-12s%6.1f   \n\n", "halfwidth", sp->theta);
+	dump_line(out, "halfwidth", 1, &sp->theta, NULL, "   \n\n");
 }
 
 /* Make a spotlight entity. */

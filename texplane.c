@@ -64,7 +64,7 @@ texplane_dump(FILE *out, object_t *obj)
 	plane_dump_geometry(out, obj);
 	frame_dump(out, &tp->frame, 1);
 	fprintf(out, "%-12s %-16s\n", "texname", tp->tex->name);
-	fprintf(out, "%-12s%6d\n\n", "mode", tp->mode);
+	dump_line(out, "mode", 1, NULL, &tp->mode, "\n\n");
 }
 
 static const object_kind_t texplane_kind = {

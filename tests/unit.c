@@ -759,6 +759,7 @@ main(int argc, char **argv)
 	test_projector();
 	test_arith();
 	test_scan_strtod();
+	test_dump_fixed();
 	test_cull();
 	test_plane_culls();
 	test_view_constants();

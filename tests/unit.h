@@ -37,6 +37,7 @@ void test_knife_decisions(void);
 void test_arith(void);
 int parse_rate(const char *path);
 void test_scan_strtod(void);
+void test_dump_fixed(void);
 void test_png(void);
 
 #endif /* TESTS_UNIT_H */

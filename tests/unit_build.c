@@ -228,3 +228,77 @@ test_scan_strtod(void)
 	check(bad == 0, "scan_strtod is strtod on 200 000 decimals", bad ?
 	    "differs" : "same", "same");
 }
+
+/*
+ * Does dump_fixed write x as printf's "%6.1f" does, taking every finite x
+ * below 2^52 in magnitude?  A failure is checked once.
+ */
+static int
+fixed_is_printf(double x, int *bad)
+{
+	char a[64], b[400];
+	int n = dump_fixed(a, x);
+
+	if (n < 0 && isfinite(x) && fabs(x) < 4503599627370496.0) {
+		if ((*bad)++ < 5)
+			check(0, "dump_fixed takes", "no", "yes");
+		return 0;
+	}
+	if (n < 0)
+		return 1;
+	a[n] = '\0';
+	snprintf(b, sizeof(b), "%6.1f", x);
+	if (strcmp(a, b) == 0)
+		return 1;
+	if ((*bad)++ < 5)
+		check(0, "dump_fixed is %6.1f", a, b);
+	return 0;
+}
+
+/*
+ * dump_fixed, the model dump's "%6.1f": the edges (ties, which round to
+ * even, signed zeros, the quick path's limits, subnormals, infinities,
+ * NaN), the exact ties k/4 and numbers next to them, and random doubles
+ * of every size.
+ */
+void
+test_dump_fixed(void)
+{
+	static const double edges[] = {0.0, -0.0, 0.05, -0.05, 0.25, 0.75,
+	    -0.25, 1.25, 0.15, 0.35, 99999.95, 4503599627370495.5,
+	    4503599627370496.0, -4503599627370497.0, 1e300, -1e300, 4.9e-324,
+	    -4.9e-324, 2.2250738585072014e-308, 0.049999999999999996,
+	    123456.78, -1234567.85, 1e15, 1e22};
+	unsigned long state = 4242;
+	size_t i;
+	int bad = 0, n, k;
+
+	for (i = 0; i < sizeof(edges) / sizeof(edges[0]); i++)
+		fixed_is_printf(edges[i], &bad);
+	fixed_is_printf(HUGE_VAL, &bad);
+	fixed_is_printf(-HUGE_VAL, &bad);
+	fixed_is_printf(NAN, &bad);
+	for (k = -4000; k <= 4000; k++) {
+		double x = k / 4.0;
+
+		fixed_is_printf(x, &bad);
+		fixed_is_printf(nextafter(x, HUGE_VAL), &bad);
+		fixed_is_printf(nextafter(x, -HUGE_VAL), &bad);
+		fixed_is_printf(k / 20.0, &bad);
+	}
+	for (n = 0; n < 300000; n++) {
+		uint64_t bits;
+		double x;
+
+		state = state * 6364136223846793005UL + 1442695040888963407UL;
+		bits = (uint64_t)state;
+		/* Exponents mostly near 1, where the dump's numbers are. */
+		if (n % 2)
+			bits = (bits & 0x800fffffffffffffULL) |
+			    ((uint64_t)(1000 + (state >> 20) % 80) << 52);
+		memcpy(&x, &bits, sizeof(x));
+		fixed_is_printf(x, &bad);
+	}
+	check(bad == 0, "dump_fixed is printf's %6.1f on some 330 000 doubles",
+	    bad ? "differs" : "same", "same");
+}
