@@ -20,7 +20,8 @@ one.  RAY_BUILD names the folder of another build to measure (build/clang).  The
 (issue 22): tests/gen_spheres.py makes 100 000, 1 000 000 and 10 000 000
 spheres of the anchors' kind in a temporary folder (BENCH_SPHERES lists the
 counts, "" for none; the ten million is some 900 MB of text and is rendered
-once), each rendered at 320x240 with the default threads, and at 2x2 for the
+once), each rendered at 320x240 with the default threads, again with the
+model printed (wall: ray's default, which -s turns off), and at 2x2 for the
 load (wall); the parse alone in MB of scene text a processor second, and the
 processor seconds of the hierarchy and of the light buffers, one thread
 (build/tests/unit --parse); the peak memory is the child's own, and per
@@ -260,15 +261,16 @@ def parse_rate(scene):
 
 def bench_spheres():
     """The generated scenes of N spheres: wall, user CPU, peak memory and
-    bytes per sphere at 320x240 with the default threads; the load alone
-    (2x2) and its rate."""
+    bytes per sphere at 320x240 with the default threads; the wall of the
+    same render with the model printed (the default: -s leaves it out);
+    the load alone (2x2) and its rate."""
     counts = [int(float(c)) for c in os.environ.get('BENCH_SPHERES', '1e5,1e6,1e7').split(',') if c]
     if not counts:
         return
     gen = os.path.join(ROOT, 'tests', 'gen_spheres.py')
-    print('%-22s %9s %8s %8s %9s %8s %8s %9s %7s %7s' % (
-        'spheres, default -t', 'file MB', 'wall s', 'user s', 'peak MB', 'B/obj', 'load s',
-        'parse MB/s', 'hier s', 'bufs s'))
+    print('%-22s %9s %8s %8s %9s %8s %9s %8s %9s %7s %7s' % (
+        'spheres, default -t', 'file MB', 'wall s', 'user s', 'peak MB', 'B/obj', 'printed s',
+        'load s', 'parse MB/s', 'hier s', 'bufs s'))
     with tempfile.TemporaryDirectory() as tmp:
         for n in counts:
             path = os.path.join(tmp, 'spheres.txt')
@@ -279,11 +281,12 @@ def bench_spheres():
             mb = os.path.getsize(path) / 1e6
             runs = RUNS if n <= 1000000 else 1
             full = [run([RAY, '-s', path, '/dev/null']) for _ in range(runs)]
+            printed = [run([RAY, path, '/dev/null']) for _ in range(runs)]
             load = [run([RAY, '-s', tiny, '/dev/null']) for _ in range(runs)]
             peak = median(full, 2) * 1024
-            print('%-22d %9.1f %8.3f %8.3f %9.1f %8.0f %8.3f %9s %7s %7s' % ((
+            print('%-22d %9.1f %8.3f %8.3f %9.1f %8.0f %9.3f %8.3f %9s %7s %7s' % ((
                 n, mb, median(full, 1), median(full, 0), peak / 1e6, peak / n,
-                median(load, 1)) + parse_rate(tiny)))
+                median(printed, 1), median(load, 1)) + parse_rate(tiny)))
             os.unlink(path)
             os.unlink(tiny)
 
