@@ -163,10 +163,11 @@ dump_line(FILE *out, const char *label, int n, const double *v,
     const int *ints, const char *tail)
 {
 	char buf[DUMP_LINE + DUMP_NUMS * 24];
+	size_t tl = strlen(tail);
 	int len, k, w;
 
 	assert(n <= DUMP_NUMS);
-	if (strlen(label) + strlen(tail) > DUMP_LINE) {
+	if (strlen(label) + tl > DUMP_LINE) {
 		dump_line_printf(out, label, n, v, ints, tail);
 		return;
 	}
@@ -180,9 +181,8 @@ dump_line(FILE *out, const char *label, int n, const double *v,
 		}
 		len += w;
 	}
-	memcpy(buf + len, tail, strlen(tail));
-	len += (int)strlen(tail);
-	fwrite(buf, 1, (size_t)len, out);
+	memcpy(buf + len, tail, tl);
+	fwrite(buf, 1, (size_t)len + tl, out);
 }
 
 /* Print "label  x  y  z" and then tail. */
@@ -227,16 +227,17 @@ void
 dump_head(FILE *out, const char *kind, const char *name)
 {
 	char buf[2 * DUMP_LINE + 16];
+	size_t nl = strlen(name);
 	int len;
 
-	if (strlen(kind) + strlen(name) > 2 * DUMP_LINE) {
+	if (strlen(kind) + nl > 2 * DUMP_LINE) {
 		fprintf(out, "%-12s %s \n", kind, name);
 		return;
 	}
 	len = put_label(buf, kind, 12);
 	buf[len++] = ' ';
-	memcpy(buf + len, name, strlen(name));
-	len += (int)strlen(name);
+	memcpy(buf + len, name, nl);
+	len += (int)nl;
 	buf[len++] = ' ';
 	buf[len++] = '\n';
 	fwrite(buf, 1, (size_t)len, out);

@@ -760,6 +760,7 @@ main(int argc, char **argv)
 	test_arith();
 	test_scan_strtod();
 	test_dump_fixed();
+	test_dump_lines();
 	test_cull();
 	test_plane_culls();
 	test_view_constants();

@@ -38,6 +38,7 @@ void test_arith(void);
 int parse_rate(const char *path);
 void test_scan_strtod(void);
 void test_dump_fixed(void);
+void test_dump_lines(void);
 void test_png(void);
 
 #endif /* TESTS_UNIT_H */

@@ -302,3 +302,48 @@ test_dump_fixed(void)
 	check(bad == 0, "dump_fixed is printf's %6.1f on some 330 000 doubles",
 	    bad ? "differs" : "same", "same");
 }
+
+/*
+ * The dump's lines against fprintf's: numbers of the quick path, numbers
+ * it leaves to printf (1e300, inf, NaN) and labels and names too long
+ * for its buffer.
+ */
+void
+test_dump_lines(void)
+{
+	char longname[400], got[2048], want[2048];
+	vec_t v = {1.25, -0.04, 1e300}, w = {-7.5, HUGE_VAL, NAN};
+	int ints[2] = {-12, 1234567};
+	FILE *a = tmpfile(), *b = tmpfile();
+	size_t ng, nw;
+
+	if (a == NULL || b == NULL) {
+		check(0, "tmpfile for the dump's lines", "none", "two files");
+		return;
+	}
+	memset(longname, 'x', sizeof(longname) - 1);
+	longname[sizeof(longname) - 1] = '\0';
+	dump_vec(a, "center", &v);
+	fprintf(b, "%-12s%6.1f%6.1f%6.1f \n", "center", v.x, v.y, v.z);
+	dump_xyz(a, "xdir", &w, "\n");
+	fprintf(b, "%-12s%6.1f%6.1f%6.1f\n", "xdir", w.x, w.y, w.z);
+	dump_pair(a, longname, 0.25, 99999.95);
+	fprintf(b, "%-12s%6.1f%6.1f\n", longname, 0.25, 99999.95);
+	dump_num(a, "radius", -0.0);
+	fprintf(b, "%-12s%6.1f \n", "radius", -0.0);
+	dump_line(a, "pixel_dim", 2, NULL, ints, " \n");
+	fprintf(b, "%-12s%6d%6d \n", "pixel_dim", ints[0], ints[1]);
+	dump_head(a, "sphere", "s0");
+	fprintf(b, "%-12s %s \n", "sphere", "s0");
+	dump_head(a, "material", longname);
+	fprintf(b, "%-12s %s \n", "material", longname);
+	rewind(a);
+	rewind(b);
+	ng = fread(got, 1, sizeof(got) - 1, a);
+	nw = fread(want, 1, sizeof(want) - 1, b);
+	got[ng] = want[nw] = '\0';
+	check(ng == nw && memcmp(got, want, ng) == 0, "the dump's lines are "
+	    "fprintf's", got, want);
+	fclose(a);
+	fclose(b);
+}
