@@ -91,12 +91,21 @@ box_add(box_t *b, const vec_t *p)
 	b->hi.z = p->z > b->hi.z ? p->z : b->hi.z;
 }
 
-/* Grow the box a to hold the box b. */
+/*
+ * Grow the box a to hold the box b: the smaller of the low corners' and
+ * the larger of the high corners' coordinates.  An empty b (box_empty)
+ * leaves a as it is, as a join of no boxes must: the build joins its
+ * bins, of which some hold nothing.
+ */
 static inline void
 box_join(box_t *a, const box_t *b)
 {
-	box_add(a, &b->lo);
-	box_add(a, &b->hi);
+	a->lo.x = b->lo.x < a->lo.x ? b->lo.x : a->lo.x;
+	a->lo.y = b->lo.y < a->lo.y ? b->lo.y : a->lo.y;
+	a->lo.z = b->lo.z < a->lo.z ? b->lo.z : a->lo.z;
+	a->hi.x = b->hi.x > a->hi.x ? b->hi.x : a->hi.x;
+	a->hi.y = b->hi.y > a->hi.y ? b->hi.y : a->hi.y;
+	a->hi.z = b->hi.z > a->hi.z ? b->hi.z : a->hi.z;
 }
 
 #endif /* RAYFUNCS_H */

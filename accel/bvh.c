@@ -291,6 +291,13 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 	int n[BVH_BINS], right_n[BVH_BINS], i, j, best = -1, left;
 	double ext, lo, scale, cost, bestcost, right_area[BVH_BINS];
 
+	/*
+	 * A few objects make a leaf: the heuristic, whose cost of a node is
+	 * low, would split them down to one object a leaf, a node for every
+	 * object, and the light buffers would lack the room (LB_BUDGET).
+	 */
+	if (count <= BVH_LEAF)
+		return 0;
 	lo = vec_axis(&cb->lo, axis);
 	ext = vec_axis(&cb->hi, axis) - lo;
 	if (!(ext > 0))
@@ -333,7 +340,7 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 		}
 	}
 	if (best < 0)
-		return count <= BVH_LEAF ? 0 : -1;
+		return -1;
 	for (i = first, j = first + count - 1; i <= j;) {
 		if (bin_of(centre_at(b, i, axis), lo, scale) <= best)
 			i++;
@@ -824,6 +831,28 @@ check_subtree(const model_t *m, const box_t *held, int32_t child,
 			return -1;
 	}
 	return 0;
+}
+
+/*
+ * The boxes of the root's two children into kids; 0 when the root is a
+ * leaf.  (For the unit tests.)
+ */
+int
+bvh_root_split(const model_t *m, box_t kids[2])
+{
+	const struct bvh_type *bvh = m->bvh;
+	const bvh_node_t *n;
+	int k;
+
+	if (bvh->nitems == 0 || bvh->root_count > 0)
+		return 0;
+	n = &bvh->nodes[bvh->root];
+	for (k = 0; k < 2; k++) {
+		vec_set(&kids[k].lo, n->lo[0][k], n->lo[1][k], n->lo[2][k]);
+		vec_set(&kids[k].hi, n->hi[0][k], n->hi[1][k], n->hi[2][k]);
+		kids[k].ball = 0;
+	}
+	return 1;
 }
 
 /*

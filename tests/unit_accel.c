@@ -405,6 +405,47 @@ test_linear_load(void)
 }
 
 /*
+ * The build's boxes: a join with an empty box leaves a box as it is, and
+ * the surface area heuristic splits where bins between lie empty.  Ten
+ * spheres, three about x = 0 and seven about x = 100: the centres' 16 bins
+ * along x hold them in the first and the last, and the split between the
+ * two groups costs the least.  (A join that made the empty bins' boxes
+ * infinite priced every split at infinity, and the build split at the
+ * median, five and five, a box spanning both groups.)
+ */
+static void
+test_bvh_split(void)
+{
+	box_t a = {{0, 1, 2}, {3, 4, 5}, 0}, e, kids[2];
+	char text[4096];
+	size_t len;
+	model_t *m;
+	int i, ok;
+
+	box_empty(&e);
+	box_join(&a, &e);
+	check(a.lo.x == 0 && a.lo.y == 1 && a.lo.z == 2 && a.hi.x == 3 &&
+	    a.hi.y == 4 && a.hi.z == 5, "box_join: an empty box leaves the "
+	    "box as it is", "grown", "as it is");
+	box_join(&e, &a);
+	check(e.lo.x == 0 && e.lo.z == 2 && e.hi.x == 3 && e.hi.z == 5,
+	    "box_join: into an empty box, the box", "other", "the box");
+	len = (size_t)snprintf(text, sizeof(text), "camera c { pixeldim 4 4 "
+	    "worlddim 8 6 viewpoint 4 3 5 } material d { ambient 1 1 1 } ");
+	for (i = 0; i < 10; i++)
+		len += (size_t)snprintf(text + len, sizeof(text) - len,
+		    "sphere s%d { material d center %d %d -%d radius 0.1 } ", i,
+		    i < 3 ? i : 100 + i, i % 4, 5 + i % 3);
+	m = load(text);
+	ok = m && bvh_root_split(m, kids);
+	check(ok && (kids[0].hi.x < 50) != (kids[1].hi.x < 50) &&
+	    (kids[0].lo.x > 50) != (kids[1].lo.x > 50), "bvh: the heuristic "
+	    "splits two groups apart across empty bins", "at the median",
+	    "apart");
+	model_free(m);
+}
+
+/*
  * The hierarchy: its build (every bounded object in exactly one leaf,
  * every box inside the one above it, the planes on the side), the box test
  * at edges and with zero direction components, and the boxes conservative:
@@ -551,6 +592,7 @@ test_bvh(void)
 	    (size_t)m->nobj, "bvh: at most 100 bytes per object, the "
 	    "viewpoint's buffer included", "more", "at most 100");
 	model_free(m);
+	test_bvh_split();
 }
 
 /* Is object obj in the lists? */
