@@ -161,12 +161,12 @@ read_number(scan_t *s, int attr, int whole, double *val)
 	char q[ERR_LEN], *end;
 	const char *name = attrdefs[attr].name;
 
-	if (!scan_next(s) || s->toklen >= sizeof(s->tok) - 1 ||
-	    strlen(s->tok) != s->toklen)
+	if (!scan_next(s) || s->toklen >= sizeof(s->tok) - 1)
 		goto bad;
 	errno = 0;
 	*val = scan_strtod(s->tok, &end);
-	if (end == s->tok || *end != '\0')
+	/* The whole token, a NUL byte in it too, which stops the number. */
+	if (end == s->tok || end != s->tok + s->toklen)
 		goto bad;
 	if (isnan(*val) || (isinf(*val) && errno != ERANGE))
 		return scan_error(s, s->tokline, "expected a finite number "

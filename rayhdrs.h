@@ -223,6 +223,7 @@ object_t *bvh_any(model_t *m, const struct lightbuf_type *lb, vec_t *base,
 struct lightbuf_maker *lightbuf_maker_new(const object_t *objv, int nobj,
     const float (*balls)[4], double reach);
 void lightbuf_maker_free(struct lightbuf_maker *mk);
+int lightbuf_maker_check(const struct lightbuf_maker *mk);
 struct lightbuf_type *lightbuf_make(struct lightbuf_maker *mk,
     const vec_t *at, size_t left, crew_t *crew);
 

@@ -833,6 +833,11 @@ check_subtree(const model_t *m, const box_t *held, int32_t child,
 	return 0;
 }
 
+/* A ball as the hierarchy keeps it: its centre, and its radius (or -1). */
+typedef float ball_t[4];
+
+static ball_t *object_balls(const model_t *m);
+
 /*
  * The boxes of the root's two children into kids; 0 when the root is a
  * leaf.  (For the unit tests.)
@@ -858,16 +863,26 @@ bvh_root_split(const model_t *m, box_t kids[2])
 /*
  * Check the hierarchy of m: every bounded object in exactly one leaf, each
  * leaf's box holding its objects' boxes, each item's ball its object's
- * (bvh_ball), every unbounded object on the side, and the depth within
- * the traversal's stack.  0 when all is well.  (For the unit tests.)
+ * (bvh_ball) and the ball the light buffers make from it holding theirs
+ * (lightbuf_maker_check), every unbounded object on the side, and the
+ * depth within the traversal's stack.  0 when all is well.  (For the unit
+ * tests.)
  */
 int
 bvh_check(const model_t *m)
 {
 	const struct bvh_type *bvh = m->bvh;
 	int *seen = calloc((size_t)m->nobj + 1, sizeof(int)), i, rc = 0;
-	float ball[4];
+	float ball[4], (*balls)[4] = object_balls(m);
+	struct lightbuf_maker *mk = NULL;
 
+	if (balls)
+		mk = lightbuf_maker_new(m->objv, m->nobj,
+		    (const float (*)[4])balls, bvh->reach);
+	if (seen == NULL || mk == NULL || lightbuf_maker_check(mk) < 0)
+		rc = -1;
+	lightbuf_maker_free(mk);
+	free(balls);
 	if (seen == NULL)
 		return -1;
 	for (i = 0; i < bvh->nitems; i++) {
@@ -887,8 +902,6 @@ bvh_check(const model_t *m)
 	return rc;
 }
 
-/* A ball as the hierarchy keeps it: its centre, and its radius (or -1). */
-typedef float ball_t[4];
 
 /*
  * The objects' balls in the hierarchy of m (m->bvh made), in the objects'

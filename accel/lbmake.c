@@ -198,6 +198,28 @@ object_ball(const object_t *obj, double reach, struct lb_ball *b)
 }
 
 /*
+ * object_ball's ball, or one that holds it, from the object's ball in the
+ * hierarchy (bvh.c's ball_of, radius > 0), without the object's bounds:
+ * that ball holds the one about the box's centre (its radius covers the
+ * rounding of its centre to floats), and so does this, widened as
+ * object_ball widens, by the slack of a box twice the ball's size (it
+ * holds the object's box, and its slack is no smaller).
+ */
+static void
+item_ball(const float *ball, double reach, struct lb_ball *b)
+{
+	box_t box;
+	vec_t d;
+	double r = ball[3];
+
+	vec_set(&b->c, ball[0], ball[1], ball[2]);
+	vec_set(&d, 2 * r, 2 * r, 2 * r);
+	vec_diff(&d, &b->c, &box.lo);
+	vec_sum(&b->c, &d, &box.hi);
+	b->r = r * (1 + 1e-9) + 4 * box_slack(reach, &box);
+}
+
+/*
  * The object of ball bl (object_ball) as seen from at; its ball in the
  * hierarchy is ball, or NULL.  Fills o, and its rectangles at pool[*used]
  * on, *used moving on (room for six); 0 when the object has no box.
@@ -532,13 +554,14 @@ struct lb_pool {
  * the reach their boxes were made for, and what making a buffer needs for
  * a while, per object (its extent from the point, and the objects sorted
  * by it): 16 and 4 bytes of key, and 16 for each face it is on, some 40
- * bytes in all.  Each object's own ball (object_ball) is made again for
- * every point: kept, it would cost 32 bytes an object at the peak of the
- * load, and making it is a small part of an extent.  The buffers of a
- * scene share one maker, so that its scratch is allocated once: each new
- * page is a trip through the hypervisor on a virtual machine.  The threads that make the
- * extents of a part of the objects each put their rectangles in a pool of
- * the part's; the first pool then takes them all, in the objects' order.
+ * bytes in all.  Each object's own ball is made again for every point,
+ * from its ball in the hierarchy where it has one (item_ball, cheaper than
+ * its bounds): kept, it would cost 32 bytes an object at the peak of the
+ * load.  The buffers of a scene share one maker, so that its scratch is
+ * allocated once: each new page is a trip through the hypervisor on a
+ * virtual machine.  The threads that make the extents of a part of the
+ * objects each put their rectangles in a pool of the part's; the first
+ * pool then takes them all, in the objects' order.
  */
 struct lightbuf_maker {
 	const object_t *objv;
@@ -591,6 +614,29 @@ lightbuf_maker_free(struct lightbuf_maker *mk)
 	for (k = 0; k < LB_SHARES; k++)
 		free(mk->pool[k].rects);
 	free(mk);
+}
+
+/*
+ * Does the ball item_ball makes of each object hold the one object_ball
+ * makes?  0 when it does for all.  (For the unit tests, from bvh_check.)
+ */
+int
+lightbuf_maker_check(const struct lightbuf_maker *mk)
+{
+	struct lb_ball a, b;
+	vec_t d;
+	int i;
+
+	for (i = 0; i < mk->nobj; i++) {
+		if (!(mk->balls[i][3] > 0))
+			continue;
+		object_ball(&mk->objv[i], mk->reach, &a);
+		item_ball(mk->balls[i], mk->reach, &b);
+		vec_diff(&a.c, &b.c, &d);
+		if (!(vec_len(&d) + a.r <= b.r))
+			return -1;
+	}
+	return 0;
 }
 
 /* The bits of a float >= 0, which are in the order of the values. */
@@ -650,7 +696,10 @@ share_extents(struct lightbuf_maker *mk, const vec_t *at, int k, int n)
 		if ((size_t)p->used + 6 > p->n && pool_grow(p, (size_t)(last -
 		    i) + (size_t)p->used + 6) < 0)
 			return -1;
-		object_ball(&mk->objv[i], mk->reach, &bl);
+		if (mk->balls[i][3] > 0)
+			item_ball(mk->balls[i], mk->reach, &bl);
+		else
+			object_ball(&mk->objv[i], mk->reach, &bl);
 		object_extent(&bl, mk->balls[i][3] > 0 ?
 		    mk->balls[i] : NULL, at, &mk->o[i], p->rects, &p->used);
 		mk->key[i] = float_bits(mk->o[i].near);

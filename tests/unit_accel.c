@@ -406,12 +406,13 @@ test_linear_load(void)
 
 /*
  * The build's boxes: a join with an empty box leaves a box as it is, and
- * the surface area heuristic splits where bins between lie empty.  Ten
- * spheres, three about x = 0 and seven about x = 100: the centres' 16 bins
+ * the surface area heuristic splits where bins between lie empty.  Eleven
+ * spheres, four about x = 0 and seven about x = 100: the centres' 16 bins
  * along x hold them in the first and the last, and the split between the
  * two groups costs the least.  (A join that made the empty bins' boxes
  * infinite priced every split at infinity, and the build split at the
- * median, five and five, a box spanning both groups.)
+ * median, five and six, a box spanning both groups.)  The sphere at the
+ * origin, where floats round least, tests the light buffers' balls.
  */
 static void
 test_bvh_split(void)
@@ -436,7 +437,12 @@ test_bvh_split(void)
 		len += (size_t)snprintf(text + len, sizeof(text) - len,
 		    "sphere s%d { material d center %d %d -%d radius 0.1 } ", i,
 		    i < 3 ? i : 100 + i, i % 4, 5 + i % 3);
+	/* One at the origin, where a float's rounding is smallest. */
+	snprintf(text + len, sizeof(text) - len, "sphere o { material d "
+	    "center 0 0 0 radius 0.5 }");
 	m = load(text);
+	check(m && bvh_check(m) == 0, "bvh: the groups' hierarchy is sound, "
+	    "the light buffers' balls too", "broken", "sound");
 	ok = m && bvh_root_split(m, kids);
 	check(ok && (kids[0].hi.x < 50) != (kids[1].hi.x < 50) &&
 	    (kids[0].lo.x > 50) != (kids[1].lo.x > 50), "bvh: the heuristic "
