@@ -91,12 +91,26 @@ refill(scan_t *s)
 	return 1;
 }
 
+/* What a byte is to the scanner: white space, or the end of a word. */
+enum { SPACE = 1, WORD_END = 2 };
+
+/*
+ * Each byte's class, looked up once per byte where five or six
+ * comparisons were made: the scanner's loops run over every byte of a
+ * scene of a million objects.
+ */
+static const unsigned char byte_class[256] = {
+	['\t'] = SPACE | WORD_END, ['\n'] = SPACE | WORD_END,
+	['\v'] = SPACE | WORD_END, ['\f'] = SPACE | WORD_END,
+	['\r'] = SPACE | WORD_END, [' '] = SPACE | WORD_END,
+	['{'] = WORD_END, ['}'] = WORD_END, ['#'] = WORD_END
+};
+
 /* Is c a byte that separates tokens? */
 static int
 is_space(int c)
 {
-	return c == ' ' || c == '\t' || c == '\n' || c == '\r' ||
-	    c == '\f' || c == '\v';
+	return byte_class[c] & SPACE;
 }
 
 /* Skip white space and comments, counting lines; 0 at the end of the text. */
@@ -173,10 +187,8 @@ scan_next(scan_t *s)
 		do {
 			start = s->pos;
 			while (s->pos < s->len) {
-				int c = (unsigned char)s->text[s->pos];
-
-				if (is_space(c) || c == '{' || c == '}' ||
-				    c == '#')
+				if (byte_class[(unsigned char)s->text[s->pos]] &
+				    WORD_END)
 					break;
 				s->pos++;
 			}
