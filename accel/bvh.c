@@ -23,7 +23,7 @@
 #include "vector.h"
 #include "accel/bvh.h"
 
-/* Bins of the surface area heuristic. */
+/* Bins of the surface area heuristic: at most 256, a byte holds a bin. */
 #define BVH_BINS	16
 /* A leaf holds at most this many objects, unless they cannot be split. */
 #define BVH_LEAF	4
@@ -57,10 +57,13 @@ struct fbox {
  * the same places, moved with them, so that each level of the build reads
  * them in turn, not scattered over a million objects.  A box's centre is
  * made from it where it is needed (centre_of): kept beside it, it would
- * cost 12 bytes an object more.
+ * cost 12 bytes an object more.  The bin each item fell in at the split
+ * being made (split_sah) moves with it too, a byte, so that the partition
+ * reads it rather than making the centre and its bin again.
  */
 struct build {
 	struct fbox *boxes;
+	unsigned char *bin;
 	int *items;
 	bvh_node_t *nodes;
 	int nnodes;
@@ -209,17 +212,20 @@ split_median(struct build *b, int first, int count, int axis)
 	return count / 2;
 }
 
-/* Swap the items at places i and j, with their boxes. */
+/* Swap the items at places i and j, with their boxes and bins. */
 static void
 swap_items(struct build *b, int i, int j)
 {
 	int t = b->items[i];
 	struct fbox bt = b->boxes[i];
+	unsigned char bin = b->bin[i];
 
 	b->items[i] = b->items[j];
 	b->items[j] = t;
 	b->boxes[i] = b->boxes[j];
 	b->boxes[j] = bt;
+	b->bin[i] = b->bin[j];
+	b->bin[j] = bin;
 }
 
 /*
@@ -314,6 +320,7 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 
 		centre_of(b, it, &c);
 		j = bin_of(vec_axis(&c, axis), lo, scale);
+		b->bin[it] = (unsigned char)j;
 		n[j]++;
 		join_fbox(&bins[j], &b->boxes[it]);
 		box_add(&cbins[j], &c);
@@ -342,7 +349,7 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 	if (best < 0)
 		return -1;
 	for (i = first, j = first + count - 1; i <= j;) {
-		if (bin_of(centre_at(b, i, axis), lo, scale) <= best)
+		if (b->bin[i] <= best)
 			i++;
 		else
 			swap_items(b, i, j--);
@@ -648,9 +655,11 @@ build_items(model_t *m, crew_t *crew, struct bvh_type *bvh)
 
 	memset(&b, 0, sizeof(b));
 	b.boxes = malloc((size_t)bvh->nitems * sizeof(*b.boxes) + 1);
+	b.bin = malloc((size_t)bvh->nitems + 1);
 	by_object = malloc((size_t)m->nobj * sizeof(*by_object) + 1);
-	if (b.boxes == NULL || by_object == NULL) {
+	if (b.boxes == NULL || b.bin == NULL || by_object == NULL) {
 		free(b.boxes);
+		free(b.bin);
 		free(by_object);
 		return -1;
 	}
@@ -669,6 +678,7 @@ build_items(model_t *m, crew_t *crew, struct bvh_type *bvh)
 		    &bvh->root, &bvh->root_count);
 	bvh->nnodes = b.nnodes;
 	free(b.boxes);
+	free(b.bin);
 	round_box(&bvh->root_box);	/* so that it holds its children's */
 	bvh->balls = malloc((size_t)bvh->nitems * sizeof(*bvh->balls) + 1);
 	if (rc == 0 && bvh->balls != NULL)
