@@ -125,12 +125,13 @@ dump_int(char *p, int i)
 	return pad_left(p, n, 6);
 }
 
-/* Write s at p, padded on the right to width w ("%-12s"); the length. */
+/*
+ * Write s, n bytes, at p, padded on the right to width w ("%-12s"); return
+ * the length.
+ */
 static int
-put_label(char *p, const char *s, int w)
+put_label(char *p, const char *s, int n, int w)
 {
-	int n = (int)strlen(s);
-
 	memcpy(p, s, (size_t)n);
 	for (; n < w; n++)
 		p[n] = ' ';
@@ -163,15 +164,15 @@ dump_line(FILE *out, const char *label, int n, const double *v,
     const int *ints, const char *tail)
 {
 	char buf[DUMP_LINE + DUMP_NUMS * 24];
-	size_t tl = strlen(tail);
+	size_t tl = strlen(tail), ll = strlen(label);
 	int len, k, w;
 
 	assert(n <= DUMP_NUMS);
-	if (strlen(label) + tl > DUMP_LINE) {
+	if (ll + tl > DUMP_LINE) {
 		dump_line_printf(out, label, n, v, ints, tail);
 		return;
 	}
-	len = put_label(buf, label, 12);
+	len = put_label(buf, label, (int)ll, 12);
 	for (k = 0; k < n; k++) {
 		w = ints ? dump_int(buf + len, ints[k]) : dump_fixed(buf + len,
 		    v[k]);
@@ -227,14 +228,14 @@ void
 dump_head(FILE *out, const char *kind, const char *name)
 {
 	char buf[2 * DUMP_LINE + 16];
-	size_t nl = strlen(name);
+	size_t nl = strlen(name), kl = strlen(kind);
 	int len;
 
-	if (strlen(kind) + nl > 2 * DUMP_LINE) {
+	if (kl + nl > 2 * DUMP_LINE) {
 		fprintf(out, "%-12s %s \n", kind, name);
 		return;
 	}
-	len = put_label(buf, kind, 12);
+	len = put_label(buf, kind, (int)kl, 12);
 	buf[len++] = ' ';
 	memcpy(buf + len, name, nl);
 	len += (int)nl;

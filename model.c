@@ -165,8 +165,11 @@ read_number(scan_t *s, int attr, int whole, double *val)
 		goto bad;
 	errno = 0;
 	*val = scan_strtod(s->tok, &end);
-	/* The whole token, a NUL byte in it too, which stops the number. */
-	if (end == s->tok || end != s->tok + s->toklen)
+	/*
+	 * The whole token (it is not empty), a NUL byte in it too, which
+	 * stops the number.
+	 */
+	if (end != s->tok + s->toklen)
 		goto bad;
 	if (isnan(*val) || (isinf(*val) && errno != ERANGE))
 		return scan_error(s, s->tokline, "expected a finite number "

@@ -297,13 +297,6 @@ split_sah(struct build *b, int first, int count, const box_t *all,
 	int n[BVH_BINS], right_n[BVH_BINS], i, j, best = -1, left;
 	double ext, lo, scale, cost, bestcost, right_area[BVH_BINS];
 
-	/*
-	 * A few objects make a leaf: the heuristic, whose cost of a node is
-	 * low, would split them down to one object a leaf, a node for every
-	 * object, and the light buffers would lack the room (LB_BUDGET).
-	 */
-	if (count <= BVH_LEAF)
-		return 0;
 	lo = vec_axis(&cb->lo, axis);
 	ext = vec_axis(&cb->hi, axis) - lo;
 	if (!(ext > 0))
@@ -390,7 +383,12 @@ split_node(struct build *b, int first, int count, int depth,
 	}
 	*child = first;
 	*n = count;
-	if (count <= 1)
+	/*
+	 * A few objects make a leaf: the heuristic, whose cost of a node is
+	 * low, would split them down to one object a leaf, a node for every
+	 * object, and the light buffers would lack the room (LB_BUDGET).
+	 */
+	if (count <= BVH_LEAF)
 		return 0;
 	if (given) {
 		cb = given->cb[0];
@@ -871,6 +869,27 @@ bvh_root_split(const model_t *m, box_t kids[2])
 }
 
 /*
+ * Do the balls the light buffers make from the hierarchy's hold those
+ * they would make from the objects' bounds (lightbuf_maker_check)?  0 when
+ * they do; -1 too when out of memory.
+ */
+static int
+check_buffer_balls(const model_t *m)
+{
+	ball_t *balls = object_balls(m);
+	struct lightbuf_maker *mk = NULL;
+	int rc;
+
+	if (balls)
+		mk = lightbuf_maker_new(m->objv, m->nobj,
+		    (const float (*)[4])balls, m->bvh->reach);
+	rc = mk ? lightbuf_maker_check(mk) : -1;
+	lightbuf_maker_free(mk);
+	free(balls);
+	return rc;
+}
+
+/*
  * Check the hierarchy of m: every bounded object in exactly one leaf, each
  * leaf's box holding its objects' boxes, each item's ball its object's
  * (bvh_ball) and the ball the light buffers make from it holding theirs
@@ -882,17 +901,10 @@ int
 bvh_check(const model_t *m)
 {
 	const struct bvh_type *bvh = m->bvh;
-	int *seen = calloc((size_t)m->nobj + 1, sizeof(int)), i, rc = 0;
-	float ball[4], (*balls)[4] = object_balls(m);
-	struct lightbuf_maker *mk = NULL;
+	int *seen = calloc((size_t)m->nobj + 1, sizeof(int)), i;
+	int rc = check_buffer_balls(m);
+	float ball[4];
 
-	if (balls)
-		mk = lightbuf_maker_new(m->objv, m->nobj,
-		    (const float (*)[4])balls, bvh->reach);
-	if (seen == NULL || mk == NULL || lightbuf_maker_check(mk) < 0)
-		rc = -1;
-	lightbuf_maker_free(mk);
-	free(balls);
 	if (seen == NULL)
 		return -1;
 	for (i = 0; i < bvh->nitems; i++) {
@@ -911,7 +923,6 @@ bvh_check(const model_t *m)
 	free(seen);
 	return rc;
 }
-
 
 /*
  * The objects' balls in the hierarchy of m (m->bvh made), in the objects'

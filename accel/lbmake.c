@@ -692,16 +692,17 @@ share_extents(struct lightbuf_maker *mk, const vec_t *at, int k, int n)
 	p->used = 0;
 	for (i = share_first(mk, k, n); i < last; i++) {
 		struct lb_ball bl;
+		const float *ball;
 
 		if ((size_t)p->used + 6 > p->n && pool_grow(p, (size_t)(last -
 		    i) + (size_t)p->used + 6) < 0)
 			return -1;
-		if (mk->balls[i][3] > 0)
-			item_ball(mk->balls[i], mk->reach, &bl);
+		ball = mk->balls[i][3] > 0 ? mk->balls[i] : NULL;
+		if (ball)
+			item_ball(ball, mk->reach, &bl);
 		else
 			object_ball(&mk->objv[i], mk->reach, &bl);
-		object_extent(&bl, mk->balls[i][3] > 0 ?
-		    mk->balls[i] : NULL, at, &mk->o[i], p->rects, &p->used);
+		object_extent(&bl, ball, at, &mk->o[i], p->rects, &p->used);
 		mk->key[i] = float_bits(mk->o[i].near);
 	}
 	return 0;
