@@ -53,11 +53,16 @@ bray_init(struct bray *r, const vec_t *base, const vec_t *dir)
 	r->d[0] = dir->x;
 	r->d[1] = dir->y;
 	r->d[2] = dir->z;
-	r->dd = vec_dot(dir, dir);
+	/*
+	 * |dir|^2 in plain double, as all of accel/ computes: the tests below
+	 * allow for its rounding (below 1.5 eps), not only the x87's.
+	 */
+	r->dd = dir->x * dir->x + dir->y * dir->y + dir->z * dir->z;
 	/*
 	 * Every test reads len as a bound from above, and (dd + 1) / 2 >=
 	 * sqrt(dd), the more tightly the nearer dd is to 1, as it is for the
-	 * unit vectors that rays follow; 4 eps covers its three roundings.
+	 * unit vectors that rays follow; 4 eps covers dd's rounding and the
+	 * sum's and the product's here (eps / 2 each).
 	 */
 	r->len = 0.5 * (r->dd + 1) * (1 + 4 * DBL_EPSILON);
 	r->omargin = 8 * DBL_EPSILON * (fabs(r->o[0]) + fabs(r->o[1]) +
@@ -87,7 +92,9 @@ bray_inverse(struct bray *r)
 /*
  * Does the ray's line surely miss the ball b (x, y, z, r)?  Its squared
  * distance to the centre times |d|^2, |v|^2 |d|^2 - (v.d)^2, is computed
- * with an error below 4 eps |v|^2 |d|^2, so 32 eps leaves room: a
+ * with an error below 10 eps |v|^2 |d|^2 (in halves of eps: 9 for
+ * |v|^2 |d|^2, v's rounding twice, the sums and the products; 9 for
+ * (v.d)^2; 1 for the difference), so 32 eps leaves room: a
  * sphere's hits function then finds disc <= 0 and returns before it
  * stores anything (sphere_bounds gives the ball).  (Multiplied by |d|^2
  * rather than divided by it: a division is slower than the rest.)
