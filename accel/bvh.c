@@ -808,7 +808,7 @@ check_subtree(const model_t *m, const box_t *held, int32_t child,
 	box_t b;
 	int k;
 
-	if (depth >= BVH_STACK)
+	if (depth > BVH_DEPTH)
 		return -1;
 	if (count == 0) {
 		const bvh_node_t *n;

@@ -12,8 +12,13 @@
 
 /* Below this depth every split is at the median, which bounds the depth. */
 #define BVH_DEEP	40
-/* The traversal stack: BVH_DEEP + log2 of the largest scene, and more. */
+/*
+ * The traversal stack.  A walk's step goes down two levels and leaves at
+ * most three children waiting, so the stack holds a tree BVH_DEPTH deep;
+ * BVH_DEEP and a median split of the largest scene's objects is less.
+ */
 #define BVH_STACK	128
+#define BVH_DEPTH	(2 * (BVH_STACK / 3))
 
 /*
  * An inner node: the boxes of its two children, as floats rounded

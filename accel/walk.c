@@ -441,75 +441,112 @@ scan_lists(model_t *m, const lb_lists_t *lists, const vec_t *from,
 		    skip, best, any, far);
 }
 
+/* The distance a hit must be nearer than: the best so far's, or far. */
+static double
+walk_limit(const struct nearest *best, double far)
+{
+	return best->obj && best->t < far ? best->t : far;
+}
+
+/* A child that a walk may visit, node or leaf, and where the ray enters it. */
+struct slot {
+	int32_t child, count;	/* as in bvh_node_t */
+	double near;
+};
+
+/* Add to s[ns] on the children of n in the bits of which that the ray meets. */
+static inline int
+slots_of(const bvh_node_t *n, const struct bray *r, double limit, int which,
+    struct slot *s, int ns)
+{
+	double near[2];
+	int c, mask = children_hit(n, r, limit, near) & which;
+
+	for (c = 0; c < 2; c++)
+		if ((mask >> c) & 1) {
+			s[ns].child = n->child[c];
+			s[ns].count = n->count[c];
+			s[ns++].near = near[c];
+		}
+	return ns;
+}
+
 /*
- * Walk the hierarchy, nearer child first, for hits nearer than far (and
- * than the best so far); with any != 0 stop at the first.  Leaves are
- * tested as they are met; inner nodes wait on a stack with their entry
- * distance, and are dropped when the best is nearer by then.
+ * The next level but one below the node n, as a step of the walk sees it,
+ * into s: the leaves among n's children, by n's boxes, and the children
+ * of its inner children, by theirs; only those the ray meets, farthest
+ * first.  Their four box tests do not wait on each other.
+ */
+static int
+step_slots(const struct bvh_type *bvh, const bvh_node_t *n,
+    const struct bray *r, double limit, struct slot s[4])
+{
+	int leaves = (n->count[0] > 0) | (n->count[1] > 0) << 1, ns = 0, c, k;
+	struct slot t;
+
+	if (leaves)
+		ns = slots_of(n, r, limit, leaves, s, 0);
+	for (c = 0; c < 2; c++)
+		if (!((leaves >> c) & 1))
+			ns = slots_of(&bvh->nodes[n->child[c]], r, limit, 3, s,
+			    ns);
+	for (c = 1; c < ns; c++)
+		for (k = c; k > 0 && s[k - 1].near < s[k].near; k--) {
+			t = s[k];
+			s[k] = s[k - 1];
+			s[k - 1] = t;
+		}
+	return ns;
+}
+
+/*
+ * Walk the hierarchy two levels a step, nearest child first, for hits
+ * nearer than far (and than the best so far); with any != 0 stop at the
+ * first.  A leaf is tested when it is reached; the farther children of a
+ * step wait on a stack with their entry distance, and are dropped when
+ * the best is nearer by then.
  */
 static void
 walk(model_t *m, struct bray *r, vec_t *base, vec_t *dir,
     object_t *skip, struct nearest *best, int any, double far)
 {
 	const struct bvh_type *bvh = m->bvh;
-	struct { int32_t child, count; double near; } stack[BVH_STACK];
-	double near[2], limit;
-	int sp = 0, c, mask, first;
-	int32_t node;
+	struct slot stack[BVH_STACK], s[4];
+	double near, limit = walk_limit(best, far);
+	int sp = 0, ns, c;
+	int32_t node, count;
 
 	if (bvh->nitems == 0)
 		return;
 	bray_inverse(r);
-	if (!box_hit(&bvh->root_box, r, far, &near[0]))
+	if (!box_hit(&bvh->root_box, r, far, &near))
 		return;
-	if (bvh->root_count > 0) {
-		scan_leaf(m, bvh->root, bvh->root_count, r, base, dir, skip,
-		    best, far);
-		return;
-	}
 	node = bvh->root;
+	count = bvh->root_count;
 	for (;;) {
-		const bvh_node_t *n = &bvh->nodes[node];
-
-		limit = best->obj && best->t < far ? best->t : far;
-		mask = children_hit(n, r, limit, near);
-		first = mask == 3 ? near[1] < near[0] : mask >> 1;
-		node = -1;
-		for (c = 0; c < (mask == 3 ? 2 : mask != 0); c++) {
-			int k = c ? !first : first;
-
-			if (n->count[k] > 0 && node < 0) {
-				scan_leaf(m, n->child[k], n->count[k], r, base,
-				    dir, skip, best, far);
-				if (found(best, any, far))
-					return;
-			} else if (node < 0) {
-				node = n->child[k];
-			} else {
-				/* The build bounds the depth (BVH_DEEP). */
-				assert(sp < BVH_STACK);
-				stack[sp].child = n->child[k];
-				stack[sp].count = n->count[k];
-				stack[sp++].near = near[k];
-			}
-		}
-		while (node < 0) {
-			/* The nearest waiting child that can still hold a hit. */
-			limit = best->obj && best->t < far ? best->t : far;
-			while (sp > 0 && stack[sp - 1].near > limit)
-				sp--;
-			if (sp == 0)
+		if (count > 0) {
+			scan_leaf(m, node, count, r, base, dir, skip, best, far);
+			if (found(best, any, far))
 				return;
-			sp--;
-			if (stack[sp].count == 0) {
-				node = stack[sp].child;
-			} else {
-				scan_leaf(m, stack[sp].child, stack[sp].count, r,
-				    base, dir, skip, best, far);
-				if (found(best, any, far))
-					return;
-			}
+			limit = walk_limit(best, far);
+		} else if ((ns = step_slots(bvh, &bvh->nodes[node], r, limit,
+		    s)) > 0) {
+			/* At most 3 a step of two levels: BVH_DEPTH. */
+			assert(sp + ns - 1 <= BVH_STACK);
+			for (c = 0; c < ns - 1; c++)
+				stack[sp++] = s[c];
+			node = s[ns - 1].child;
+			count = s[ns - 1].count;
+			continue;
 		}
+		/* The nearest waiting child that can still hold a hit. */
+		while (sp > 0 && stack[sp - 1].near > limit)
+			sp--;
+		if (sp == 0)
+			return;
+		sp--;
+		node = stack[sp].child;
+		count = stack[sp].count;
 	}
 }
 
