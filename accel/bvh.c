@@ -26,7 +26,7 @@
 /* Bins of the surface area heuristic: at most 256, a byte holds a bin. */
 #define BVH_BINS	16
 /* A leaf holds at most this many objects, unless they cannot be split. */
-#define BVH_LEAF	4
+#define BVH_LEAF	6
 /* Bases this far outside the scene (at least) still use the hierarchy. */
 #define BVH_REACH_MIN	1e3
 /* Scenes of fewer bounded objects have no light buffers: walks are as quick. */
