@@ -454,7 +454,10 @@ struct slot {
 	double near;
 };
 
-/* Add to s[ns] on the children of n in the bits of which that the ray meets. */
+/*
+ * Put in s, from s[ns] on, the children of n that the ray meets among
+ * those whose bits are set in which; return the new count.
+ */
 static inline int
 slots_of(const bvh_node_t *n, const struct bray *r, double limit, int which,
     struct slot *s, int ns)
