@@ -243,6 +243,20 @@ try_object(model_t *m, struct nearest *best, object_t *obj, vec_t *base,
 	}
 }
 
+/* The distance a hit must be nearer than: the best so far's, or far. */
+static double
+walk_limit(const struct nearest *best, double far)
+{
+	return best->obj && best->t < far ? best->t : far;
+}
+
+/* Is the search over: with any != 0, something is nearer than far? */
+static int
+found(const struct nearest *best, int any, double far)
+{
+	return any && best->obj && best->t < far;
+}
+
 /*
  * Does the test of obj surely return before it stores anything?  So it
  * does for a sphere whose ball the ray's line misses (disc <= 0), and for
@@ -322,14 +336,14 @@ scan_side(model_t *m, vec_t *base, vec_t *dir, object_t *skip,
 
 	for (i = 0; i < bvh->nside; i++) {
 		object_t *obj = tracer_object(m, bvh->side[i]);
-		double limit = best->obj && best->t < far ? best->t : far;
+		double limit = walk_limit(best, far);
 
 		if (obj == skip || obj->live ||
 		    (obj->kind->rejects && !knife_on &&
 		    obj->kind->rejects(base, dir, obj, limit)))
 			continue;
 		try_object(m, best, obj, base, dir);
-		if (any && best->obj && best->t < far)
+		if (found(best, any, far))
 			return;
 	}
 }
@@ -346,7 +360,7 @@ scan_object(model_t *m, int i, const float *ball, const struct bray *r,
     double far)
 {
 	const object_t *shared = &m->objv[i];
-	double limit = best->obj && best->t < far ? best->t : far;
+	double limit = walk_limit(best, far);
 
 	/*
 	 * The ball first: it lies with the caller's list, not the object.  The
@@ -372,13 +386,6 @@ scan_leaf(model_t *m, int first, int count, const struct bray *r,
 	for (k = first; k < first + count; k++)
 		scan_object(m, m->bvh->items[k], m->bvh->balls[k], r, base, dir,
 		    skip, best, far);
-}
-
-/* Is the search over: with any != 0, something is nearer than far? */
-static int
-found(const struct nearest *best, int any, double far)
-{
-	return any && best->obj && best->t < far;
 }
 
 /*
@@ -439,13 +446,6 @@ scan_lists(model_t *m, const lb_lists_t *lists, const vec_t *from,
 	for (k = 0; k <= LB_LEVELS && !found(best, any, far); k++)
 		scan_list(m, lists->list[k], lists->n[k], from, r, base, dir,
 		    skip, best, any, far);
-}
-
-/* The distance a hit must be nearer than: the best so far's, or far. */
-static double
-walk_limit(const struct nearest *best, double far)
-{
-	return best->obj && best->t < far ? best->t : far;
 }
 
 /* A child that a walk may visit, node or leaf, and where the ray enters it. */
