@@ -206,6 +206,7 @@ void bvh_free(struct bvh_type *bvh);
 size_t bvh_bytes(const struct bvh_type *bvh);
 int bvh_check(const model_t *m);
 int bvh_root_split(const model_t *m, box_t kids[2]);
+int bvh_depth(const model_t *m);
 double bvh_reach(const struct bvh_type *bvh);
 const box_t *bvh_bounds(const struct bvh_type *bvh);
 

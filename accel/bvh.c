@@ -846,6 +846,31 @@ typedef float ball_t[4];
 
 static ball_t *object_balls(const model_t *m);
 
+/* The depth of the subtree behind the reference (child, count): 0 a leaf. */
+static int
+subtree_depth(const struct bvh_type *bvh, int32_t child, int32_t count)
+{
+	const bvh_node_t *n;
+	int a, b;
+
+	if (count > 0)
+		return 0;
+	n = &bvh->nodes[child];
+	a = subtree_depth(bvh, n->child[0], n->count[0]);
+	b = subtree_depth(bvh, n->child[1], n->count[1]);
+	return 1 + (a > b ? a : b);
+}
+
+/* The depth of m's hierarchy, its deepest leaf's.  (For the unit tests.) */
+int
+bvh_depth(const model_t *m)
+{
+	const struct bvh_type *bvh = m->bvh;
+
+	return bvh->nitems == 0 ? 0 : subtree_depth(bvh, bvh->root,
+	    bvh->root_count);
+}
+
 /*
  * The boxes of the root's two children into kids; 0 when the root is a
  * leaf.  (For the unit tests.)

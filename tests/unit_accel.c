@@ -17,6 +17,7 @@
 #include "rayhdrs.h"
 #include "rayfuncs.h"
 #include "vector.h"
+#include "accel/bvh.h"
 #include "tests/unit.h"
 
 /* A number in lo .. hi from a small generator of the tests' own. */
@@ -452,6 +453,58 @@ test_bvh_split(void)
 }
 
 /*
+ * A lopsided hierarchy: spheres a geometric row apart, so that each split
+ * of the heuristic peels off the farthest few as a leaf beside a node, the
+ * step of the walk that mixes a leaf's box with a node's children's.  The
+ * walk finds what the linear scan finds there.  (Deeper than BVH_DEEP the
+ * row does not go: below 1e-8 its centres are one float apart.)
+ */
+static void
+test_bvh_lopsided(void)
+{
+	static char text[65536];
+	size_t len;
+	unsigned long seed = 777;
+	vec_t base, dir, aim;
+	double x, t1 = 0, t2 = 0;
+	object_t *a, *b;
+	model_t *m;
+	int i, depth, same = 0, hits = 0;
+
+	len = (size_t)snprintf(text, sizeof(text), "camera c { pixeldim 4 4 "
+	    "worlddim 8 6 viewpoint 4 3 5 } material d { ambient 1 1 1 } ");
+	for (i = 0, x = 1e5; i < 250; i++, x *= 0.5)
+		len += (size_t)snprintf(text + len, sizeof(text) - len,
+		    "sphere s%d { material d center %.6g 0 -1 radius 2e-6 } ",
+		    i, x);
+	m = load(text);
+	depth = m ? bvh_depth(m) : 0;
+	check(depth >= 10 && depth <= BVH_DEPTH, "bvh: a geometric row makes "
+	    "a lopsided tree (a balanced one is 6 deep)", depth < 10 ?
+	    "shallower" : "deeper than the stack holds", "10 or more");
+	check(m && bvh_check(m) == 0, "bvh: the lopsided hierarchy is sound",
+	    "broken", "sound");
+	for (i = 0; m && i < 600; i++) {
+		x = 1e5 * pow(0.5, (double)(i % 250));
+		vec_set(&aim, x + uniform(&seed, -2e-6, 2e-6), uniform(&seed,
+		    -2e-6, 2e-6), -1);
+		vec_set(&base, i % 2 ? -10 : 2e5, uniform(&seed, -1, 1), 5);
+		vec_diff(&base, &aim, &dir);
+		vec_unit(&dir, &dir);
+		a = bvh_closest(m, &base, &dir, NULL, &t1);
+		m->linear = 1;	/* the course's scan, raytrace.c's */
+		b = find_closest_object(m, &base, &dir, NULL, &t2);
+		m->linear = 0;
+		same += a == b && (a == NULL || t1 == t2);
+		hits += b != NULL;
+	}
+	check(same == 600 && hits >= 100, "bvh: on the lopsided tree the walk finds the "
+	    "linear scan's nearest", hits < 100 ? "too few hits" : "another",
+	    "the same");
+	model_free(m);
+}
+
+/*
  * The hierarchy: its build (every bounded object in exactly one leaf,
  * every box inside the one above it, the planes on the side), the box test
  * at edges and with zero direction components, and the boxes conservative:
@@ -599,6 +652,7 @@ test_bvh(void)
 	    "viewpoint's buffer included", "more", "at most 100");
 	model_free(m);
 	test_bvh_split();
+	test_bvh_lopsided();
 }
 
 /* Is object obj in the lists? */
